@@ -52,12 +52,34 @@ def _parser() -> argparse.ArgumentParser:
         )
         sp.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
+    def base_flags(sp):
+        sp.add_argument("--scenario", help=f"{', '.join(SCENARIOS)} (default step)")
+        sp.add_argument("--controller", help=f"{', '.join(CONTROLLERS)} (default float)")
+        sp.add_argument("--plant", help=f"{', '.join(PLANTS)} (default emulated)")
+        sp.add_argument("--duration", type=float, metavar="S", help="run length in seconds")
+
+    def campaign_flags(sp):
+        sp.add_argument("--out", metavar="DIR", required=True, help="the campaign's folder")
+        sp.add_argument(
+            "--workers",
+            type=int,
+            default=None,
+            metavar="N",
+            help="local Dask workers (default one per core; 0: in this process)",
+        )
+        sp.add_argument(
+            "--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask cluster instead"
+        )
+        sp.add_argument("--batch", type=int, default=None, metavar="N", help="runs per task")
+        sp.add_argument("--resume", action="store_true", help="finish an interrupted campaign")
+        sp.add_argument(
+            "--fresh", action="store_true", help="discard an interrupted campaign's rows"
+        )
+        sp.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
     s = sub.add_parser("simulate", help="run one closed-loop experiment")
     common(s)
-    s.add_argument("--scenario", help=f"{', '.join(SCENARIOS)} (default step)")
-    s.add_argument("--controller", help=f"{', '.join(CONTROLLERS)} (default float)")
-    s.add_argument("--plant", help=f"{', '.join(PLANTS)} (default ideal)")
-    s.add_argument("--duration", type=float, metavar="S", help="run length in seconds")
+    base_flags(s)
     s.add_argument("--out", metavar="DIR", help="write traces/NAME.npy and plot.png here")
     s.add_argument(
         "--vcd",
@@ -71,6 +93,30 @@ def _parser() -> argparse.ArgumentParser:
         default="0.02:0.021",
         help="the VCD's span in seconds (default 0.02:0.021, one control period)",
     )
+
+    w = sub.add_parser("sweep", help="a campaign: runs over axes of config keys, on Dask")
+    common(w)
+    base_flags(w)
+    w.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2|A:B:N",
+        help="a grid axis: a list of values or N values from A to B",
+    )
+    w.add_argument(
+        "--sample",
+        action="append",
+        default=[],
+        metavar="KEY=LO:HI",
+        help="a sampled axis (with --samples)",
+    )
+    w.add_argument("--samples", type=int, default=0, metavar="N", help="sampled points")
+    w.add_argument("--sampler", default="lhs", help="lhs (default), random or sobol")
+    w.add_argument("--seeds", type=int, default=0, metavar="N", help="gyro-noise seeds per point")
+    w.add_argument("--seed", type=int, default=None, help="base seed (default gyro.seed)")
+    w.add_argument("--sweep", metavar="FILE.toml", help="a sweep file: [grid], [samples], [seeds]")
+    campaign_flags(w)
 
     q = sub.add_parser("quantize", help="the Q-format table of the fixed-point firmware")
     common(q)
@@ -154,12 +200,7 @@ def _vcd_window(text: str) -> tuple[float, float]:
 def _cmd_simulate(args) -> int:
     from host_tools.build import n_samples
 
-    flags = {
-        "scenario.name": args.scenario,
-        "sim.controller": args.controller,
-        "sim.plant": args.plant,
-        "scenario.duration_s": args.duration,
-    }
+    flags = _base_flags(args)
     cfg = resolve(args.preset, args.config, args.overrides, flags)
     _check_out_dir(args.out)
     vcd_ticks = None
@@ -238,6 +279,64 @@ def _cmd_simulate(args) -> int:
             print(f"wrote {args.out}/traces/*.npy, plot.png{extra}")
         if args.vcd:
             print(f"wrote {args.vcd} ({args.vcd_window} s)")
+    return 0
+
+
+def _base_flags(args) -> dict:
+    return {
+        "scenario.name": args.scenario,
+        "sim.controller": args.controller,
+        "sim.plant": args.plant,
+        "scenario.duration_s": args.duration,
+    }
+
+
+def _campaign_checks(args) -> None:
+    if args.workers is not None and not 0 <= args.workers <= 1024:
+        raise UsageError(f"--workers {args.workers} (allowed: 0 to 1024)")
+    if args.workers is not None and args.scheduler:
+        raise UsageError("--workers with --scheduler (allowed: one of them)")
+    if args.batch is not None and not 1 <= args.batch <= 100_000:
+        raise UsageError(f"--batch {args.batch} (allowed: 1 to 100000)")
+    if args.resume and args.fresh:
+        raise UsageError("--resume with --fresh (allowed: one of them)")
+    _check_out_dir(args.out)
+
+
+def _cmd_sweep(args) -> int:
+    from host_tools.campaigns.axes import SweepSpec, grid_axis, read_sweep_file, sampled_axis
+    from host_tools.campaigns.sweep import run_sweep
+
+    cfg = resolve(args.preset, args.config, args.overrides, _base_flags(args))
+    _campaign_checks(args)
+    spec = read_sweep_file(args.sweep) if args.sweep else SweepSpec(base_seed=cfg.gyro.seed)
+    spec.grid += [grid_axis(t) for t in args.grid]
+    spec.sampled += [sampled_axis(t) for t in args.sample]
+    spec.samples = args.samples or spec.samples
+    spec.sampler = args.sampler if args.sampler != "lhs" else spec.sampler
+    spec.seeds = args.seeds or spec.seeds
+    if args.seed is not None:
+        spec.base_seed = args.seed
+    info = run_sweep(
+        cfg,
+        spec,
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        fresh=args.fresh,
+        batch=args.batch,
+        progress=not args.no_progress,
+    )
+    if args.json:
+        print(strict_json.dumps(info))
+    else:
+        c, t = info["counts"], info["timing"]
+        print(
+            f"gpcemu sweep: {info['runs']} runs ({c['ok']} ok, {c['saturated']} saturated, "
+            f"{c['failed']} failed) in {t['total_s']:.1f} s on {t['workers']} workers; "
+            f"wrote {args.out}/{', '.join(info['files'])}"
+        )
     return 0
 
 
@@ -455,6 +554,7 @@ def main(argv: list[str] | None = None) -> int:
         args = _parser().parse_args(argv)
         return {
             "simulate": _cmd_simulate,
+            "sweep": _cmd_sweep,
             "quantize": _cmd_quantize,
             "bench": _cmd_bench,
             "codegen": _cmd_codegen,

@@ -24,6 +24,7 @@ host_tools.config.ConfigError: config key 'pwm.modulation' = 'tripolar' (allowed
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import tomllib
@@ -474,6 +475,23 @@ def resolve(
             _set(cfg, k, v)
     validate(cfg)
     return cfg
+
+
+def with_values(cfg: Config, values: dict, source: str = "") -> Config:
+    """A validated copy of ``cfg`` with ``values`` (``section.name`` to value, each coerced
+    as in a file) set; ``cfg`` is left as it was. A bad key or value raises
+    :class:`ConfigError` naming ``source``."""
+    out = copy.deepcopy(cfg)
+    for k, v in values.items():
+        _set(out, k, v, source=source)
+    validate(out)
+    return out
+
+
+def parse_value(text: str):
+    """A value written on the command line: a TOML literal (number, string, list), else
+    the bare text as a string."""
+    return _parse_value(text)
 
 
 def _check(ok: bool, name: str, value, allowed: str) -> None:

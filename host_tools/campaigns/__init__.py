@@ -1,0 +1,1 @@
+"""Campaigns: many runs of the emulator on Dask (``gpcemu sweep``, ``gpcemu tune``)."""

@@ -1,0 +1,213 @@
+"""``gpcemu sweep`` on real Dask: a LocalCluster, a real scheduler and workers, a killed
+worker, an interrupted and resumed sweep, bad axes, failing rows."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from host_tools.campaigns.axes import SweepSpec, grid_axis
+from host_tools.campaigns.rows import MACHINE_COLUMNS
+from host_tools.campaigns.sweep import journal_path, run_sweep
+from host_tools.campaigns.table import read_table
+from host_tools.config import resolve
+from tests.conftest import ROOT, run_cli
+from tests.host_tools.campaigns.dask_procs import DaskProcesses
+
+pytestmark = pytest.mark.slow
+HARDWARE = str(ROOT / "configs" / "hardware.toml")
+
+
+def rows_of(out) -> list[dict]:
+    """The table's rows without the machine columns (where and how fast a row ran)."""
+    rows = read_table(os.path.join(out, "results.parquet")).to_pylist()
+    return [{k: v for k, v in r.items() if k not in MACHINE_COLUMNS} for r in rows]
+
+
+def same(a: list[dict], b: list[dict]) -> bool:
+    """Value for value (NaN equal to NaN)."""
+
+    def eq(x, y):
+        return x == y or (
+            isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y)
+        )
+
+    return len(a) == len(b) and all(
+        r.keys() == s.keys() and all(eq(r[k], s[k]) for k in r) for r, s in zip(a, b)
+    )
+
+
+def done_when_spec() -> SweepSpec:
+    return SweepSpec(
+        grid=[
+            grid_axis("plant.inertia_factor=0.5,1,2,4"),
+            grid_axis("controller.alpha=0.6,0.73,0.85"),
+        ],
+        seeds=2,
+    )
+
+
+def test_local_cluster_table_equals_serial_and_simulate(tmp_path):
+    base = resolve(config_file=HARDWARE)
+    serial = run_sweep(base, done_when_spec(), str(tmp_path / "serial"), workers=0, progress=False)
+    par = run_sweep(
+        base, done_when_spec(), str(tmp_path / "par"), workers=2, batch=2, progress=False
+    )
+    assert serial["runs"] == par["runs"] == 24 and par["timing"]["workers"] == 2
+    a, b = rows_of(tmp_path / "serial"), rows_of(tmp_path / "par")
+    assert [r["run_index"] for r in b] == list(range(24))
+    assert same(a, b)
+    workers = set(
+        read_table(str(tmp_path / "par" / "results.parquet")).column("worker").to_pylist()
+    )
+    assert len(workers) >= 2  # the rows really ran on the cluster (and the first in process)
+    assert not os.path.exists(journal_path(str(tmp_path / "par")))
+    for f in ("summary.md", "heatmaps.png", "metrics_vs_axes.png", "base.toml", "sweep.json"):
+        assert (tmp_path / "par" / f).stat().st_size > 0
+    # a row is what `gpcemu simulate` gives for the same configuration
+    r = b[13]
+    res = run_cli(
+        "simulate",
+        "--config",
+        HARDWARE,
+        "--set",
+        f"plant.inertia_factor={r['plant.inertia_factor']!r}",
+        "--set",
+        f"controller.alpha={r['controller.alpha']!r}",
+        "--set",
+        f"gyro.seed={r['gyro.seed']}",
+        "--json",
+    )
+    assert res.returncode == 0, res.stderr
+    m = json.loads(res.stdout)["metrics"]
+    assert all(m[k] == r[k] for k in m if k in r), {k: (m[k], r[k]) for k in m if k in r}
+
+
+def test_real_scheduler_and_workers_one_killed_mid_sweep(tmp_path):
+    procs = DaskProcesses(tmp_path)
+    try:
+        addr = procs.scheduler()
+        w1 = procs.worker(addr, "w1")
+        procs.worker(addr, "w2")
+        from distributed import Client
+
+        with Client(addr, timeout="30s") as c:
+            c.wait_for_workers(2, timeout=60)
+        base = resolve(config_file=HARDWARE, flags={"scenario.duration_s": 20.0})
+        spec = SweepSpec(grid=[grid_axis("plant.inertia_factor=0.5:2.0:40")])
+        out = str(tmp_path / "sweep")
+        result: dict = {}
+
+        def go():
+            result["info"] = run_sweep(base, spec, out, scheduler=addr, batch=1, progress=False)
+
+        t = threading.Thread(target=go)
+        t.start()
+        jp = journal_path(out)
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and t.is_alive():
+            if os.path.exists(jp) and len(Path(jp).read_text().splitlines()) >= 6:
+                break
+            time.sleep(0.005)
+        procs.kill(w1)  # mid-sweep: rows are in, rows are left
+        t.join(timeout=300)
+        assert not t.is_alive() and "info" in result
+        rows = rows_of(out)
+        assert [r["run_index"] for r in rows] == list(range(40))  # every row, once
+        assert all(r["status"] == "ok" for r in rows)
+        names = set(read_table(os.path.join(out, "results.parquet")).column("worker").to_pylist())
+        assert len(names) >= 2
+    finally:
+        procs.stop_all()
+
+
+def _journal_rows(path: str) -> int:
+    return max(len(Path(path).read_text().splitlines()) - 1, 0) if os.path.exists(path) else 0
+
+
+def test_killed_sweep_resumes_to_the_same_table(tmp_path):
+    args = [
+        "sweep",
+        "--config",
+        HARDWARE,
+        "--duration",
+        "10",
+        "--grid",
+        "plant.inertia_factor=0.5:2:16",
+        "--workers",
+        "0",
+        "--no-progress",
+    ]
+    out = str(tmp_path / "sweep")
+    exe = str(Path(sys.executable).parent / "gpcemu")
+    p = subprocess.Popen([exe, *args, "--out", out], start_new_session=True)
+    jp = journal_path(out)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and p.poll() is None and _journal_rows(jp) < 3:
+            time.sleep(0.005)
+        os.killpg(p.pid, signal.SIGKILL)  # a killed process: no chance to clean up
+    finally:
+        p.wait(timeout=30)
+    kept = _journal_rows(jp)
+    assert 3 <= kept < 16 and not os.path.exists(out)
+    again = run_cli(*args, "--out", out)
+    assert again.returncode == 2 and "--resume" in again.stderr
+    assert again.stderr.count("\n") == 1
+    res = run_cli(*args, "--out", out, "--resume", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["timing"]["resumed_rows"] >= kept
+    whole = run_cli(*args, "--out", str(tmp_path / "whole"))
+    assert whole.returncode == 0, whole.stderr
+    assert same(rows_of(out), rows_of(tmp_path / "whole"))
+
+
+@pytest.mark.parametrize(
+    "axis, words",
+    [
+        (
+            "plant.inertia_factor=-1,1",
+            "sweep run 0 (controller.alpha=0.6, plant.inertia_factor=-1): "
+            "config key 'plant.inertia_factor' = -1",
+        ),
+        ("plant.inertia=1,2", "'plant.inertia' is not a config key"),
+        ("controller.correction=none,sideways", "sideways"),
+    ],
+)
+def test_bad_axis_one_line_exit_2_no_output(tmp_path, axis, words):
+    out = tmp_path / "sweep"
+    res = run_cli("sweep", "--grid", "controller.alpha=0.6,0.7", "--grid", axis, "--out", str(out))
+    assert res.returncode == 2 and words in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and res.stdout == ""
+    assert list(tmp_path.iterdir()) == []  # no folder, no journal, no lock
+
+
+def test_failing_row_is_recorded_and_the_others_complete(tmp_path):
+    out = tmp_path / "sweep"
+    res = run_cli(
+        "sweep",
+        "--controller",
+        "fixed",
+        "--grid",
+        "firmware.rel_tol=1e-6,1e-15,1e-5",
+        "--workers",
+        "0",
+        "--out",
+        str(out),
+        "--json",
+    )
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["counts"] == {"ok": 2, "saturated": 0, "failed": 1}
+    rows = rows_of(out)
+    assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
+    assert "rel_tol" in rows[1]["message"] and rows[1]["itse"] is None
+    assert rows[0]["itse"] > 0 and "failed" in (out / "summary.md").read_text()
