@@ -17,7 +17,7 @@ import threading
 from emulator.controller import CONTROLLERS
 from emulator.scenarios import SCENARIOS
 from host_tools import strict_json
-from host_tools.config import PLANTS, PRESETS, ConfigError, resolve
+from host_tools.config import PLANTS, PRESETS, ConfigError, resolve, with_values
 from host_tools.errors import ToolError
 from host_tools.outputs import check_writable, output_folder
 
@@ -117,6 +117,33 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--seed", type=int, default=None, help="base seed (default gyro.seed)")
     w.add_argument("--sweep", metavar="FILE.toml", help="a sweep file: [grid], [samples], [seeds]")
     campaign_flags(w)
+
+    u = sub.add_parser(
+        "tune", help="search controller parameters (Optuna TPE on Dask) over a robustness set"
+    )
+    common(u)
+    base_flags(u)
+    u.add_argument("--objective", default="itse", help="[w*]metric + ... (default itse)")
+    u.add_argument("--aggregate", default="worst", help="worst (default) or mean over the set")
+    u.add_argument(
+        "--robust",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2",
+        help="a condition axis of the robustness set (default plant.inertia_factor=0.5,1,2)",
+    )
+    u.add_argument("--scenarios", default="step", help="scenarios of the set (default step)")
+    u.add_argument("--max-overshoot", type=float, default=2.0, metavar="PCT")
+    u.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=LO:HI[:log]",
+        help="a searched key and its range (replaces its default range, or adds it)",
+    )
+    u.add_argument("--trials", type=int, default=200, metavar="N")
+    u.add_argument("--seed", type=int, default=1, help="the sampler's seed")
+    campaign_flags(u)
 
     q = sub.add_parser("quantize", help="the Q-format table of the fixed-point firmware")
     common(q)
@@ -340,6 +367,77 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_tune(args) -> int:
+    import itertools
+
+    from host_tools.campaigns.axes import grid_axis
+    from host_tools.campaigns.objective import AGGREGATES, parse_objective
+    from host_tools.campaigns.tune import SEARCH, base_problem, param, run_tune
+
+    flags = _base_flags(args)
+    flags["sim.controller"] = flags["sim.controller"] or "fixed"
+    flags["sim.plant"] = flags["sim.plant"] or "emulated"
+    cfg = resolve(args.preset, args.config, args.overrides, flags)
+    _campaign_checks(args)
+    if args.aggregate not in AGGREGATES:
+        raise UsageError(f"--aggregate '{args.aggregate}' (allowed: {', '.join(AGGREGATES)})")
+    if not 1 <= args.trials <= 100_000:
+        raise UsageError(f"--trials {args.trials} (allowed: 1 to 100000)")
+    if not 0 <= args.seed < 2**32:
+        raise UsageError(f"--seed {args.seed} (allowed: 0 to 2^32 - 1)")
+    if not 0 <= args.max_overshoot <= 1000:
+        raise UsageError(f"--max-overshoot {args.max_overshoot:g} (allowed: 0 to 1000)")
+    scen = [x.strip() for x in args.scenarios.split(",")]
+    if not scen or any(x not in SCENARIOS for x in scen):
+        raise UsageError(f"--scenarios '{args.scenarios}' (allowed: {', '.join(SCENARIOS)})")
+    axes = [grid_axis(t, "--robust") for t in args.robust or ["plant.inertia_factor=0.5,1,2"]]
+    conditions = [
+        dict(c) | {"scenario.name": sc}
+        for c in itertools.product(*(tuple((a.key, v) for v in a.values) for a in axes))
+        for sc in scen
+    ]
+    for c in conditions:  # every condition of the set is a valid configuration
+        with_values(cfg, c, source="--robust")
+    space = {p.key: p for p in SEARCH}
+    space.update({p.key: p for p in map(param, args.param)})
+    problem = base_problem(
+        cfg, parse_objective(args.objective), args.aggregate, args.max_overshoot, conditions
+    )
+    info = run_tune(
+        problem,
+        list(space.values()),
+        args.out,
+        trials=args.trials,
+        seed=args.seed,
+        batch=args.batch or 8,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        fresh=args.fresh,
+        progress=not args.no_progress,
+    )
+    if args.json:
+        print(strict_json.dumps(info))
+    else:
+        b = info["best"]
+        print(
+            f"gpcemu tune: {info['trials']} trials ({info['feasible']} feasible); best trial "
+            f"{b['number']}: objective {b['objective']:.6g}, {info['ratio']:.3f} of the base's "
+            f"{info['base']['objective']:.6g}"
+        )
+        for k, v in b["params"].items():
+            print(f"  {k} = {_fmt(v)} (base {_fmt(info['base']['params'][k])})")
+        print(f"wrote {args.out}/{', '.join(info['files'])}")
+    if not info["best"]["feasible"]:
+        print(
+            "gpcemu tune: no trial met the constraints; best.toml is the least violating "
+            "(more --trials or wider --param ranges)",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
 def _cmd_quantize(args) -> int:
     from host_tools.build import pwm_map_table
     from host_tools.design.quantize import error_bound, quantize, table
@@ -555,6 +653,7 @@ def main(argv: list[str] | None = None) -> int:
         return {
             "simulate": _cmd_simulate,
             "sweep": _cmd_sweep,
+            "tune": _cmd_tune,
             "quantize": _cmd_quantize,
             "bench": _cmd_bench,
             "codegen": _cmd_codegen,

@@ -1,0 +1,364 @@
+"""``gpcemu tune``: search the controller's parameters with Optuna on Dask.
+
+The search is Optuna's TPE sampler (seeded, multivariate, with the constraints of
+:mod:`host_tools.campaigns.objective`), driven ask-and-tell: a round asks ``batch`` trials,
+runs them as Dask tasks in parallel, and tells their results in trial order, so that the
+sequence of trials depends on the seed and the batch only, not on how many workers there
+are or which finishes first. The first trial is the base configuration's own parameters
+(by default the paper's ``proposed``), the yardstick the others are measured against.
+
+The study lives in an Optuna journal beside the output folder, so an interrupted tune
+resumes (``--resume``) where it stopped; the folder (``best.toml``, ``trials.parquet``,
+``history.png``, ``pareto.png``, ``report.md``, ``tune.json``) appears whole at the end.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+import pyarrow as pa
+
+from host_tools.campaigns import cluster
+from host_tools.campaigns.objective import CONSTRAINTS, Problem, evaluate, evaluate_batch
+from host_tools.campaigns.table import digest, write_table
+from host_tools.campaigns.tune_report import plot_history, plot_pareto, report
+from host_tools.config import SPECS, Config, ConfigError, dump_toml, with_values
+from host_tools.outputs import output_folder
+from host_tools.strict_json import dumps
+
+
+@dataclass(frozen=True)
+class Param:
+    """A searched key and its range; ``log`` searches its logarithm."""
+
+    key: str
+    lo: float
+    hi: float
+    log: bool = False
+
+    @property
+    def integer(self) -> bool:
+        return SPECS[self.key].kind is int
+
+
+SEARCH = (
+    Param("controller.alpha", 0.5, 0.95),
+    Param("controller.q_slope", 0.0, 2.0),
+    Param("controller.eps_slope", 0.0, 6.0),
+    Param("controller.lam", 1e-7, 1e-5, log=True),
+    Param("controller.p", 3, 12),
+)
+"""The default search space: the softening, both weight slopes, the control weight and
+the horizon."""
+
+
+STARTUP_TRIALS = 20
+"""Random trials before TPE models the space. Measured with the default set and 200
+trials: with Optuna's default of 10, one seed in five (seeds 1-5) ended at 0.63-0.86 of
+``proposed``'s objective; with 20, all five ended at 0.525-0.552."""
+
+
+def param(text: str) -> Param:
+    """``KEY=LO:HI`` (``KEY=LO:HI:log`` for a logarithmic range)."""
+    key, _, body = text.partition("=")
+    key, parts = key.strip(), body.split(":")
+    if key not in SPECS or SPECS[key].kind not in (int, float):
+        raise ConfigError(f"--param '{text}' (allowed: KEY=LO:HI[:log], a numeric config key)")
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+    except (ValueError, IndexError):
+        raise ConfigError(f"--param '{text}' (allowed: KEY=LO:HI[:log])") from None
+    log = len(parts) == 3 and parts[2] == "log"
+    if len(parts) > 3 or (len(parts) == 3 and not log) or not lo < hi or (log and lo <= 0):
+        raise ConfigError(f"--param '{text}' (allowed: LO < HI, and LO > 0 for :log)")
+    return Param(key, lo, hi, log)
+
+
+def _suggest(trial, p: Param):
+    if p.integer:
+        return trial.suggest_int(p.key, int(p.lo), int(p.hi), log=p.log)
+    return trial.suggest_float(p.key, p.lo, p.hi, log=p.log)
+
+
+def _constraints(trial) -> list[float]:
+    return trial.user_attrs.get("constraints", [1.0] * len(CONSTRAINTS))
+
+
+def journal_path(out: str) -> str:
+    t = Path(out).resolve()
+    return str(t.parent / f".{t.name}.optuna.jsonl")
+
+
+def _open_study(path: str, campaign: str, seed: int, resume: bool, fresh: bool):
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    if os.path.exists(path) and fresh:
+        os.remove(path)
+    if os.path.exists(path) and not resume:
+        raise ConfigError(
+            f"an interrupted tune's study is in '{path}' "
+            f"(allowed: --resume to finish it, --fresh to discard it)"
+        )
+    storage = JournalStorage(JournalFileBackend(path))
+    sampler = optuna.samplers.TPESampler(
+        seed=seed, multivariate=True, constant_liar=True, n_startup_trials=STARTUP_TRIALS
+    )
+    study = optuna.create_study(
+        study_name="gpcemu-tune",
+        storage=storage,
+        sampler=sampler,
+        direction="minimize",
+        load_if_exists=True,
+    )
+    known = study.user_attrs.get("campaign")
+    if known is None:
+        study.set_user_attr("campaign", campaign)
+    elif known != campaign:
+        raise ConfigError(
+            f"--resume: '{path}' is the study of another tune "
+            f"(allowed: the same command as the interrupted one, or --fresh)"
+        )
+    return study
+
+
+def _tell(study, trial, res: dict) -> None:
+    from optuna.trial import TrialState
+
+    for k in ("conditions", "report", "error", "worker", "wall_s"):
+        trial.set_user_attr(k, res.get(k))
+    if res["error"] is not None:
+        study.tell(trial, state=TrialState.FAIL)
+        return
+    trial.set_user_attr("constraints", res["constraints"])
+    for name, v in zip(CONSTRAINTS, res["constraints"]):
+        trial.set_constraint(name, v)  # the sampler models feasibility from these
+    obj = res["objective"]
+    study.tell(trial, obj if math.isfinite(obj) else 1e300)
+
+
+def _feasible(t) -> bool:
+    return t.value is not None and all(c <= 0 for c in _constraints(t))
+
+
+def run_tune(
+    problem: Problem,
+    space: list[Param],
+    out: str,
+    trials: int = 200,
+    seed: int = 1,
+    batch: int = 8,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    fresh: bool = False,
+    progress: bool = True,
+) -> dict:
+    """Tune into ``out``; return what ``--json`` prints."""
+    from optuna.trial import TrialState
+    from tqdm import tqdm
+
+    t_start = time.perf_counter()
+    cluster.check_address(scheduler)
+    base_params = {p.key: getattr(problem.base.controller, p.key.split(".")[1]) for p in space}
+    for p in space:  # the base's own values must be inside the ranges searched
+        if not p.lo <= base_params[p.key] <= p.hi:
+            raise ConfigError(
+                f"--param {p.key}={p.lo:g}:{p.hi:g} leaves out the base value "
+                f"{base_params[p.key]:g} (allowed: a range that contains it)"
+            )
+    campaign = digest(
+        {
+            "base": problem.base.to_dict(),
+            "problem": problem.to_dict(),
+            "space": [vars(p) for p in space],
+            "seed": seed,
+            "batch": batch,
+        }
+    )
+    jpath = journal_path(out)
+    with output_folder(out) as tmp:
+        study = _open_study(jpath, campaign, seed, resume, fresh)
+        running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+        lost = [t.number for t in running]
+        for n in lost:  # left running by an interruption: not counted, not modelled
+            study.tell(n, state=TrialState.FAIL)
+        if lost:
+            study.set_user_attr("interrupted", study.user_attrs.get("interrupted", []) + lost)
+        if not study.trials:
+            study.enqueue_trial(base_params)
+
+        def n_done() -> int:
+            states = (TrialState.COMPLETE, TrialState.FAIL)
+            skip = set(study.user_attrs.get("interrupted", []))
+            trials = study.get_trials(deepcopy=False, states=states)
+            return sum(t.number not in skip for t in trials)
+
+        bar = tqdm(
+            total=trials,
+            initial=n_done(),
+            unit="trial",
+            desc="gpcemu tune",
+            file=sys.stderr,
+            delay=2.0,
+            disable=not progress,
+            dynamic_ncols=True,
+        )
+        t0 = time.perf_counter()
+        with cluster.open_executor(workers, scheduler) as client:
+            timing = {"cluster_start_s": time.perf_counter() - t0}
+            timing["workers"] = (
+                0 if isinstance(client, cluster.Serial) else cluster.n_workers(client)
+            )
+            timing["worker_warm_s"] = cluster.warm_workers(client, evaluate, problem, base_params)
+            t0 = time.perf_counter()
+            try:
+                while (done := n_done()) < trials:
+                    asked = [study.ask() for _ in range(min(batch, trials - done))]
+                    work = [(t.number, {p.key: _suggest(t, p) for p in space}) for t in asked]
+                    per_task = max(1, -(-len(work) // (2 * max(timing["workers"], 1))))
+                    chunks = [work[i : i + per_task] for i in range(0, len(work), per_task)]
+                    results: dict[int, dict] = {}
+
+                    def got(rows, results=results):
+                        results.update({r["number"]: r for r in rows})
+
+                    cluster.execute(
+                        client,
+                        evaluate_batch,
+                        problem,
+                        chunks,
+                        got,
+                        f"gpcemu-tune-{uuid.uuid4().hex[:8]}",
+                    )
+                    for t in asked:  # in trial order: the study does not depend on timing
+                        _tell(study, t, results[t.number])
+                    bar.update(len(asked))
+            finally:
+                bar.close()
+            timing["trials_s"] = time.perf_counter() - t0
+        info = _write(study, problem, space, base_params, tmp, out)
+        timing["total_s"] = time.perf_counter() - t_start
+        info["timing"] = timing
+        with open(os.path.join(tmp, "tune.json"), "w") as fh:
+            fh.write(dumps(info))
+    os.remove(jpath)
+    return info
+
+
+def _trials_table(study, space: list[Param], problem: Problem) -> pa.Table:
+    cols: dict[str, list] = {"number": [], "state": [], "feasible": [], "objective": []}
+    for p in space:
+        cols[p.key] = []
+    for c in CONSTRAINTS:
+        cols[c] = []
+    labels = [_label(c) for c in problem.conditions]
+    rep = [_label(c) for c in problem.report_conditions]
+    metric_cols = [
+        (f"{lab} {m}", i, m, "conditions")
+        for i, lab in enumerate(labels)
+        for m in ("itse", "settling_time_2pct_ms", "overshoot_pct", "code_peak")
+    ]
+    metric_cols += [
+        (f"report {lab} {m}", i, m, "report")
+        for i, lab in enumerate(rep)
+        for m in ("settling_time_2pct_ms", "rate_amplitude_dps")
+    ]
+    for name, *_ in metric_cols:
+        cols[name] = []
+    cols.update(error=[], worker=[], wall_s=[])
+    for t in study.trials:
+        cols["number"].append(t.number)
+        cols["state"].append(t.state.name)
+        cols["feasible"].append(_feasible(t))
+        cols["objective"].append(t.value)
+        for p in space:
+            cols[p.key].append(t.params.get(p.key))
+        cons = t.user_attrs.get("constraints") or [None] * len(CONSTRAINTS)
+        for c, v in zip(CONSTRAINTS, cons):
+            cols[c].append(v)
+        for name, i, m, part in metric_cols:
+            per = t.user_attrs.get(part) or []
+            cols[name].append(per[i][m] if i < len(per) and per[i][m] is not None else None)
+        for k in ("error", "worker", "wall_s"):
+            cols[k].append(t.user_attrs.get(k))
+    return pa.table(cols)
+
+
+def _label(cond: dict) -> str:
+    return ",".join(f"{k.split('.')[1]}={v}" for k, v in cond.items())
+
+
+def _write(study, problem: Problem, space, base_params: dict, tmp: str, out: str) -> dict:
+    trials = [t for t in study.trials if t.value is not None]
+    feasible = [t for t in trials if _feasible(t)]
+    if not trials:
+        raise ConfigError("no trial completed (allowed: a design that quantises)")
+    # the best feasible trial; with none, the one that violates the constraints least
+    best = (
+        min(feasible, key=lambda t: t.value)
+        if feasible
+        else min(trials, key=lambda t: sum(max(c, 0.0) for c in _constraints(t)))
+    )
+    first = study.trials[0]
+    best_params = {p.key: best.params[p.key] for p in space}
+    tuned = with_values(problem.base, best_params, source="the tuner")
+    base_obj = first.value
+    header = (
+        f"tuned by gpcemu tune: trial {best.number} of {len(study.trials)}, "
+        f"objective {best.value:.6g} against {base_obj:.6g} for the base parameters "
+        f"({best.value / base_obj:.3f} of it)"
+        + ("" if feasible else "\nNOT FEASIBLE: no trial met the constraints")
+    )
+    with open(os.path.join(tmp, "best.toml"), "w") as fh:
+        fh.write(dump_toml(tuned, header))
+    write_table(_trials_table(study, space, problem), os.path.join(tmp, "trials.parquet"))
+    plot_history(study.trials, _feasible, os.path.join(tmp, "history.png"))
+    plot_pareto(trials, _feasible, first, best, os.path.join(tmp, "pareto.png"))
+    rep = report(problem, first, best, base_params, best_params)
+    with open(os.path.join(tmp, "report.md"), "w") as fh:
+        fh.write(rep["markdown"])
+    return {
+        "out": out,
+        "trials": len(study.trials),
+        "feasible": len(feasible),
+        "best": {
+            "number": best.number,
+            "objective": best.value,
+            "params": best_params,
+            "feasible": bool(feasible),
+        },
+        "base": {"objective": base_obj, "params": base_params, "feasible": _feasible(first)},
+        "ratio": best.value / base_obj,
+        "best_conditions": best.user_attrs["conditions"],
+        "base_conditions": first.user_attrs.get("conditions"),
+        "paper": rep["experiments"],
+        "files": [
+            "best.toml",
+            "trials.parquet",
+            "history.png",
+            "pareto.png",
+            "report.md",
+            "tune.json",
+        ],
+    }
+
+
+def base_problem(
+    base: Config, objective, aggregate: str, max_overshoot: float, conditions
+) -> Problem:
+    """A :class:`Problem` with the nominal rocking and step runs for the Pareto plot."""
+    nominal = base.plant.inertia_factor
+    report_conditions = [
+        {"scenario.name": "step", "plant.inertia_factor": nominal},
+        {"scenario.name": "rocking", "plant.inertia_factor": nominal},
+    ]
+    return Problem(base, conditions, objective, aggregate, max_overshoot, report_conditions)
