@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from scipy.linalg import expm
 
 from emulator.gyro import GyroParams
@@ -48,6 +49,21 @@ def system(m: MotorParams, g: GyroParams) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
+@njit(
+    "void(float64[:, ::1], float64[:, ::1], float64[:, :, ::1], float64[:, :, ::1], int64, int64)",
+    cache=True,
+    nogil=True,
+)
+def _compose(phi1, gam1, phi, gam, n0, n1):
+    """``Phi[n+1] = Phi[1] Phi[n]``, ``Gamma[n+1] = Phi[1] Gamma[n] + Gamma[1]`` for
+    ``n = n0 .. n1-1``. Compiled, with ``np.dot`` (the BLAS ``dgemm`` that numpy's ``@``
+    calls too), so the tables are bit for bit those of the same loop in numpy, 7x faster
+    (a plain triple loop is faster still but rounds differently)."""
+    for n in range(n0, n1):
+        phi[n + 1] = np.dot(phi1, phi[n])
+        gam[n + 1] = np.dot(phi1, gam[n]) + gam1
+
+
 def tick_tables(
     a: np.ndarray, b: np.ndarray, tick_s: float, n_max: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -60,16 +76,16 @@ def tick_tables(
     m[:N_STATE, :N_STATE] = a
     m[:N_STATE, N_STATE:] = b
     e1 = expm(m * tick_s)
-    phi1, gam1 = e1[:N_STATE, :N_STATE], e1[:N_STATE, N_STATE:]
+    phi1 = np.ascontiguousarray(e1[:N_STATE, :N_STATE])
+    gam1 = np.ascontiguousarray(e1[:N_STATE, N_STATE:])
     phi = np.empty((n_max + 1, N_STATE, N_STATE))
     gam = np.empty((n_max + 1, N_STATE, N_INPUT))
     phi[0], gam[0] = np.eye(N_STATE), 0.0
-    for n in range(n_max):
-        if n > 0 and n % ANCHOR_TICKS == 0:  # re-anchor on the exact exponential
-            en = expm(m * tick_s * n)
-            phi[n], gam[n] = en[:N_STATE, :N_STATE], en[:N_STATE, N_STATE:]
-        phi[n + 1] = phi1 @ phi[n]
-        gam[n + 1] = phi1 @ gam[n] + gam1
+    for n0 in range(0, n_max, ANCHOR_TICKS):
+        if n0 > 0:  # re-anchor on the exact exponential
+            en = expm(m * tick_s * n0)
+            phi[n0], gam[n0] = en[:N_STATE, :N_STATE], en[:N_STATE, N_STATE:]
+        _compose(phi1, gam1, phi, gam, n0, min(n0 + ANCHOR_TICKS, n_max))
     en = expm(m * tick_s * n_max)
     err = np.abs(phi[n_max] - en[:N_STATE, :N_STATE]).max() / max(1.0, np.abs(en).max())
     assert err < 1e-9, f"tick tables drifted: {err:g}"

@@ -163,6 +163,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     b.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per loop run")
     b.add_argument("--repeats", type=int, default=5, help="runs per figure (best is kept)")
+    b.add_argument(
+        "--campaign-runs",
+        type=int,
+        default=200,
+        metavar="N",
+        help="1 s runs of the sweep-throughput figure (0: skip it)",
+    )
     b.add_argument("--out", metavar="DIR", default="out/bench", help="bench.json, bench.md here")
     b.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
@@ -514,7 +521,9 @@ def _cmd_bench(args) -> int:
     _check_out_dir(args.out)
     from host_tools.experiments.bench import bench_all, markdown
 
-    res = bench_all(args.seconds, args.repeats)
+    if not 0 <= args.campaign_runs <= 100_000:
+        raise UsageError(f"--campaign-runs {args.campaign_runs} (allowed: 0 to 100000)")
+    res = bench_all(args.seconds, args.repeats, campaign_runs=args.campaign_runs)
     md = markdown(res)
     with output_folder(args.out) as tmp:
         with open(os.path.join(tmp, "bench.json"), "w") as fh:

@@ -19,6 +19,8 @@ from firmware import layout as L
 from host_tools import build
 from host_tools.config import Config, resolve
 from host_tools.design.quantize import quantize
+from host_tools.experiments.bench_campaign import markdown as campaign_markdown
+from host_tools.experiments.bench_campaign import sweep_throughput
 from host_tools.handoff import cbuild, sil, targets
 from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
@@ -153,7 +155,11 @@ def avr_cycles() -> dict:
 
 
 def bench_all(
-    seconds: float = 20.0, repeats: int = 5, steps: int = 200_000, on_targets: bool = True
+    seconds: float = 20.0,
+    repeats: int = 5,
+    steps: int = 200_000,
+    on_targets: bool = True,
+    campaign_runs: int = 200,
 ) -> dict:
     """Every benchmark of ``gpcemu bench``: host times, cycle budgets (the C28x as a range,
     the method checked on the AVR when ``on_targets``), real-time factors."""
@@ -192,6 +198,11 @@ def bench_all(
         },
         "avr_cycles": avr_cycles() if on_targets else {"skipped": "not asked for"},
         "emulated_loop": bench_loops(seconds, repeats),
+        "campaign": (
+            sweep_throughput(campaign_runs, max(2, min(repeats, 3)))
+            if campaign_runs
+            else {"skipped": "not asked for"}
+        ),
     }
 
 
@@ -283,4 +294,6 @@ def markdown(res: dict) -> str:
             f"{1e3 * r['wall_s']:.2f} | {r['ns_per_control_period']:.0f} | "
             f"{r['realtime_factor']:.0f} |"
         )
+    if "runs" in res["campaign"]:
+        out += campaign_markdown(res["campaign"])
     return "\n".join(out) + "\n"

@@ -10,12 +10,12 @@ import pytest
 from scipy.linalg import expm
 from scipy.signal import lti, step
 
-from emulator.hw_plant import system, tick_tables
+from emulator.hw_plant import ANCHOR_TICKS, system, tick_tables
 from emulator.motor import derive_motor
 from emulator.pwm import duty
 from host_tools import build
 from host_tools.build import hardware
-from host_tools.config import resolve
+from host_tools.config import resolve, with_values
 from host_tools.design import model
 from host_tools.simulate import simulate
 from tests.emulator.open_loop import open_loop
@@ -48,6 +48,36 @@ def test_tick_tables_are_the_matrix_exponential():
         e = expm(m * 1e-8 * n)
         np.testing.assert_allclose(phi[n], e[:4, :4], rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(gam[n], e[:4, 4:], rtol=1e-9, atol=1e-15)
+
+
+def _numpy_tick_tables(a, b, tick_s, n_max):
+    """The obvious composition in numpy (the reference of the compiled one)."""
+    m = np.zeros((7, 7))
+    m[:4, :4], m[:4, 4:] = a, b
+    e1 = expm(m * tick_s)
+    phi = np.empty((n_max + 1, 4, 4))
+    gam = np.empty((n_max + 1, 4, 3))
+    phi[0], gam[0] = np.eye(4), 0.0
+    for n in range(n_max):
+        if n > 0 and n % ANCHOR_TICKS == 0:
+            en = expm(m * tick_s * n)
+            phi[n], gam[n] = en[:4, :4], en[:4, 4:]
+        phi[n + 1] = e1[:4, :4] @ phi[n]
+        gam[n + 1] = e1[:4, :4] @ gam[n] + e1[:4, 4:]
+    return phi, gam
+
+
+@pytest.mark.parametrize(
+    "sets",
+    [{}, {"plant.inertia_factor": 2.0}, {"gyro.bandwidth_hz": 0.0}, {"pwm.carrier_hz": 2000.0}],
+)
+def test_compiled_tick_tables_are_bit_for_bit_numpys(sets):
+    cfg = with_values(resolve(), sets)
+    hw = build.hardware(cfg)
+    a, b = system(hw.motor, hw.gyro)
+    args = (a, b, 1.0 / hw.pwm.clock_hz, hw.pwm.period_ticks)
+    for got, want in zip(tick_tables(*args), _numpy_tick_tables(*args)):
+        assert np.array_equal(got, want)
 
 
 def test_constant_code_gives_the_plant_gain():

@@ -17,7 +17,7 @@ from host_tools.simulate import simulate
 
 @pytest.mark.slow
 def test_bench_reports_every_figure():
-    res = bench_all(seconds=0.05, repeats=1, steps=2000, on_targets=False)
+    res = bench_all(seconds=0.05, repeats=1, steps=2000, on_targets=False, campaign_runs=16)
     assert [r["preset"] for r in res["host_step"]] == ["conventional", "eps1.7", "proposed"]
     for r in res["host_step"]:
         assert r["numba_ns_per_step"] > 0 and r["c_ns_per_step"] > 0
@@ -30,14 +30,29 @@ def test_bench_reports_every_figure():
         assert r["step_cycles"] == step and r["cycles"] == step + r["isr_overhead_cycles"]
     assert all(v["source"] for v in res["cost_model"].values())
     assert {r["controller"] for r in res["emulated_loop"]} == {"fixed", "float"}
+    c = res["campaign"]
+    assert c["runs"] == 16 and c["workers_2"]["s_per_run"]["min"] > 0
+    assert c["speedup_2_over_1"]["min_of_walls"] > 0
     md = markdown(res)
+    assert "## Campaign throughput" in md
     assert md.count("| proposed |") == 2 * len(HORIZONS) + 1  # host row, budget and range
     json.dumps(res)
 
 
 @pytest.mark.slow
 def test_cli_bench_writes_json_and_markdown(cli, tmp_path):
-    r = cli("bench", "--seconds", "0.05", "--repeats", "1", "--out", str(tmp_path), "--json")
+    r = cli(
+        "bench",
+        "--seconds",
+        "0.05",
+        "--repeats",
+        "1",
+        "--campaign-runs",
+        "0",
+        "--out",
+        str(tmp_path),
+        "--json",
+    )
     assert r.returncode == 0, r.stderr
     res = json.loads(r.stdout)
     assert json.loads((tmp_path / "bench.json").read_text()) == res
