@@ -19,7 +19,13 @@ from emulator.scenarios import SCENARIOS
 from host_tools import strict_json
 from host_tools.config import PLANTS, PRESETS, ConfigError, resolve, with_values
 from host_tools.errors import ToolError
-from host_tools.outputs import check_writable, output_folder
+from host_tools.outputs import (
+    Terminated,
+    check_writable,
+    forget_signals,
+    on_signal,
+    output_folder,
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -643,20 +649,17 @@ def _cmd_sil(args) -> int:
     return 0 if res["mismatches"] == 0 else 1
 
 
-class _Terminated(BaseException):
-    """SIGTERM, raised where the command is, so that its outputs unwind like on Ctrl-C."""
-
-
-def _on_sigterm(signum, frame):
-    raise _Terminated
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``gpcemu`` console script. Ctrl-C and SIGTERM end the command
     with one line and exit 130 or 143; outputs written so far are discarded, the previous
     ones kept (:mod:`host_tools.outputs`)."""
     in_main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None
+    forget_signals()
+    previous = (
+        (signal.signal(signal.SIGTERM, on_signal), signal.signal(signal.SIGINT, on_signal))
+        if in_main
+        else None
+    )
     try:
         args = _parser().parse_args(argv)
         return {
@@ -682,12 +685,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("gpcemu: interrupted", file=sys.stderr)
         return 130
-    except _Terminated:
+    except Terminated:
         print("gpcemu: interrupted (terminated)", file=sys.stderr)
         return 143
     finally:
-        if in_main:
-            signal.signal(signal.SIGTERM, previous)
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous[0])
+            signal.signal(signal.SIGINT, previous[1])
 
 
 if __name__ == "__main__":

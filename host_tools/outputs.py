@@ -23,6 +23,7 @@ import contextlib
 import fcntl
 import os
 import shutil
+import signal
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -32,6 +33,32 @@ from host_tools.config import ConfigError
 
 class OutputError(ConfigError):
     """An output folder that cannot be written now (one-line message)."""
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the command is, so that its outputs unwind like on Ctrl-C."""
+
+
+_signalled: list[int] = []
+
+
+def on_signal(signum, frame):
+    """The CLI's handler of SIGINT and SIGTERM: remember the signal, then raise where the
+    program is. Python swallows an exception raised inside a finaliser or a weakref
+    callback ("Exception ignored in ..."); the memory makes :func:`output_folder` refuse
+    to put the output in place all the same."""
+    _signalled.append(signum)
+    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
+
+
+def forget_signals() -> None:
+    """Start a command with no signal remembered."""
+    _signalled.clear()
+
+
+def _raise_if_signalled() -> None:
+    if _signalled:
+        raise KeyboardInterrupt if _signalled[0] == signal.SIGINT else Terminated
 
 
 def check_writable(target: str | os.PathLike) -> None:
@@ -67,6 +94,7 @@ def output_folder(target: str | os.PathLike) -> Iterator[str]:
         tmp = Path(tempfile.mkdtemp(prefix=f".{t.name}.new-", dir=t.parent))
         try:
             yield str(tmp)
+            _raise_if_signalled()  # a signal whose exception Python swallowed
             mask = os.umask(0)
             os.umask(mask)
             os.chmod(tmp, 0o777 & ~mask)
