@@ -16,6 +16,8 @@ floating point; ``tests/firmware/test_gpc_step_ir.py`` proves it from the compil
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 from numba import njit
 
@@ -32,13 +34,10 @@ def _narrow(x, n):
     return y, n + (y != x)
 
 
-@njit(STEP_SIGNATURE, cache=True, nogil=True)
-def gpc_step(st, prm, rate_meas, rate_ref):
-    """One control period: measured rate and set-point in QY; returns the integer code."""
-    p = prm[L.PRM_P]
-    na1 = prm[L.PRM_NA1]
-    nb = prm[L.PRM_NB]
-    mode = prm[L.PRM_MODE]
+@njit(inline="always", cache=True, nogil=True)
+def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
+    """The step itself, inlined where it is called: by :func:`gpc_step` with the shape
+    read from ``prm``, by a shaped step with the shape as constants, by the loops."""
     y_max = np.int64(prm[L.PRM_RATE_MAX])
     e_max = np.int64(prm[L.PRM_E_MAX])
     y = sat(np.int64(rate_meas), y_max, -y_max)
@@ -112,3 +111,37 @@ def gpc_step(st, prm, rate_meas, rate_ref):
     st[L.ST_PRED] = pred
     st[L.ST_OVF] += ovf
     return np.int32(round_to_int(u, prm[L.PRM_SH_CODE]))
+
+
+@njit(STEP_SIGNATURE, cache=True, nogil=True)
+def gpc_step(st, prm, rate_meas, rate_ref):
+    """One control period: measured rate and set-point in QY; returns the integer code.
+    The shape (horizon, orders, correction mode) is read from ``prm``."""
+    return step_body(
+        st, prm, rate_meas, rate_ref, prm[L.PRM_P], prm[L.PRM_NA1], prm[L.PRM_NB], prm[L.PRM_MODE]
+    )
+
+
+@cache
+def shaped_step(p: int, na1: int, nb: int, mode: int):
+    """The step compiled for one shape: ``p``, ``na1`` (na + 1), ``nb`` and ``mode`` are
+    compile-time constants, so the row loops unroll; the parameters stay data, so one
+    compiled step serves every tuning of its shape. Same signature and result as
+    :func:`gpc_step` on a ``prm`` of that shape (the caller's to ensure:
+    :func:`step_for`). Cached on disk per shape like every kernel."""
+    if not (1 <= p <= L.P_MAX and 1 <= na1 <= L.NA1_MAX and 0 <= nb <= L.NB_MAX):
+        raise ValueError(f"step shape p={p}, na1={na1}, nb={nb} (allowed: within the layout)")
+    P, NA1, NB, MODE = p, na1, nb, mode
+
+    @njit(STEP_SIGNATURE, cache=True, nogil=True)
+    def gpc_step_shaped(st, prm, rate_meas, rate_ref):
+        return step_body(st, prm, rate_meas, rate_ref, P, NA1, NB, MODE)
+
+    return gpc_step_shaped
+
+
+def step_for(prm: np.ndarray):
+    """The shaped step of a parameter array's shape."""
+    return shaped_step(
+        int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]), int(prm[L.PRM_MODE])
+    )

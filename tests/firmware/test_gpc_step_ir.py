@@ -7,7 +7,7 @@ import re
 import pytest
 from numba import njit
 
-from firmware.gpc_step import STEP_SIGNATURE, gpc_step
+from firmware.gpc_step import STEP_SIGNATURE, gpc_step, shaped_step
 
 FORBIDDEN_FLOAT = re.compile(
     r"\b(fadd|fsub|fmul|fdiv|frem|fneg|fcmp|fptosi|fptoui|sitofp|uitofp|"
@@ -19,13 +19,16 @@ FORBIDDEN_ALLOC = re.compile(
 )
 
 
-@pytest.fixture(scope="module")
-def step_ir() -> str:
-    """The IR of the step's own function (not the CPython wrapper Numba adds).
+SHAPES = [(6, 3, 2, 2), (6, 3, 2, 0), (6, 3, 2, 1), (1, 3, 2, 2), (16, 3, 2, 2), (6, 3, 1, 2)]
+"""The shapes of the presets and of the horizons and orders the bench and tests use."""
+
+
+def function_ir(dispatcher, mangled_start: str) -> str:
+    """The IR of a step's own function (not the CPython wrapper Numba adds).
 
     The cached dispatcher cannot be inspected, so the same Python function is compiled
     once more with the same signature and options, without the cache."""
-    fresh = njit(STEP_SIGNATURE, nogil=True)(gpc_step.py_func)
+    fresh = njit(STEP_SIGNATURE, nogil=True)(dispatcher.py_func)
     module = fresh.inspect_llvm(fresh.signatures[0])
     funcs = re.split(r"\n(?=define )", module)
     named = [
@@ -33,9 +36,19 @@ def step_ir() -> str:
         for f in funcs
         if f.startswith("define")
     ]
-    body = [f for name, f in named if name.startswith("_ZN8firmware8gpc_step8gpc_step")]
+    body = [f for name, f in named if name.startswith(mangled_start)]
     assert len(body) == 1, [name for name, _ in named]
     return body[0]
+
+
+@pytest.fixture(scope="module", params=["generic", *SHAPES], ids=str)
+def step_ir(request) -> str:
+    """The generic step's IR, and each shaped step's."""
+    if request.param == "generic":
+        return function_ir(gpc_step, "_ZN8firmware8gpc_step8gpc_step")
+    ir = function_ir(shaped_step(*request.param), "_ZN8firmware8gpc_step11shaped_step")
+    assert "gpc_step_shaped" in ir.split("\n")[0]
+    return ir
 
 
 def test_no_floating_point(step_ir):
