@@ -8,6 +8,7 @@ counted.
 
 from __future__ import annotations
 
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -69,26 +70,46 @@ def bench_loops(seconds: float = 20.0, repeats: int = 5) -> list[dict]:
 
 
 def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5) -> dict:
-    """Host time per step of the Numba firmware and of the generated C (-O2), measured
-    side by side on the same inputs, alternating, best of ``repeats`` each."""
+    """Host time per step, measured side by side on the same inputs, alternating: the
+    Numba step compiled for its shape and inlined in its loop, the generic Numba step
+    (shape read at run time) called from its loop, and the generated C (-O2; its shape
+    compiled in). Min and median of ``repeats`` each, after a warm-up round; every
+    variant's codes are checked equal."""
     cs = cbuild.build(qz)
+    prm = qz.prm
+    shaped = sil.shaped_run(
+        int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]), int(prm[L.PRM_MODE])
+    )
     n = meas.size
-    code, pred = np.zeros(n, np.int32), np.zeros(n, np.int32)
-    best_numba = best_c = float("inf")
+    codes = {k: np.zeros(n, np.int32) for k in ("shaped", "generic")}
+    pred = np.zeros(n, np.int32)
+    t: dict[str, list[float]] = {"shaped": [], "generic": [], "c": []}
     for i in range(repeats + 1):
-        qst = np.zeros(L.ST_SIZE, dtype=np.int32)
         t0 = time.perf_counter()
-        sil.numba_run(qst, qz.prm, meas, ref, code, pred)
+        shaped(np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["shaped"], pred)
         t1 = time.perf_counter()
-        cs.run(cs.new_state(), meas, ref)
+        sil.numba_run(np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["generic"], pred)
         t2 = time.perf_counter()
+        code_c, _ = cs.run(cs.new_state(), meas, ref)
+        t3 = time.perf_counter()
         if i > 0:  # the first round is the warm-up
-            best_numba, best_c = min(best_numba, t1 - t0), min(best_c, t2 - t1)
+            t["shaped"].append(t1 - t0)
+            t["generic"].append(t2 - t1)
+            t["c"].append(t3 - t2)
+    if not (np.array_equal(codes["shaped"], code_c) and np.array_equal(codes["generic"], code_c)):
+        raise RuntimeError("the bench's step variants disagree")
+    ns = {k: [1e9 * x / n for x in v] for k, v in t.items()}
     return {
         "steps": n,
-        "numba_ns_per_step": best_numba / n * 1e9,
-        "c_ns_per_step": best_c / n * 1e9,
-        "numba_over_c": best_numba / best_c,
+        "numba_ns_per_step": min(ns["shaped"]),
+        "numba_ns_per_step_median": statistics.median(ns["shaped"]),
+        "numba_generic_ns_per_step": min(ns["generic"]),
+        "numba_generic_ns_per_step_median": statistics.median(ns["generic"]),
+        "c_ns_per_step": min(ns["c"]),
+        "c_ns_per_step_median": statistics.median(ns["c"]),
+        "numba_over_c": min(ns["shaped"]) / min(ns["c"]),
+        "numba_over_c_median": statistics.median(ns["shaped"]) / statistics.median(ns["c"]),
+        "numba_generic_over_c": min(ns["generic"]) / min(ns["c"]),
     }
 
 
@@ -213,13 +234,19 @@ def markdown(res: dict) -> str:
         "",
         "## Host time per step (same inputs, side by side)",
         "",
-        "| preset | steps | Numba ns/step | C -O2 ns/step | Numba / C |",
-        "|---|---|---|---|---|",
+        "Min / median of the repeats, ns per step. Numba shaped: the step compiled for its"
+        " shape, inlined in its loop; generic: the shape read at run time, called.",
+        "",
+        "| preset | steps | Numba shaped | Numba generic | C -O2 | shaped / C | generic / C |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in res["host_step"]:
         out.append(
-            f"| {r['preset']} | {r['steps']} | {r['numba_ns_per_step']:.1f} | "
-            f"{r['c_ns_per_step']:.1f} | {r['numba_over_c']:.2f} |"
+            f"| {r['preset']} | {r['steps']} | {r['numba_ns_per_step']:.1f} / "
+            f"{r['numba_ns_per_step_median']:.1f} | {r['numba_generic_ns_per_step']:.1f} / "
+            f"{r['numba_generic_ns_per_step_median']:.1f} | {r['c_ns_per_step']:.1f} / "
+            f"{r['c_ns_per_step_median']:.1f} | {r['numba_over_c']:.3f} | "
+            f"{r['numba_generic_over_c']:.2f} |"
         )
     out += [
         "",

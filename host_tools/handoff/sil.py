@@ -8,6 +8,8 @@ state word is compared (MathWorks' SIL criterion for fixed-point code: tolerance
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 from numba import njit
 
@@ -15,7 +17,7 @@ from emulator.hardware import run as run_hw
 from emulator.ideal_loop import IdealTraces, run_ideal
 from emulator.ideal_plant import zoh_matrices
 from firmware import layout as L
-from firmware.gpc_step import gpc_step
+from firmware.gpc_step import gpc_step, step_body
 from host_tools import build
 from host_tools.config import Config
 from host_tools.design.model import plant_tf
@@ -60,6 +62,22 @@ def numba_run(qst, qprm, meas, ref, code, pred):
     for i in range(meas.size):
         code[i] = gpc_step(qst, qprm, meas[i], ref[i])
         pred[i] = qst[L.ST_PRED]
+
+
+@cache
+def shaped_run(p: int, na1: int, nb: int, mode: int):
+    """:func:`numba_run` with the step of one shape inlined (shape as compile-time
+    constants, :func:`firmware.gpc_step.shaped_step`): what a loop that knows its shape
+    runs, the fair partner of the generated C, whose shape is compiled in too."""
+    P, NA1, NB, MODE = p, na1, nb, mode
+
+    @njit(cache=True, nogil=True)
+    def run(qst, qprm, meas, ref, code, pred):
+        for i in range(meas.size):
+            code[i] = step_body(qst, qprm, meas[i], ref[i], P, NA1, NB, MODE)
+            pred[i] = qst[L.ST_PRED]
+
+    return run
 
 
 @njit(cache=True, nogil=True)
