@@ -56,7 +56,8 @@ def control(kind, fst, fprm, qst, qprm, rate_frac, y_dps, sp_dps, sil, n):
     starts: a field read from the tuple inside the loop costs a reference count.
 
     ``sil`` is None, or (FIXED only) the tuple of :func:`sil_step`: the C step then
-    computes the code, the Numba step beside it."""
+    computes the code, the Numba step beside it. Both steps are inlined (a call would
+    take a reference count of each array per period)."""
     if kind == FLOAT:
         code = gpc_step_f64(fst, fprm, y_dps, sp_dps)
         return code, fst[L.ST_PRED], fst[L.ST_CORR]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -19,6 +19,7 @@ from emulator.hw_loop import (
     run_emulated,
 )
 from emulator.hw_plant import system, tick_tables
+from emulator.hw_segments import PeriodTables, period_tables
 from emulator.motor import MotorParams
 from emulator.pwm import LOAD_MODES, MODULATIONS, PwmSetup
 
@@ -37,8 +38,9 @@ class Hardware:
     friction_substep_ticks: int = 100
     control_hz: float = 1000.0
 
-    def loop_params(self, window: tuple[int, int] = (0, 0)) -> LoopParams:
-        """The compiled loop's view; ``window`` = carrier periods recorded per segment."""
+    def loop_params(self, window: tuple[int, int] = (0, 0), tabulate: bool = True) -> LoopParams:
+        """The compiled loop's view; ``window`` = carrier periods recorded per segment;
+        ``tabulate`` False derives every period's segments (the reference of the tables)."""
         p, g, m = self.pwm, self.gyro, self.motor
         return LoopParams(
             tbprd=p.tbprd,
@@ -61,12 +63,40 @@ class Hardware:
             bias_dps=g.bias_dps,
             lsb_dps=g.lsb_dps,
             tick_s=1.0 / p.clock_hz,
+            tabulate=tabulate,
         )
 
 
-@lru_cache(maxsize=8)
-def _tables(motor: MotorParams, gyro: GyroParams, tick_s: float, n: int):
-    return tick_tables(*system(motor, gyro), tick_s, n)
+@lru_cache(maxsize=4)
+def _tick_tables(motor: MotorParams, bandwidth_hz: float, damping: float, tick_s: float, n: int):
+    """The tick tables of a plant: keyed on what they depend on (not, say, the gyro's
+    noise or seed, so that a campaign over seeds builds them once)."""
+    gyro = GyroParams(bandwidth_hz, damping, 0.0, 0.0, 0.0, 0.0, 0)
+    phi, gam = tick_tables(*system(motor, gyro), tick_s, n)
+    phi.flags.writeable = gam.flags.writeable = False  # shared between runs
+    return phi, gam
+
+
+def _for_tables(hw: Hardware) -> Hardware:
+    """``hw`` with what the tables do not depend on set to a fixed value (the key of
+    :func:`_period_tables`): the gyro's noise, bias, quantisation, sample instant and
+    seed, the write latency."""
+    g = hw.gyro
+    return replace(
+        hw, gyro=GyroParams(g.bandwidth_hz, g.damping, 0.0, 0.0, 0.0, 0.0, 0), latency_s=0.0
+    )
+
+
+@lru_cache(maxsize=4)
+def _period_tables(hw: Hardware) -> tuple[np.ndarray, np.ndarray, PeriodTables]:
+    p = hw.pwm
+    phi, gam = _tick_tables(
+        hw.motor, hw.gyro.bandwidth_hz, hw.gyro.damping, 1.0 / p.clock_hz, p.period_ticks
+    )
+    tabs = period_tables(hw.loop_params(), phi, gam)
+    for a in tabs:
+        a.flags.writeable = False
+    return phi, gam, tabs
 
 
 @dataclass
@@ -85,9 +115,9 @@ class HwSession:
     def __init__(self, hw: Hardware, ctrl: Controller, window: tuple[int, int] = (0, 0), sil=None):
         p = hw.pwm
         self.hw, self.ctrl, self.sil = hw, ctrl, sil
-        self.phi, self.gam = _tables(hw.motor, hw.gyro, 1.0 / p.clock_hz, p.period_ticks)
+        self.phi, self.gam, self.tabs = _period_tables(_for_tables(hw))
         self.prm = hw.loop_params(window)
-        self.state = LoopState.new(p.tbprd, p.cmpa(0))
+        self.state = LoopState.new(p.cmpa(0))
         self.win = np.zeros((max(1, (window[1] - window[0]) * WINDOW_ROWS_PER_PERIOD), 5))
         self.sigma = noise_sigma_dps(hw.gyro.arw_deg_rth, hw.control_hz)
         self.rng = np.random.RandomState(hw.gyro.seed)
@@ -104,6 +134,7 @@ class HwSession:
             self.prm,
             self.phi,
             self.gam,
+            self.tabs,
             self.ctrl,
             self.state,
             np.ascontiguousarray(sp, dtype=np.float64),

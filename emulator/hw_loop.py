@@ -11,13 +11,19 @@ holds ``K`` carrier periods of ``2 TBPRD`` ticks. In each:
 * at the gyro's sample instant (``sample_ticks`` after the ISR starts) the ISR reads
   the gyro, runs the controller and writes the code to the FPGA ``latency_ticks`` later.
 
-A carrier period with one compare value, no dead band, no Coulomb friction and no
-instant inside it is one affine map ``x <- Phi(P) x + v(CMPA) + Gamma(P) [0, M_d, base]``
-with ``v`` tabulated per compare value on first use: that is the fast path; every other
-period is advanced segment by segment (the exact same arithmetic, split finer).
+A carrier period with one compare value and no instant inside it takes one of two
+tabulated paths (:mod:`emulator.hw_segments`): without a dead band or Coulomb friction it
+is one affine map ``x <- Phi(P) x + v(CMPA) + Gamma(P) [0, 0, base]``; with a dead band
+its segments are read from the table of its compare value and stepped (the same
+arithmetic as deriving them). Every other period (a sample or a write inside it, a
+recorded one, friction) is advanced segment by segment.
 
-The loop carries its state in a :class:`LoopState`, so a long run can be advanced in
-consecutive calls on consecutive slices of its inputs with the same result.
+The compiled loop keeps the plant state in registers, the controller's step inlined, and
+every array it touches unpacked from its named tuples once per call, so that no
+reference count is taken per period or per ISR (``tests/emulator/test_hw_loop_ir.py``
+proves it from the compiled code). It carries its state in a :class:`LoopState`, so a
+long run can be advanced in consecutive calls on consecutive slices of its inputs with
+the same result.
 """
 
 from __future__ import annotations
@@ -27,10 +33,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from emulator.controller import control
-from emulator.pwm import BIPOLAR, LEG_HIGH, LEG_LOW, LOAD_ZERO_PERIOD, cmpa_of, legs
+from emulator.controller import FIXED, FLOAT, sil_step, to_rate_word
+from emulator.hw_segments import advance, affine, bridge_volts, load_torque
+from emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
+from firmware import layout as L
+from firmware.gpc_step import gpc_step
+from firmware.gpc_step_f64 import gpc_step_f64
 
-R2D = 57.29577951308232
+R2D = 57.29577951308232  # as emulator.hw_segments.R2D
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
 WINDOW_ROWS_PER_PERIOD = 12  # at most 10 segments a period: unipolar, dead band, a sample split
 
@@ -58,6 +68,7 @@ class LoopParams(NamedTuple):
     bias_dps: float
     lsb_dps: float  # 0: no quantisation
     tick_s: float
+    tabulate: bool = True  # whole periods from the segment tables (False: derive them)
 
 
 class HwTraces(NamedTuple):
@@ -99,17 +110,13 @@ class LoopState(NamedTuple):
 
     x: np.ndarray  # float64[4]: current A, motor rate rad/s, gyro g deg/s, g' deg/s^2
     regs: np.ndarray  # int64[6]: REG_* below
-    vtab: np.ndarray  # float64[tbprd + 1, 4]: v(CMPA) of the fast path
-    vdone: np.ndarray  # bool[tbprd + 1]: which rows of vtab are filled
     y_last: np.ndarray  # float64[1]: the gyro's last output (what a dropout holds)
 
     @classmethod
-    def new(cls, tbprd: int, cmpa_zero: int) -> LoopState:
+    def new(cls, cmpa_zero: int) -> LoopState:
         regs = np.zeros(N_REGS, dtype=np.int64)
         regs[REG_ACTIVE] = regs[REG_SHADOW] = cmpa_zero
-        return cls(
-            np.zeros(4), regs, np.zeros((tbprd + 1, 4)), np.zeros(tbprd + 1, np.bool_), np.zeros(1)
-        )
+        return cls(np.zeros(4), regs, np.zeros(1))
 
 
 REG_ACTIVE, REG_SHADOW, REG_PENDING, REG_T_WRITE, REG_ROWS, REG_PERIOD = range(6)
@@ -118,191 +125,16 @@ control periods run so far."""
 N_REGS = 6
 
 
-@njit(inline="always", cache=True, nogil=True)
-def _leg_volts(state, i_out, vbus):
-    if state == LEG_HIGH:
-        return vbus
-    if state == LEG_LOW:
-        return 0.0
-    if i_out > 0.0:  # dead time: the freewheeling diode decides
-        return 0.0
-    if i_out < 0.0:
-        return vbus
-    return 0.5 * vbus
-
-
-@njit(inline="always", cache=True, nogil=True)
-def _bridge_volts(tau, cu, cd, prm, i, vbus):
-    sa, sb = legs(tau, cu, cd, prm.tbprd, prm.dead_band_ticks, prm.modulation)
-    return _leg_volts(sa, i, vbus) - _leg_volts(sb, -i, vbus)
-
-
-@njit(inline="always", cache=True, nogil=True)
-def _affine(x, phi, gam, m, volts, tl, base):
-    """``x <- Phi(m) x + Gamma(m) [volts, tl, base]`` (tables indexed in place, no views)."""
-    x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
-    for r in range(4):
-        x[r] = (
-            phi[m, r, 0] * x0
-            + phi[m, r, 1] * x1
-            + phi[m, r, 2] * x2
-            + phi[m, r, 3] * x3
-            + gam[m, r, 0] * volts
-            + gam[m, r, 1] * tl
-            + gam[m, r, 2] * base
-        )
-
-
-@njit(inline="always", cache=True, nogil=True)
-def _advance(x, a, b, cu, cd, prm, phi, gam, tc, md, base, marks, win, nrec, t0, rec, vbus):
-    """Advance ``x`` over ticks ``[a, b)`` of a carrier period, segment by segment.
-
-    ``marks`` is scratch space. With ``rec`` the state is recorded at every segment
-    start into ``win`` (columns :data:`WINDOW_COLUMNS`) from row ``nrec``; returns the
-    new row count."""
-    tb = prm.tbprd
-    db = prm.dead_band_ticks
-    n = 0
-    marks[n] = a
-    n += 1
-    marks[n] = b
-    n += 1
-    edges = (
-        cu,
-        cu + db,
-        2 * tb - cd,
-        2 * tb - cd + db,  # leg A (and B if bipolar)
-        tb - cu,
-        tb - cu + db,
-        tb + cd,
-        tb + cd + db,
-    )  # leg B, unipolar
-    n_edges = 8 if prm.modulation != BIPOLAR else 4
-    for q in range(n_edges):
-        e = edges[q]
-        if a < e < b and (db > 0 or q % 2 == 0):
-            marks[n] = e
-            n += 1
-    for i in range(1, n):  # insertion sort
-        v = marks[i]
-        j = i - 1
-        while j >= 0 and marks[j] > v:
-            marks[j + 1] = marks[j]
-            j -= 1
-        marks[j + 1] = v
-    sub = prm.friction_substep_ticks if tc != 0.0 else 2 * tb
-    for s in range(n - 1):
-        s0, s1 = marks[s], marks[s + 1]
-        if s1 <= s0:
-            continue
-        volts = _bridge_volts(s0, cu, cd, prm, x[0], vbus)
-        if rec and nrec < win.shape[0]:  # never past the window's rows
-            win[nrec, 0] = (t0 + s0) * prm.tick_s
-            win[nrec, 1] = volts
-            win[nrec, 2] = x[0]
-            win[nrec, 3] = x[1] * R2D
-            win[nrec, 4] = (tb - cu) / tb
-            nrec += 1
-        t = s0
-        while t < s1:
-            m = min(sub, s1 - t)
-            tl = md + (tc if x[1] > 0.0 else -tc if x[1] < 0.0 else 0.0)
-            _affine(x, phi, gam, m, volts, tl, base)
-            t += m
-    return nrec
-
-
 @njit(cache=True, nogil=True)
-def _period_vector(c, prm, phi, gam, marks, vvec, win):
-    """``v(CMPA)``: the voltage part of one whole period's map, from a zero state."""
-    for r in range(4):
-        vvec[r] = 0.0
-    _advance(
-        vvec,
-        0,
-        2 * prm.tbprd,
-        c,
-        c,
-        prm,
-        phi,
-        gam,
-        0.0,
-        0.0,
-        0.0,
-        marks,
-        win,
-        0,
-        0,
-        False,
-        prm.bus_v,
-    )
-
-
-@njit(inline="always", cache=True, nogil=True)
-def _isr(
-    n,
-    n_global,
-    x,
-    base,
-    prm,
-    kind,
-    fst,
-    fprm,
-    qst,
-    qprm,
-    rate_frac,
-    sp,
-    noise,
-    faults,
-    y_last,
-    meas_dps,
-    inertial_dps,
-    plant_dps,
-    current_a,
-    code_out,
-    pred_dps,
-    corr_dps,
-    sil,
-):
-    """The ISR at sample ``n``: read the gyro, run the controller, return the code.
-    The controller's and the traces' arrays come unpacked (the loop unpacks the named
-    tuples once: a field read from a tuple inside the loop costs a reference count)."""
-    inertial = x[1] * R2D + base
-    g = x[2] if prm.gyro_filter else inertial
-    y = g + prm.bias_dps
-    if noise.size > 0:
-        y += noise[n]
-    if prm.lsb_dps > 0.0:
-        y = prm.lsb_dps * np.floor(y / prm.lsb_dps + 0.5)
-    if faults.gyro_mode.size > 0:
-        mode = faults.gyro_mode[n]
-        if mode == GYRO_HOLD:
-            y = y_last[0]
-        elif mode == GYRO_REPLACE:
-            y = faults.gyro_value[n]
-        elif mode == GYRO_ADD:
-            y += faults.gyro_value[n]
-        y_last[0] = y
-    c, pred, corr = control(kind, fst, fprm, qst, qprm, rate_frac, y, sp[n], sil, n_global)
-    code = int(c)
-    meas_dps[n] = y
-    inertial_dps[n] = inertial
-    plant_dps[n] = x[1] * R2D
-    current_a[n] = x[0]
-    code_out[n] = code
-    pred_dps[n] = pred
-    corr_dps[n] = corr
-    return code
-
-
-@njit(cache=True, nogil=True)
-def run_emulated(prm, phi, gam, ctrl, st, sp, base_carrier, noise, faults, out, win, sil):
+def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults, out, win, sil):
     """Run ``len(sp)`` control periods from state ``st``, writing ``out`` and ``win``.
 
-    ``prm`` a :class:`LoopParams`; ``phi``, ``gam`` the tick tables; ``ctrl`` an
+    ``prm`` a :class:`LoopParams`; ``phi``, ``gam`` the tick tables; ``tabs`` their
+    :class:`emulator.hw_segments.PeriodTables`; ``ctrl`` an
     :class:`emulator.controller.Controller`; ``st`` a :class:`LoopState`, advanced in
-    place; ``base_carrier`` one base rate per carrier period; ``noise`` the gyro's noise
-    per control period (empty: none); ``sil`` as in :func:`emulator.controller.control`.
+    place; ``base_carrier`` one base rate per carrier period (empty: the base is still);
+    ``noise`` the gyro's noise per control period (empty: none); ``faults`` a
+    :class:`Faults`; ``sil`` as in :func:`emulator.controller.control`.
     """
     tb = prm.tbprd
     per = 2 * tb
@@ -310,39 +142,52 @@ def run_emulated(prm, phi, gam, ctrl, st, sp, base_carrier, noise, faults, out, 
     ctrl_ticks = per * k_per
     ks, s_in = prm.sample_ticks // per, prm.sample_ticks % per
     tc, md = prm.coulomb_nm, prm.disturbance_nm
-    fast_ok = prm.dead_band_ticks == 0 and tc == 0.0
+    one_map = prm.dead_band_ticks == 0 and tc == 0.0  # a whole period as one affine map
     zero_period = prm.load == LOAD_ZERO_PERIOD
-    x, regs, vtab, vdone, y_last = st
-    with_faults = faults.gyro_mode.size > 0
+    x, regs, y_last = st
+    gyro_mode, gyro_value, skip_write, bus_v = faults
+    with_faults = gyro_mode.size > 0
+    seg_n, seg_m, seg_legs, vtab = tabs
     kind, fst, fprm, qst, qprm, rate_frac = ctrl
+    scale = float(1 << rate_frac)
     meas_dps, inertial_dps, plant_dps, current_a, code_out, pred_dps, corr_dps = out
+    moving_base = base_carrier.size > 0
+    recording = prm.win_end > prm.win_start
     marks = np.zeros(16, dtype=np.int64)
-    pm = phi[per].copy()  # one whole period's map
-    gb = gam[per, :, 2].copy()  # its base-rate column
+    # one whole period's map and its base-rate column, held in registers
+    p00, p01, p02, p03 = phi[per, 0, 0], phi[per, 0, 1], phi[per, 0, 2], phi[per, 0, 3]
+    p10, p11, p12, p13 = phi[per, 1, 0], phi[per, 1, 1], phi[per, 1, 2], phi[per, 1, 3]
+    p20, p21, p22, p23 = phi[per, 2, 0], phi[per, 2, 1], phi[per, 2, 2], phi[per, 2, 3]
+    p30, p31, p32, p33 = phi[per, 3, 0], phi[per, 3, 1], phi[per, 3, 2], phi[per, 3, 3]
+    g0, g1, g2, g3 = gam[per, 0, 2], gam[per, 1, 2], gam[per, 2, 2], gam[per, 3, 2]
+    x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
     active, shadow = regs[REG_ACTIVE], regs[REG_SHADOW]
     pending, t_write = regs[REG_PENDING] != 0, regs[REG_T_WRITE]
     nrec = regs[REG_ROWS]
     n0 = regs[REG_PERIOD]
     for n in range(sp.size):
         t_ms = (n0 + n) * ctrl_ticks
-        vbus = faults.bus_v[n] if with_faults else prm.bus_v
+        vbus = bus_v[n] if with_faults else prm.bus_v
         sagged = vbus != prm.bus_v
         for k in range(k_per):
             ps = t_ms + k * per
             pidx = n * k_per + k
-            base = base_carrier[pidx]
+            base = base_carrier[pidx] if moving_base else 0.0
             if pending and t_write < ps:
                 active = shadow
                 pending = False
-            rec = prm.win_start <= (n0 * k_per + pidx) < prm.win_end
+            rec = recording and prm.win_start <= (n0 * k_per + pidx) < prm.win_end
             cu = active
             mid = zero_period and pending and t_write < ps + tb
             cd = shadow if mid else active
             a = 0
-            if k == ks:
+            if k == ks:  # the ISR: sample, control, write
                 if s_in > 0:
-                    nrec = _advance(
-                        x,
+                    x0, x1, x2, x3, nrec = advance(
+                        x0,
+                        x1,
+                        x2,
+                        x3,
                         0,
                         s_in,
                         cu,
@@ -360,32 +205,44 @@ def run_emulated(prm, phi, gam, ctrl, st, sp, base_carrier, noise, faults, out, 
                         rec,
                         vbus,
                     )
-                code = _isr(
-                    n,
-                    n0 + n,
-                    x,
-                    base,
-                    prm,
-                    kind,
-                    fst,
-                    fprm,
-                    qst,
-                    qprm,
-                    rate_frac,
-                    sp,
-                    noise,
-                    faults,
-                    y_last,
-                    meas_dps,
-                    inertial_dps,
-                    plant_dps,
-                    current_a,
-                    code_out,
-                    pred_dps,
-                    corr_dps,
-                    sil,
-                )
-                if not (with_faults and faults.skip_write[n]):  # an overrun misses the write
+                # the gyro's output: its filtered (or the inertial) rate, bias, noise,
+                # quantisation, then the period's fault (written out here, not in a
+                # helper: an inlined helper taking arrays costs reference counts)
+                inertial = x1 * R2D + base
+                y = (x2 if prm.gyro_filter else inertial) + prm.bias_dps
+                if noise.size > 0:
+                    y += noise[n]
+                if prm.lsb_dps > 0.0:
+                    y = prm.lsb_dps * np.floor(y / prm.lsb_dps + 0.5)
+                if with_faults:
+                    mode = gyro_mode[n]
+                    if mode == GYRO_HOLD:
+                        y = y_last[0]
+                    elif mode == GYRO_REPLACE:
+                        y = gyro_value[n]
+                    elif mode == GYRO_ADD:
+                        y += gyro_value[n]
+                    y_last[0] = y
+                # the controller (as emulator.controller.control, for the same reason)
+                if kind == FIXED:
+                    yq, sq = to_rate_word(y, scale), to_rate_word(sp[n], scale)
+                    code = int(gpc_step(qst, qprm, yq, sq))
+                    if sil is not None:
+                        code = sil_step(sil, yq, sq, code, qst, n0 + n)
+                    pred, corr = qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
+                elif kind == FLOAT:
+                    code = int(gpc_step_f64(fst, fprm, y, sp[n]))
+                    pred, corr = fst[L.ST_PRED], fst[L.ST_CORR]
+                else:
+                    code, pred, corr = int(sp[n]), 0.0, 0.0
+                meas_dps[n] = y
+                inertial_dps[n] = inertial
+                plant_dps[n] = x1 * R2D
+                current_a[n] = x0
+                code_out[n] = code
+                pred_dps[n] = pred
+                corr_dps[n] = corr
+                if not (with_faults and skip_write[n]):  # an overrun misses the write
                     shadow = cmpa_of(code, tb, prm.cmp_gain, prm.cmp_shift, prm.cmp_offset)
                     pending = True
                     t_write = ps + s_in + prm.latency_ticks
@@ -393,29 +250,48 @@ def run_emulated(prm, phi, gam, ctrl, st, sp, base_carrier, noise, faults, out, 
                         mid = zero_period and t_write < ps + tb
                         cd = shadow if mid else active
                 a = s_in
-            if a == 0 and fast_ok and not sagged and not rec and cu == cd:
-                if not vdone[cu]:
-                    _period_vector(cu, prm, phi, gam, marks, vtab[cu], win)
-                    for r in range(4):
-                        vtab[cu, r] += gam[per, r, 1] * md
-                    vdone[cu] = True
-                x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
-                for r in range(4):
-                    x[r] = (
-                        pm[r, 0] * x0
-                        + pm[r, 1] * x1
-                        + pm[r, 2] * x2
-                        + pm[r, 3] * x3
-                        + vtab[cu, r]
-                        + gb[r] * base
-                    )
+            whole = a == 0 and tc == 0.0 and not rec and cu == cd  # nothing inside it
+            if whole and one_map and not sagged:
+                y0 = p00 * x0 + p01 * x1 + p02 * x2 + p03 * x3
+                y1 = p10 * x0 + p11 * x1 + p12 * x2 + p13 * x3
+                y2 = p20 * x0 + p21 * x1 + p22 * x2 + p23 * x3
+                y3 = p30 * x0 + p31 * x1 + p32 * x2 + p33 * x3
+                x0 = y0 + vtab[cu, 0] + g0 * base
+                x1 = y1 + vtab[cu, 1] + g1 * base
+                x2 = y2 + vtab[cu, 2] + g2 * base
+                x3 = y3 + vtab[cu, 3] + g3 * base
+            elif whole and prm.tabulate:
+                for s in range(seg_n[cu]):
+                    volts = bridge_volts(seg_legs[cu, s, 0], seg_legs[cu, s, 1], x0, vbus)
+                    tl = load_torque(md, tc, x1)
+                    x0, x1, x2, x3 = affine(x0, x1, x2, x3, phi, gam, seg_m[cu, s], volts, tl, base)
             else:
-                nrec = _advance(
-                    x, a, per, cu, cd, prm, phi, gam, tc, md, base, marks, win, nrec, ps, rec, vbus
+                x0, x1, x2, x3, nrec = advance(
+                    x0,
+                    x1,
+                    x2,
+                    x3,
+                    a,
+                    per,
+                    cu,
+                    cd,
+                    prm,
+                    phi,
+                    gam,
+                    tc,
+                    md,
+                    base,
+                    marks,
+                    win,
+                    nrec,
+                    ps,
+                    rec,
+                    vbus,
                 )
             if mid:
                 active = shadow
                 pending = False
+    x[0], x[1], x[2], x[3] = x0, x1, x2, x3
     regs[REG_ACTIVE], regs[REG_SHADOW] = active, shadow
     regs[REG_PENDING], regs[REG_T_WRITE] = 1 if pending else 0, t_write
     regs[REG_ROWS] = nrec

@@ -26,9 +26,9 @@ from numba import njit
 from firmware import layout as L
 
 
-@njit("float64(float64[::1], float64[::1], float64, float64)", cache=True, nogil=True)
-def gpc_step_f64(st, prm, rate_meas_dps, rate_ref_dps):
-    """One control period in float64; returns the code (an integer value)."""
+@njit(inline="always", cache=True, nogil=True)
+def step_body_f64(st, prm, rate_meas_dps, rate_ref_dps):
+    """The step itself, inlined where it is called (:func:`gpc_step_f64`, the loops)."""
     p = int(prm[L.PRM_P])
     na1 = int(prm[L.PRM_NA1])
     nb = int(prm[L.PRM_NB])
@@ -82,6 +82,12 @@ def gpc_step_f64(st, prm, rate_meas_dps, rate_ref_dps):
     st[L.ST_U] = u
     st[L.ST_PRED] = free1 + prm[L.PRM_G1] * du + prm[L.PRM_C1] * s
     return np.floor(u + 0.5)
+
+
+@njit("float64(float64[::1], float64[::1], float64, float64)", cache=True, nogil=True)
+def gpc_step_f64(st, prm, rate_meas_dps, rate_ref_dps):
+    """One control period in float64; returns the code (an integer value)."""
+    return step_body_f64(st, prm, rate_meas_dps, rate_ref_dps)
 
 
 def new_state() -> np.ndarray:

@@ -149,10 +149,12 @@ def scenario_signals(
 
 def carrier_base_dps(cfg: Config, hw: Hardware, n_control: int, start: int = 0) -> np.ndarray:
     """The base rate held over each carrier period (its value at the period's middle), for
-    control periods ``start .. start + n_control - 1``."""
+    control periods ``start .. start + n_control - 1``; empty when the base is still."""
     per_s = hw.pwm.period_ticks / hw.pwm.clock_hz
     s = cfg.scenario
     k = hw.pwm.periods_per_control
+    if s.name != "rocking":  # a still base: no array (the loop takes empty as zero)
+        return np.zeros(0)
     return base_rate_dps(
         (np.arange(start * k, (start + n_control) * k) + 0.5) * per_s,
         s.name,

@@ -235,10 +235,14 @@ def _simulate_in_memory(cfg: Config) -> Run:
     else:
         hw = build.hardware(cfg)
         base_car = build.carrier_base_dps(cfg, hw, sp.size)
-        per_s = hw.pwm.period_ticks / hw.pwm.clock_hz
-        w0 = min(int(round(cfg.sim.carrier_trace_start_s / per_s)), base_car.size)
-        w1 = min(w0 + cfg.sim.carrier_trace_periods, base_car.size)
-        hr = run_hw(hw, ctrl, sp, base_car, (w0, w1), faults=build.fault_arrays(cfg, 0, sp.size))
+        hr = run_hw(
+            hw,
+            ctrl,
+            sp,
+            base_car,
+            _window(cfg, hw, sp.size),
+            faults=build.fault_arrays(cfg, 0, sp.size),
+        )
         h = hr.traces
         meas, plant, code, pred, corr = h.meas_dps, h.plant_dps, h.code, h.pred_dps, h.corr_dps
         extra = {

@@ -1,0 +1,102 @@
+"""No reference counting per carrier period or per ISR in the emulated loop, read from the
+compiled code: no NRT_incref/NRT_decref on any loop of ``run_emulated`` (for the fixed
+and the float controller, with faults and noise), and none at all in the functions those
+loops call (the segment stepper and the firmware steps)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numba import njit
+
+from emulator import hw_loop
+from emulator.hardware import HwSession
+from emulator.hw_loop import Faults, HwTraces
+from host_tools import build
+from host_tools.config import resolve
+from tests import llvm_ir
+
+pytestmark = pytest.mark.slow
+
+ALLOWED_CALLS = (
+    "_ZN8emulator11hw_segments7advance",
+    "_ZN8firmware8gpc_step8gpc_step",
+    "_ZN8firmware12gpc_step_f6412gpc_step_f64",
+    "llvm.",
+)
+
+
+@pytest.fixture(scope="module")
+def loop_module() -> str:
+    """The LLVM module of ``run_emulated`` compiled afresh (a cached dispatcher cannot be
+    inspected) for both controllers, with noise, faults and a base rate."""
+    fresh = njit(nogil=True)(hw_loop.run_emulated.py_func)
+    for ctrl_name in ("fixed", "float"):
+        cfg = resolve(flags={"sim.controller": ctrl_name, "scenario.duration_s": 0.02})
+        hw, ctrl = build.hardware(cfg), build.controller(cfg)
+        s = HwSession(hw, ctrl)
+        n = build.n_samples(cfg)
+        _, sp, _ = build.scenario_signals(cfg)
+        faults = Faults(np.zeros(n, np.int64), np.zeros(n), np.zeros(n, np.bool_), np.full(n, 60.0))
+        args = (
+            s.prm,
+            s.phi,
+            s.gam,
+            s.tabs,
+            ctrl,
+            s.state,
+            sp,
+            np.zeros(n * 20),
+            np.zeros(n),
+            faults,
+            HwTraces.empty(n),
+            s.win,
+            None,
+        )
+        fresh(*args)
+    assert len(fresh.signatures) == 1  # both controllers are one compiled loop
+    return fresh.inspect_llvm(fresh.signatures[0])
+
+
+def test_no_refcount_on_any_loop_of_the_emulated_loop(loop_module):
+    (body,) = llvm_ir.own(loop_module, "_ZN8emulator7hw_loop12run_emulated")
+    assert len(llvm_ir.loop_blocks(body)) > 10  # the loops were found
+    assert llvm_ir.refcounts_in_loops(body) == []
+
+
+def test_its_loops_call_only_refcount_free_functions(loop_module):
+    (body,) = llvm_ir.own(loop_module, "_ZN8emulator7hw_loop12run_emulated")
+    called = llvm_ir.calls_in_loops(body)
+    assert called and all(c.startswith(ALLOWED_CALLS) for c in called), called
+    for name in called - {c for c in called if c.startswith("llvm.")}:
+        fn = llvm_ir.functions(loop_module)[name]
+        assert not llvm_ir.REFCOUNT.search(fn), name
+
+
+def test_the_check_finds_refcounts_an_inlined_helper_brings():
+    """An inlined helper that takes arrays and branches, called in a loop, leaves
+    reference counts on the loop (what the emulated loop avoids): the check sees them."""
+
+    @njit(inline="always")
+    def helper(a, b, i):
+        if a.size > 0 and a[i] > 0.0:
+            return a[i]
+        if b.size > 0:
+            b[0] = 1.0
+            return b[0]
+        return 0.0
+
+    @njit
+    def loop(t, n):
+        a, b, c = t
+        s = 0.0
+        for i in range(n):
+            if i % 2:
+                s += helper(a, b, i % 3)
+            else:
+                s += helper(c, a, i % 3)
+        return s
+
+    loop((np.ones(3), np.zeros(0), np.ones(3)), 10)
+    (body,) = llvm_ir.own(loop.inspect_llvm(loop.signatures[0]), "loop")
+    assert llvm_ir.refcounts_in_loops(body) != []
