@@ -24,10 +24,10 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Literal, get_args
 
 import numpy as np
-from scipy.signal import cont2discrete
+from scipy import linalg
 
 P_MAX = 16
 """Largest prediction horizon the design (and the firmware layout) supports."""
@@ -56,8 +56,7 @@ def discretize(
         raise ValueError(
             f"discretisation method {method!r} (allowed: {', '.join(DISCRETIZATIONS)})"
         )
-    res: Any = cont2discrete(([gain_dps_per_code], [a2_s2, a1_s, 1.0]), ts_s, method=method)
-    num_d, den_d = res[0], res[1]
+    num_d, den_d = _cont2discrete(gain_dps_per_code, a2_s2, a1_s, ts_s, method)
     num = np.atleast_1d(np.squeeze(num_d)) / den_d[0]
     den = np.asarray(den_d, dtype=float) / den_d[0]
     if method == "zoh":
@@ -65,6 +64,34 @@ def discretize(
         # keeps the CARIMA form B(q^-1) u(t-1) with b0 first.
         num = num[1:] if abs(num[0]) < 1e-300 else num
     return [float(c) for c in num], [float(c) for c in den]
+
+
+def _cont2discrete(k: float, a2: float, a1: float, dt: float, method: str):
+    """``scipy.signal.cont2discrete`` of ``k / (a2 s^2 + a1 s + 1)``, ``(num, den)``: the
+    same operations in the same order (its tf2ss, the generalised bilinear transform with
+    alpha 1/2 or the zero-order hold, its ss2tf), so the same bits, without importing
+    ``scipy.signal`` (half a second at start-up). Tested against scipy in the suite."""
+    num = np.array([k]) / a2  # tf2ss: normalise, controllable canonical form
+    den = np.array([a2, a1, 1.0]) / a2
+    num = np.hstack((np.zeros((1, 2)), np.atleast_2d(num)))
+    a = np.r_[-np.array([den[1:]]), np.eye(1, 2)]
+    b = np.eye(2, 1)
+    c = num[:, 1:] - np.outer(num[:, 0], den[1:])
+    d = np.atleast_2d(num[:, 0]).reshape((1, 1))
+    if method == "bilinear":  # gbt, alpha = 0.5
+        ima = np.eye(2) - 0.5 * dt * a
+        ad = linalg.solve(ima, np.eye(2) + (1.0 - 0.5) * dt * a)
+        bd = linalg.solve(ima, dt * b)
+        cd = linalg.solve(ima.transpose(), c.transpose()).transpose()
+        dd = d + 0.5 * np.dot(c, bd)
+    else:  # zoh
+        em = np.vstack((np.hstack((a, b)), np.hstack((np.zeros((1, 2)), np.zeros((1, 1))))))
+        ms = linalg.expm(dt * em)[:2, :]
+        ad, bd, cd, dd = ms[:, 0:2], ms[:, 2:], c, d
+    den_d = np.poly(ad)  # ss2tf
+    num_d = np.empty((1, 3))
+    num_d[0] = np.poly(ad - np.dot(bd, np.atleast_2d(cd[0, :]))) + (dd[0] - 1) * den_d
+    return num_d, den_d
 
 
 def scale_denominator(den: list[float], factor: float) -> list[float]:

@@ -124,3 +124,20 @@ def test_the_design_is_computed_once_per_distinct_design():
     assert a is b and a is not c and c.alpha == 0.8
     with pytest.raises(ValueError):
         a.k[0] = 1.0  # shared, so read-only
+
+
+@pytest.mark.parametrize("method", ["bilinear", "zoh"])
+def test_discretisation_is_scipys_bit_for_bit(method):
+    """The numpy discretisation (no scipy.signal import on the simulate path) gives
+    scipy.signal.cont2discrete's bits on random plants and periods."""
+    from scipy.signal import cont2discrete
+
+    from host_tools.design.gpc import _cont2discrete
+
+    rng = np.random.default_rng(7)
+    for _ in range(500):
+        k, a2 = rng.uniform(1e-3, 10), 10 ** rng.uniform(-5, -1)
+        a1, dt = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-4, -2)
+        num, den, _ = cont2discrete(([k], [a2, a1, 1.0]), dt, method=method)
+        n2, d2 = _cont2discrete(k, a2, a1, dt, method)
+        assert np.array_equal(num, n2) and np.array_equal(den, d2)
