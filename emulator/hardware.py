@@ -120,7 +120,9 @@ class HwSession:
         self.state = LoopState.new(p.cmpa(0))
         self.win = np.zeros((max(1, (window[1] - window[0]) * WINDOW_ROWS_PER_PERIOD), 5))
         self.sigma = noise_sigma_dps(hw.gyro.arw_deg_rth, hw.control_hz)
-        self.rng = np.random.RandomState(hw.gyro.seed)
+        # the noise stream (numpy's legacy Mersenne Twister, seeded once: 80 us, so only
+        # when there is noise)
+        self.rng = np.random.RandomState(hw.gyro.seed) if self.sigma > 0 else None
 
     def advance(
         self, sp: np.ndarray, base_carrier: np.ndarray, faults: Faults | None = None
@@ -129,7 +131,7 @@ class HwSession:
         :class:`emulator.hw_loop.Faults` for them, or none)."""
         n = sp.size
         out = HwTraces.empty(n)
-        noise = self.sigma * self.rng.standard_normal(n) if self.sigma > 0 else np.zeros(0)
+        noise = self.sigma * self.rng.standard_normal(n) if self.rng is not None else np.zeros(0)
         run_emulated(
             self.prm,
             self.phi,

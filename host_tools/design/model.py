@@ -12,7 +12,7 @@
 from __future__ import annotations
 
 import dataclasses
-import json
+from functools import lru_cache
 
 import numpy as np
 
@@ -33,13 +33,20 @@ def plant_tf(cfg: Config) -> tuple[float, float, float]:
 
 def discrete_plant(cfg: Config) -> tuple[list[float], list[float]]:
     """The nominal plant (inertia factor 1) discretised as configured: eq. (24)."""
-    return discretize(
+    num, den = _discretized(
         cfg.plant.gain_dps_per_code,
         cfg.plant.tm_te_s2,
         cfg.plant.tm_s,
         cfg.sim.ts_s,
         cfg.model.discretization,
     )
+    return list(num), list(den)
+
+
+@lru_cache(maxsize=64)
+def _discretized(gain: float, a2: float, a1: float, ts_s: float, method: str):
+    num, den = discretize(gain, a2, a1, ts_s, method)
+    return tuple(num), tuple(den)  # shared: immutable
 
 
 def prediction_model(cfg: Config) -> tuple[list[float], list[float]]:
@@ -55,15 +62,7 @@ def design(cfg: Config) -> GpcDesign:
     asks for it for the float64 parameters and for the quantisation; a campaign that
     changes only the plant asks again for the same design). The design's arrays are
     read-only, so the shared object cannot be changed by a caller."""
-    key = json.dumps(
-        [
-            dataclasses.asdict(cfg.plant),
-            dataclasses.asdict(cfg.model),
-            dataclasses.asdict(cfg.controller),
-            cfg.sim.ts_s,
-        ],
-        sort_keys=True,
-    )
+    key = (_values(cfg.plant), _values(cfg.model), _values(cfg.controller), cfg.sim.ts_s)
     d = _DESIGNS.get(key)
     if d is None:
         if len(_DESIGNS) >= DESIGN_CACHE_SIZE:
@@ -73,7 +72,12 @@ def design(cfg: Config) -> GpcDesign:
 
 
 DESIGN_CACHE_SIZE = 128
-_DESIGNS: dict[str, GpcDesign] = {}
+_DESIGNS: dict[tuple, GpcDesign] = {}
+
+
+def _values(section) -> tuple:
+    """A configuration section's values, in field order, hashable (lists as tuples)."""
+    return tuple(tuple(v) if isinstance(v, list) else v for v in vars(section).values())
 
 
 def _design(cfg: Config) -> GpcDesign:
