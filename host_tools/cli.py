@@ -172,7 +172,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--campaign-runs",
         type=int,
-        default=200,
+        default=400,
         metavar="N",
         help="1 s runs of the sweep-throughput figure (0: skip it)",
     )

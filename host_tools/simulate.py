@@ -18,7 +18,6 @@ import numpy as np
 
 from emulator.controller import FIXED
 from emulator.hardware import HwSession
-from emulator.hardware import run as run_hw
 from emulator.ideal_loop import IdealTraces, run_ideal
 from emulator.ideal_plant import zoh_matrices
 from emulator.scenarios import edges
@@ -222,6 +221,26 @@ def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
     )
 
 
+@dataclass
+class Prepared:
+    """An emulated run ready to advance: its session and per-period inputs."""
+
+    session: HwSession
+    base_carrier: np.ndarray
+    faults: Any
+
+
+def prepare_emulated(cfg: Config, sp: np.ndarray, ctrl) -> Prepared:
+    """The set-up of an emulated run in memory (hardware, tables, session, inputs): what
+    ``gpcemu bench`` times as a run's set-up, with the controller's build."""
+    hw = build.hardware(cfg)
+    return Prepared(
+        HwSession(hw, ctrl, _window(cfg, hw, sp.size)),
+        build.carrier_base_dps(cfg, hw, sp.size),
+        build.fault_arrays(cfg, 0, sp.size),
+    )
+
+
 def _simulate_in_memory(cfg: Config) -> Run:
     """The whole run in memory."""
     t, sp, base = build.scenario_signals(cfg)
@@ -233,22 +252,13 @@ def _simulate_in_memory(cfg: Config) -> Run:
         run_ideal(ctrl, ad, bd, sp, base, tr, None)
         meas, plant, code, pred, corr = tr
     else:
-        hw = build.hardware(cfg)
-        base_car = build.carrier_base_dps(cfg, hw, sp.size)
-        hr = run_hw(
-            hw,
-            ctrl,
-            sp,
-            base_car,
-            _window(cfg, hw, sp.size),
-            faults=build.fault_arrays(cfg, 0, sp.size),
-        )
-        h = hr.traces
+        run = prepare_emulated(cfg, sp, ctrl)
+        h = run.session.advance(sp, run.base_carrier, run.faults)
         meas, plant, code, pred, corr = h.meas_dps, h.plant_dps, h.code, h.pred_dps, h.corr_dps
         extra = {
             "rate_inertial_dps": h.inertial_dps,
             "current_a": h.current_a,
-            "carrier": hr.window,
+            "carrier": run.session.window(),
         }
     s = cfg.scenario
     metrics = all_metrics(t, sp, meas, code, s.name, s.rocking_freq_hz, s.transient_s)

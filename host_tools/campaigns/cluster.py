@@ -23,7 +23,11 @@ from host_tools.config import ConfigError
 from host_tools.errors import ToolError
 
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-"""One BLAS thread per worker process (a worker per core)."""
+"""The environment a local worker process starts with: one BLAS thread (a worker per
+core), and, unlike Dask's default, glibc's own malloc trimming: Dask sets
+MALLOC_TRIM_THRESHOLD_=65536 to hand memory back to the system sooner, which made every
+run 15 % slower here (3.9 ms against 3.4 ms for a 1 s run: its arrays are freed and
+faulted in again)."""
 
 
 class Serial:
@@ -52,6 +56,7 @@ def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
     if workers == 0 and scheduler is None:
         yield Serial()
         return
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -65,15 +70,15 @@ def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
             yield client
         return
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,  # pyright: ignore[reportArgumentType] (None: no dashboard)
-        silence_logs=logging.ERROR,
-        env=WORKER_ENV,
-    )
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,  # pyright: ignore[reportArgumentType] (None: no dashboard)
+            silence_logs=logging.ERROR,
+        )
     try:
         with Client(cluster) as client:
             yield client

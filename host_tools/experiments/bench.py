@@ -22,6 +22,8 @@ from host_tools.config import Config, resolve
 from host_tools.design.quantize import quantize
 from host_tools.experiments.bench_campaign import markdown as campaign_markdown
 from host_tools.experiments.bench_campaign import sweep_throughput
+from host_tools.experiments.bench_loop import HARDWARE, setup_per_run, startup, yardstick
+from host_tools.experiments.bench_loop import markdown as loop_markdown
 from host_tools.handoff import cbuild, sil, targets
 from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
@@ -180,7 +182,7 @@ def bench_all(
     repeats: int = 5,
     steps: int = 200_000,
     on_targets: bool = True,
-    campaign_runs: int = 200,
+    campaign_runs: int = 400,
 ) -> dict:
     """Every benchmark of ``gpcemu bench``: host times, cycle budgets (the C28x as a range,
     the method checked on the AVR when ``on_targets``), real-time factors."""
@@ -219,6 +221,12 @@ def bench_all(
         },
         "avr_cycles": avr_cycles() if on_targets else {"skipped": "not asked for"},
         "emulated_loop": bench_loops(seconds, repeats),
+        "loop_yardstick": [
+            yardstick([], seconds, repeats),
+            yardstick(HARDWARE, max(seconds / 4, 0.05), repeats),
+        ],
+        "startup": startup(max(2, min(repeats, 5))),
+        "setup_per_run": setup_per_run(),
         "campaign": (
             sweep_throughput(campaign_runs, max(2, min(repeats, 3)))
             if campaign_runs
@@ -321,6 +329,7 @@ def markdown(res: dict) -> str:
             f"{1e3 * r['wall_s']:.2f} | {r['ns_per_control_period']:.0f} | "
             f"{r['realtime_factor']:.0f} |"
         )
+    out += loop_markdown(res["loop_yardstick"], res["startup"], res["setup_per_run"])
     if "runs" in res["campaign"]:
         out += campaign_markdown(res["campaign"])
     return "\n".join(out) + "\n"

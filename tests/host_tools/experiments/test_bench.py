@@ -30,6 +30,10 @@ def test_bench_reports_every_figure():
         assert r["step_cycles"] == step and r["cycles"] == step + r["isr_overhead_cycles"]
     assert all(v["source"] for v in res["cost_model"].values())
     assert {r["controller"] for r in res["emulated_loop"]} == {"fixed", "float"}
+    for y in res["loop_yardstick"]:  # the lean kernel ran and matched the project's traces
+        assert y["identical_traces"] and y["realtime_factor"]["lean"]["max"] > 0
+    assert res["startup"]["wall_s"]["min"] > res["startup"]["imports_s"]["min"] > 0
+    assert set(res["setup_per_run"]) == {"controller_change", "plant_change"}
     c = res["campaign"]
     assert c["runs"] == 16 and c["workers_2"]["s_per_run"]["min"] > 0
     assert c["speedup_2_over_1"]["min_of_walls"] > 0

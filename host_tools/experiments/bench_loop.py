@@ -1,0 +1,187 @@
+"""The emulated loop against its yardstick, the start-up of a command, the set-up of a run.
+
+* Yardstick: the project's compiled loop, the lean kernel and the arithmetic floor
+  (:mod:`host_tools.experiments.lean_loop`), timed alternately in one process on the same
+  inputs (the loop alone: set-up and metrics excluded), the lean kernel's traces checked
+  equal to the project's on every repeat; real-time factors and their ratio as min and
+  median of the repeats, with and without the dead band.
+* Start-up: a fresh ``gpcemu simulate --duration 1 --json`` process (warm Numba cache),
+  and a fresh process that only imports the CLI and the simulate path (which loads the
+  kernels compiled at import from the cache): the difference is the rest.
+* Set-up: in process, the build of a run before its loop starts (controller, hardware,
+  tables, session, inputs: :func:`host_tools.simulate.prepare_emulated`), when only a
+  controller parameter changed and when the plant changed.
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from emulator.hardware import HwSession
+from emulator.hw_loop import Faults, HwTraces, run_emulated
+from host_tools import build
+from host_tools.config import resolve, with_values
+from host_tools.experiments.lean_loop import floor_run, lean_run, supported
+from host_tools.simulate import prepare_emulated, simulate
+
+HARDWARE = [
+    "gyro.arw_deg_rth=0.05",
+    "gyro.bias_dps=0.00028",
+    "gyro.bandwidth_hz=1000.0",
+    "gyro.lsb_dps=0.0001",
+    "pwm.dead_band_ticks=100",
+]  # = configs/hardware.toml
+
+
+def _mm(xs: list[float]) -> dict:
+    return {"min": min(xs), "median": statistics.median(xs)}
+
+
+def _best(xs: list[float]) -> dict:  # a rate: the best is the largest
+    return {"max": max(xs), "median": statistics.median(xs)}
+
+
+def yardstick(sets: list[str], seconds: float, repeats: int) -> dict:
+    """Real-time factors of the project's loop, the lean kernel and the floor."""
+    cfg = resolve(
+        "proposed",
+        overrides=sets,
+        flags={
+            "sim.controller": "fixed",
+            "sim.plant": "emulated",
+            "scenario.name": "square",
+            "scenario.duration_s": seconds,
+        },
+    )
+    hw = build.hardware(cfg)
+    _, sp, _ = build.scenario_signals(cfg)
+    base = build.carrier_base_dps(cfg, hw, sp.size)
+    n = sp.size
+    rtf: dict[str, list[float]] = {"project": [], "lean": [], "floor": []}
+    for i in range(repeats + 1):
+        ctrl = build.controller(cfg)
+        s = HwSession(hw, ctrl)
+        why = supported(s.prm)
+        if why:
+            raise ValueError(f"lean kernel: {why}")
+        noise = s.sigma * s.rng.standard_normal(n) if s.rng is not None else np.zeros(0)
+        out = HwTraces.empty(n)
+        lean_ctrl = build.controller(cfg)
+        meas, code = np.zeros(n), np.zeros(n)
+        args = (s.prm, s.phi, s.gam, s.tabs)
+        t0 = time.perf_counter()
+        run_emulated(*args, ctrl, s.state, sp, base, noise, Faults.none(), out, s.win, None)
+        t1 = time.perf_counter()
+        lean_run(
+            *args, lean_ctrl.qst, lean_ctrl.qprm, lean_ctrl.rate_frac, sp, base, noise, meas, code
+        )
+        t2 = time.perf_counter()
+        floor_run(*args, n * s.prm.periods_per_control, s.prm.tbprd // 2)
+        t3 = time.perf_counter()
+        if not (np.array_equal(meas, out.meas_dps) and np.array_equal(code, out.code)):
+            raise RuntimeError("the lean kernel's traces differ from the project loop's")
+        if i > 0:  # the first round is the warm-up
+            for k, dt in (("project", t1 - t0), ("lean", t2 - t1), ("floor", t3 - t2)):
+                rtf[k].append(seconds / dt)
+    ratio = [p / q for p, q in zip(rtf["project"], rtf["lean"])]
+    return {
+        "config": "dead band (configs/hardware.toml)" if sets else "default",
+        "simulated_s": seconds,
+        "realtime_factor": {k: _best(v) for k, v in rtf.items()},
+        "project_over_lean": {
+            "of_best": max(rtf["project"]) / max(rtf["lean"]),
+            "median": statistics.median(ratio),
+        },
+        "project_over_floor": max(rtf["project"]) / max(rtf["floor"]),
+        "identical_traces": True,
+    }
+
+
+def startup(repeats: int = 3) -> dict:
+    """Wall seconds of fresh processes (warm Numba cache); see the module text."""
+    exe = [sys.executable, "-m", "host_tools.cli", "simulate", "--duration", "1", "--json"]
+    imp = [sys.executable, "-c", "import host_tools.cli, host_tools.simulate"]
+    subprocess.run(exe, capture_output=True, check=True)  # the cache is warm
+    whole, imports = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(exe, capture_output=True, check=True)
+        t1 = time.perf_counter()
+        subprocess.run(imp, capture_output=True, check=True)
+        t2 = time.perf_counter()
+        whole.append(t1 - t0)
+        imports.append(t2 - t1)
+    return {
+        "command": "gpcemu simulate --duration 1 --json",
+        "wall_s": _mm(whole),
+        "imports_s": _mm(imports),
+        "rest_s": {"median": max(0.0, statistics.median(whole) - statistics.median(imports))},
+    }
+
+
+def setup_per_run(runs: int = 40) -> dict:
+    """In-process set-up of a 1 s run (fixed-point firmware, emulated hardware), seconds:
+    a new controller parameter each run, and a new load inertia each run."""
+    base = resolve(
+        "proposed",
+        flags={"sim.controller": "fixed", "sim.plant": "emulated", "scenario.duration_s": 1.0},
+    )
+    simulate(base)
+    out = {}
+    for label, key, lo, hi in (
+        ("controller_change", "controller.alpha", 0.5, 0.9),
+        ("plant_change", "plant.inertia_factor", 0.5, 2.0),
+    ):
+        cfgs = [with_values(base, {key: float(v)}) for v in np.linspace(lo, hi, runs)]
+        ts = []
+        for cfg in cfgs:
+            t0 = time.perf_counter()
+            _, sp, _ = build.scenario_signals(cfg)
+            prepare_emulated(cfg, sp, build.controller(cfg))
+            ts.append(time.perf_counter() - t0)
+        out[label] = {"key": key, **_mm(ts)}
+    return out
+
+
+def markdown(loops: list[dict], start: dict, setup: dict) -> list[str]:
+    """The bench report's sections."""
+    out = [
+        "",
+        "## The emulated loop against its yardstick (loop only, same inputs)",
+        "",
+        "Real-time factor, best / median of the repeats; the lean kernel's traces equal "
+        "the project's on every repeat.",
+        "",
+        "| configuration | project loop | lean kernel | project / lean (best, median) "
+        "| arithmetic floor | project / floor |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in loops:
+        f = r["realtime_factor"]
+        out.append(
+            f"| {r['config']} | {f['project']['max']:.0f} / {f['project']['median']:.0f} | "
+            f"{f['lean']['max']:.0f} / {f['lean']['median']:.0f} | "
+            f"{r['project_over_lean']['of_best']:.3f}, {r['project_over_lean']['median']:.3f} | "
+            f"{f['floor']['max']:.0f} | {r['project_over_floor']:.3f} |"
+        )
+    w, i = start["wall_s"], start["imports_s"]
+    c, p = setup["controller_change"], setup["plant_change"]
+    out += [
+        "",
+        "## Start-up and set-up",
+        "",
+        f"- `{start['command']}`, a fresh process, warm Numba cache: {w['min']:.2f} s "
+        f"(min), {w['median']:.2f} s (median); of it the imports {i['median']:.2f} s, the "
+        f"run with its kernels' loading and the output "
+        f"{start['run_and_kernels_s']['median']:.2f} s.",
+        f"- set-up of a 1 s run in process (controller, hardware, tables, session, "
+        f"inputs): {1e3 * c['min']:.3f} / {1e3 * c['median']:.3f} ms (min / median) when "
+        f"`{c['key']}` changes, {1e3 * p['min']:.3f} / {1e3 * p['median']:.3f} ms when "
+        f"`{p['key']}` changes (new tick and period tables).",
+    ]
+    return out
