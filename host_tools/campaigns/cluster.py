@@ -56,7 +56,7 @@ def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
     if workers == 0 and scheduler is None:
         yield Serial()
         return
-    import dask
+    import dask.config
     from distributed import Client, LocalCluster
 
     if scheduler is not None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -138,6 +140,7 @@ def test_discretisation_is_scipys_bit_for_bit(method):
     for _ in range(500):
         k, a2 = rng.uniform(1e-3, 10), 10 ** rng.uniform(-5, -1)
         a1, dt = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-4, -2)
-        num, den, _ = cont2discrete(([k], [a2, a1, 1.0]), dt, method=method)
+        res: Any = cont2discrete(([k], [a2, a1, 1.0]), dt, method=method)
+        num, den = res[0], res[1]
         n2, d2 = _cont2discrete(k, a2, a1, dt, method)
         assert np.array_equal(num, n2) and np.array_equal(den, d2)
