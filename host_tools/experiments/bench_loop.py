@@ -176,9 +176,10 @@ def markdown(loops: list[dict], start: dict, setup: dict) -> list[str]:
         "## Start-up and set-up",
         "",
         f"- `{start['command']}`, a fresh process, warm Numba cache: {w['min']:.2f} s "
-        f"(min), {w['median']:.2f} s (median); of it the imports {i['median']:.2f} s, the "
-        f"run with its kernels' loading and the output "
-        f"{start['run_and_kernels_s']['median']:.2f} s.",
+        f"(min), {w['median']:.2f} s (median); of it the interpreter and the imports "
+        f"(numba, numpy, scipy.linalg and the kernels compiled at import, loaded from the "
+        f"cache) {i['median']:.2f} s, the rest (the other kernels' loading, the run, the "
+        f"output) {start['rest_s']['median']:.2f} s.",
         f"- set-up of a 1 s run in process (controller, hardware, tables, session, "
         f"inputs): {1e3 * c['min']:.3f} / {1e3 * c['median']:.3f} ms (min / median) when "
         f"`{c['key']}` changes, {1e3 * p['min']:.3f} / {1e3 * p['median']:.3f} ms when "
