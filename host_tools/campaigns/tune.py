@@ -108,6 +108,12 @@ def _open_study(path: str, campaign: str, seed: int, resume: bool, fresh: bool):
             f"an interrupted tune's study is in '{path}' "
             f"(allowed: --resume to finish it, --fresh to discard it)"
         )
+    # Optuna's journal lock of a killed tune stays behind and would hold the next one for
+    # its 30 s grace period; the output folder's lock (held now) already keeps every
+    # other gpcemu command out, so a lock file found here is stale
+    stale = path + ".lock"  # JournalFileOpenLock's lock file
+    if os.path.exists(stale):
+        os.remove(stale)
     storage = JournalStorage(JournalFileBackend(path))
     sampler = optuna.samplers.TPESampler(
         seed=seed, multivariate=True, constant_liar=True, n_startup_trials=STARTUP_TRIALS
