@@ -9,6 +9,7 @@ command off the same folder.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import time
@@ -65,7 +66,8 @@ def warm(base: Config) -> None:
     """A short run of the base configuration: compiles (or loads from the Numba cache) the
     kernels a row needs, so that the first batch does not pay for it."""
     limit_blas_threads()
-    simulate(with_values(base, {"scenario.duration_s": 0.05}))
+    with contextlib.suppress(Exception):  # a base that does not run: its rows say why
+        simulate(with_values(base, {"scenario.duration_s": 0.05}))
 
 
 def run_sweep(
