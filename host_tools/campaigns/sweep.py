@@ -158,7 +158,7 @@ def _bar(total: int, initial: int, enabled: bool):
         unit="run",
         desc="gpcemu sweep",
         file=sys.stderr,
-        delay=2.0,
+        delay=1.0,
         disable=not enabled,
         dynamic_ncols=True,
     )

@@ -214,7 +214,7 @@ def run_tune(
             unit="trial",
             desc="gpcemu tune",
             file=sys.stderr,
-            delay=2.0,
+            delay=1.0,
             disable=not progress,
             dynamic_ncols=True,
         )
