@@ -118,12 +118,18 @@ def test_real_scheduler_and_workers_one_killed_mid_sweep(tmp_path):
             if os.path.exists(jp) and len(Path(jp).read_text().splitlines()) >= 6:
                 break
             time.sleep(0.005)
+        done_at_kill = len(Path(jp).read_text().splitlines()) - 1 if os.path.exists(jp) else 0
+        alive_at_kill = t.is_alive()
         procs.kill(w1)  # mid-sweep: rows are in, rows are left
+        assert alive_at_kill and 5 <= done_at_kill < 40
         t.join(timeout=300)
         assert not t.is_alive() and "info" in result
         rows = rows_of(out)
         assert [r["run_index"] for r in rows] == list(range(40))  # every row, once
         assert all(r["status"] == "ok" for r in rows)
+        serial = str(tmp_path / "serial")
+        run_sweep(base, spec, serial, workers=0, progress=False)
+        assert same(rows, rows_of(serial))  # value for value, whatever ran where
         names = set(read_table(os.path.join(out, "results.parquet")).column("worker").to_pylist())
         assert len(names) >= 2
     finally:
