@@ -386,6 +386,7 @@ def _cmd_tune(args) -> int:
     from host_tools.campaigns.axes import grid_axis
     from host_tools.campaigns.objective import AGGREGATES, parse_objective
     from host_tools.campaigns.tune import SEARCH, base_problem, param, run_tune
+    from host_tools.experiments.paper import experiments
 
     flags = _base_flags(args)
     flags["sim.controller"] = flags["sim.controller"] or "fixed"
@@ -428,6 +429,7 @@ def _cmd_tune(args) -> int:
         resume=args.resume,
         fresh=args.fresh,
         progress=not args.no_progress,
+        paper_experiments=experiments(),
     )
     if args.json:
         print(strict_json.dumps(info))

@@ -19,6 +19,9 @@ MAY_IMPORT = {
     "emulator": {"firmware", "emulator"},
     "host_tools": {"firmware", "emulator", "host_tools"},
 }
+NOT_FROM = {"host_tools.campaigns": "host_tools.experiments"}
+"""Within host_tools: the experiments (the paper, the bench) use the campaigns' engine,
+never the reverse."""
 LAZY_OK = {"host_tools.cli"}
 """Modules allowed to import project modules inside functions: the command line imports
 each command's module when that command runs, to keep start-up light."""
@@ -70,6 +73,9 @@ def violations(g: dict[str, list[tuple[str, bool]]]) -> list[str]:
                     f"{mod} imports {target}: {layer} may import only "
                     f"{', '.join(sorted(MAY_IMPORT[layer]))}"
                 )
+            for src, dst in NOT_FROM.items():
+                if mod.startswith(src) and target.startswith(dst):
+                    bad.append(f"{mod} imports {target}: {src} may not import {dst}")
             if in_func and mod not in LAZY_OK:
                 bad.append(f"{mod} imports {target} inside a function")
     return bad
@@ -109,6 +115,7 @@ def test_no_import_cycle():
         ("emulator/bad.py", "from host_tools.config import resolve\n"),
         ("firmware/bad.py", "import emulator.pwm\n"),
         ("host_tools/bad.py", "def f():\n    from host_tools import config\n"),
+        ("host_tools/campaigns/bad.py", "from host_tools.experiments import paper\n"),
     ],
 )
 def test_the_checks_catch_a_wrong_way_import(tmp_path, planted, expect):
@@ -117,6 +124,10 @@ def test_the_checks_catch_a_wrong_way_import(tmp_path, planted, expect):
         (tmp_path / pkg / "__init__.py").write_text("")
     (tmp_path / "host_tools" / "config.py").write_text("")
     (tmp_path / "emulator" / "pwm.py").write_text("")
+    for sub in ("campaigns", "experiments"):
+        (tmp_path / "host_tools" / sub).mkdir()
+        (tmp_path / "host_tools" / sub / "__init__.py").write_text("")
+    (tmp_path / "host_tools" / "experiments" / "paper.py").write_text("")
     (tmp_path / planted).write_text(expect)
     bad = violations(graph(tmp_path))
     assert bad and all(b.startswith(planted[:-3].replace("/", ".") + " ") for b in bad)

@@ -167,8 +167,10 @@ def run_tune(
     resume: bool = False,
     fresh: bool = False,
     progress: bool = True,
+    paper_experiments: list | None = None,
 ) -> dict:
-    """Tune into ``out``; return what ``--json`` prints."""
+    """Tune into ``out``; return what ``--json`` prints. ``paper_experiments`` (those of
+    ``host_tools.experiments.paper.experiments()``) are compared in the report."""
     from optuna.trial import TrialState
     from tqdm import tqdm
 
@@ -251,7 +253,7 @@ def run_tune(
             finally:
                 bar.close()
             timing["trials_s"] = time.perf_counter() - t0
-        info = _write(study, problem, space, base_params, tmp, out)
+        info = _write(study, problem, space, base_params, tmp, out, paper_experiments or [])
         timing["total_s"] = time.perf_counter() - t_start
         info["timing"] = timing
         with open(os.path.join(tmp, "tune.json"), "w") as fh:
@@ -303,7 +305,9 @@ def _label(cond: dict) -> str:
     return ",".join(f"{k.split('.')[1]}={v}" for k, v in cond.items())
 
 
-def _write(study, problem: Problem, space, base_params: dict, tmp: str, out: str) -> dict:
+def _write(
+    study, problem: Problem, space, base_params: dict, tmp: str, out: str, experiments: list
+) -> dict:
     trials = [t for t in study.trials if t.value is not None]
     feasible = [t for t in trials if _feasible(t)]
     if not trials:
@@ -329,7 +333,7 @@ def _write(study, problem: Problem, space, base_params: dict, tmp: str, out: str
     write_table(_trials_table(study, space, problem), os.path.join(tmp, "trials.parquet"))
     plot_history(study.trials, _feasible, os.path.join(tmp, "history.png"))
     plot_pareto(trials, _feasible, first, best, os.path.join(tmp, "pareto.png"))
-    rep = report(problem, first, best, base_params, best_params)
+    rep = report(problem, first, best, base_params, best_params, experiments)
     with open(os.path.join(tmp, "report.md"), "w") as fh:
         fh.write(rep["markdown"])
     return {

@@ -1,7 +1,8 @@
 """What ``gpcemu tune`` shows: the objective's history, the Pareto plot (settling against
 rocking residual at the nominal plant) and a report comparing the tuned parameters with
 the base ones (the paper's ``proposed`` by default) on the robustness set and on every
-experiment of ``gpcemu paper`` that has a ``proposed`` case."""
+experiment of ``gpcemu paper`` that has a ``proposed`` case (the experiments are handed
+in by the caller)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,6 @@ import numpy as np
 
 from host_tools.campaigns.objective import Problem
 from host_tools.config import resolve
-from host_tools.experiments.paper import experiments
 from host_tools.simulate import simulate
 
 
@@ -105,10 +105,10 @@ def _fmt(v) -> str:
     return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 
 
-def _paper(best_params: dict) -> list[dict]:
+def _paper(best_params: dict, experiments: list) -> list[dict]:
     sets = [f"{k}={v!r}" for k, v in best_params.items()]
     out = []
-    for exp in experiments():
+    for exp in experiments:
         for case in exp.cases:
             if case.preset != "proposed":
                 continue
@@ -128,8 +128,11 @@ def _paper(best_params: dict) -> list[dict]:
     return out
 
 
-def report(problem: Problem, base, best, base_params: dict, best_params: dict) -> dict:
-    """``report.md`` and the paper comparison's rows."""
+def report(
+    problem: Problem, base, best, base_params: dict, best_params: dict, experiments: list
+) -> dict:
+    """``report.md`` and the paper comparison's rows; ``experiments`` are those of
+    ``host_tools.experiments.paper`` (handed in: the experiments sit above the campaigns)."""
     lines = [
         "# Tuning report",
         "",
@@ -157,7 +160,7 @@ def report(problem: Problem, base, best, base_params: dict, best_params: dict) -
             lines.append(
                 f"| {lab} | {m} | {_fmt(b)} | {_fmt(best.user_attrs['conditions'][i][m])} |"
             )
-    rows = _paper(best_params)
+    rows = _paper(best_params, experiments)
     lines += [
         "",
         "## Every experiment of `gpcemu paper` with a `proposed` case",
