@@ -38,6 +38,8 @@ def test_same_study_on_a_cluster_and_in_process(tmp_path):
     for f in ("best.toml", "history.png", "pareto.png", "report.md", "tune.json"):
         assert (tmp_path / "b" / f).stat().st_size > 0
     assert not os.path.exists(journal_path(str(tmp_path / "b")))
+    report = (tmp_path / "b" / "report.md").read_text()  # proposed against tuned, per paper
+    assert "| fig4 | proposed |" in report and "| rock_2deg_1hz | proposed |" in report
 
 
 def test_interrupted_tune_resumes(tmp_path):
