@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import lru_cache
 from typing import Literal, get_args
 
 from numba import njit
@@ -147,6 +148,7 @@ def _exact(x: float) -> Fraction:
     return Fraction(repr(float(x)))
 
 
+@lru_cache(maxsize=64)  # a pure function of numbers (a campaign asks again and again)
 def pwm_setup(
     clock_hz: float,
     carrier_hz: float,
