@@ -156,7 +156,10 @@ def _flat(d: dict, prefix: str = "") -> dict:
 def read_sweep_file(path: str) -> SweepSpec:
     """A TOML sweep file: ``[grid]`` (key = [values] or {start, stop, num}),
     ``[samples]`` (n, method, key = [lo, hi]), ``[seeds]`` (n, base)."""
-    data = load_toml(path)
+    try:
+        data = load_toml(path)
+    except ConfigError as exc:
+        raise ConfigError(str(exc).replace("config file", "sweep file", 1)) from None
     where = f"sweep file '{path}'"
     unknown = set(data) - {"grid", "samples", "seeds"}
     if unknown:

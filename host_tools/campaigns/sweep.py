@@ -97,14 +97,27 @@ def run_sweep(
         timing: dict = {"resumed_rows": resumed}
         bar = _bar(len(runs), resumed, progress)
         try:
-            if todo:  # the first row in this process: warms the cache, times a run
+            with contextlib.ExitStack() as stack:
                 t0 = time.perf_counter()
-                bar.update(journal.add([run_row(base, todo[0])]))
-                timing["first_run_s"] = time.perf_counter() - t0
-                todo = todo[1:]
-            t0 = time.perf_counter()
-            with cluster.open_executor(workers, scheduler) as client:
+                # a cluster of one's own is reached first (an unreachable one fails at
+                # once); an embedded one starts after the first row has run in this
+                # process, which compiles the kernels once into the Numba cache its
+                # workers then load (a run's time sizes the batches, too)
+                client = (
+                    stack.enter_context(cluster.open_executor(workers, scheduler))
+                    if scheduler
+                    else None
+                )
                 timing["cluster_start_s"] = time.perf_counter() - t0
+                if todo:
+                    t0 = time.perf_counter()
+                    bar.update(journal.add([run_row(base, todo[0])]))
+                    timing["first_run_s"] = time.perf_counter() - t0
+                    todo = todo[1:]
+                if client is None:
+                    t0 = time.perf_counter()
+                    client = stack.enter_context(cluster.open_executor(workers, scheduler))
+                    timing["cluster_start_s"] = time.perf_counter() - t0
                 nw = cluster.n_workers(client)
                 timing["workers"] = 0 if isinstance(client, cluster.Serial) else nw
                 timing["worker_warm_s"] = cluster.warm_workers(client, warm, base)
