@@ -32,7 +32,7 @@ import numpy as np
 from emulator.scenarios import edges
 
 MIL_DEG = 0.06
-METRIC_NAMES = (
+STEP_METRIC_NAMES = (
     "rise_time_ms",
     "rise_time_10_90_ms",
     "settling_time_2pct_ms",
@@ -41,13 +41,11 @@ METRIC_NAMES = (
     "steady_state_error_dps",
     "iae",
     "itse",
-    "rate_amplitude_dps",
-    "rate_rms_dps",
-    "jitter_rms_urad",
-    "jitter_rms_mil",
-    "code_peak",
-    "recovery_time_ms",
 )
+"""What a step (or a square wave's first segment) gives."""
+ROCKING_METRIC_NAMES = ("rate_amplitude_dps", "rate_rms_dps", "jitter_rms_urad", "jitter_rms_mil")
+"""What a rocking run gives."""
+METRIC_NAMES = (*STEP_METRIC_NAMES, *ROCKING_METRIC_NAMES, "code_peak", "recovery_time_ms")
 
 
 def _first_crossing(t: np.ndarray, r: np.ndarray, level: float) -> float | None:

@@ -13,6 +13,8 @@
 
 >>> parse_objective("itse + 0.5*settling_time_2pct_ms")
 [(1.0, 'itse'), (0.5, 'settling_time_2pct_ms')]
+>>> applies("itse", "rocking"), applies("code_peak", "rocking"), applies("rate_rms_dps", "square")
+(False, True, False)
 """
 
 from __future__ import annotations
@@ -23,9 +25,9 @@ from dataclasses import dataclass, field
 
 from host_tools.campaigns.rows import ROW_METRICS, limit_blas_threads, worker_name
 from host_tools.config import Config, ConfigError, with_values
+from host_tools.metrics import ROCKING_METRIC_NAMES, STEP_METRIC_NAMES
 from host_tools.simulate import simulate
 
-ROCKING_METRICS = ("rate_amplitude_dps", "rate_rms_dps", "jitter_rms_urad", "jitter_rms_mil")
 AGGREGATES = ("worst", "mean")
 
 
@@ -50,8 +52,13 @@ def parse_objective(text: str) -> list[tuple[float, str]]:
 
 
 def applies(metric: str, scenario: str) -> bool:
-    """Whether a scenario gives the metric at all."""
-    return (metric in ROCKING_METRICS) == (scenario == "rocking")
+    """Whether a scenario gives the metric at all: the step metrics on step and square
+    runs, the rocking metrics on rocking runs, the others (code peak, counts) on all."""
+    if metric in STEP_METRIC_NAMES:
+        return scenario != "rocking"
+    if metric in ROCKING_METRIC_NAMES:
+        return scenario == "rocking"
+    return True
 
 
 @dataclass
