@@ -34,13 +34,12 @@ import numpy as np
 from numba import njit
 
 from emulator.controller import FIXED, FLOAT, sil_step, to_rate_word
-from emulator.hw_segments import advance, affine, bridge_volts, load_torque
+from emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
 from emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
 from firmware import layout as L
 from firmware.gpc_step import gpc_step
 from firmware.gpc_step_f64 import gpc_step_f64
 
-R2D = 57.29577951308232  # as emulator.hw_segments.R2D
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
 WINDOW_ROWS_PER_PERIOD = 12  # at most 10 segments a period: unipolar, dead band, a sample split
 

@@ -33,7 +33,7 @@ from numba import njit
 
 from emulator.pwm import BIPOLAR, LEG_HIGH, LEG_LOW, legs
 
-R2D = 57.29577951308232
+R2D = 57.29577951308232  # 180 / pi, as the loops have always used it
 MAX_SEGMENTS = 10  # the period's ends and at most eight edges (unipolar, dead band)
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import sys
 import time
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -31,12 +32,7 @@ faulted in again)."""
 
 
 class Serial:
-    """Runs in this process: the same interface as a Dask client for :func:`execute`."""
-
-    workers = 0
-
-    def describe(self) -> str:
-        return "in process (no Dask)"
+    """Runs in this process: what :func:`execute` is handed instead of a Dask client."""
 
 
 def check_address(scheduler: str | None) -> None:
@@ -127,6 +123,22 @@ def execute(
             on_rows(rows)
     finally:
         client.cancel(futures)
+
+
+def progress_bar(total: int, initial: int, unit: str, command: str, enabled: bool):
+    """A campaign's progress on stderr (done/total, rate, ETA), shown after a second."""
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit=unit,
+        desc=command,
+        file=sys.stderr,
+        delay=1.0,
+        disable=not enabled,
+        dynamic_ncols=True,
+    )
 
 
 def warm_workers(client, fn: Callable, *args) -> float:

@@ -60,8 +60,9 @@ def _status(m: dict) -> tuple[str, str]:
     return ("saturated" if notes else "ok"), "; ".join(notes)
 
 
-def run_row(base: Config, run: RunSpec) -> dict:
-    """Run one row; never raises for a run that fails (its row says why)."""
+def run_row(base: Config, run: RunSpec, worker: str | None = None) -> dict:
+    """Run one row; never raises for a run that fails (its row says why). ``worker``:
+    where it runs (default: asked of this process)."""
     t0 = time.perf_counter()
     row: dict = {"run_index": run.index, "point": run.point, "repeat": run.repeat}
     row.update(run.values)
@@ -79,14 +80,15 @@ def run_row(base: Config, run: RunSpec) -> dict:
         row[k] = metrics.get(k)
     row.update(status=status, message=message)
     row["wall_s"] = time.perf_counter() - t0
-    row["worker"] = worker_name()
+    row["worker"] = worker or worker_name()
     return row
 
 
 def run_batch(base: Config, runs: list[RunSpec]) -> list[dict]:
     """The rows of ``runs``, in order: the unit of work a campaign hands a worker."""
     limit_blas_threads()
-    return [run_row(base, r) for r in runs]
+    where = worker_name()
+    return [run_row(base, r, where) for r in runs]
 
 
 _BLAS_LIMITED = False

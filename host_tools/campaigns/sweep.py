@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import sys
 import time
 import uuid
 from dataclasses import replace
@@ -95,29 +94,28 @@ def run_sweep(
         resumed = len(journal.rows)
         todo = [r for r in runs if r.index not in journal.rows]
         timing: dict = {"resumed_rows": resumed}
-        bar = _bar(len(runs), resumed, progress)
+        bar = cluster.progress_bar(len(runs), resumed, "run", "gpcemu sweep", progress)
         try:
             with contextlib.ExitStack() as stack:
-                t0 = time.perf_counter()
+
+                def start():
+                    t0 = time.perf_counter()
+                    client = stack.enter_context(cluster.open_executor(workers, scheduler))
+                    timing["cluster_start_s"] = time.perf_counter() - t0
+                    return client
+
                 # a cluster of one's own is reached first (an unreachable one fails at
                 # once); an embedded one starts after the first row has run in this
                 # process, which compiles the kernels once into the Numba cache its
                 # workers then load (a run's time sizes the batches, too)
-                client = (
-                    stack.enter_context(cluster.open_executor(workers, scheduler))
-                    if scheduler
-                    else None
-                )
-                timing["cluster_start_s"] = time.perf_counter() - t0
+                client = start() if scheduler else None
                 if todo:
                     t0 = time.perf_counter()
                     bar.update(journal.add([run_row(base, todo[0])]))
                     timing["first_run_s"] = time.perf_counter() - t0
                     todo = todo[1:]
                 if client is None:
-                    t0 = time.perf_counter()
-                    client = stack.enter_context(cluster.open_executor(workers, scheduler))
-                    timing["cluster_start_s"] = time.perf_counter() - t0
+                    client = start()
                 nw = cluster.n_workers(client)
                 timing["workers"] = 0 if isinstance(client, cluster.Serial) else nw
                 timing["worker_warm_s"] = cluster.warm_workers(client, warm, base)
@@ -160,21 +158,6 @@ def run_sweep(
             fh.write(dump_toml(base, "the base configuration of the sweep (gpcemu sweep)"))
     os.remove(jpath)
     return info
-
-
-def _bar(total: int, initial: int, enabled: bool):
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        initial=initial,
-        unit="run",
-        desc="gpcemu sweep",
-        file=sys.stderr,
-        delay=1.0,
-        disable=not enabled,
-        dynamic_ncols=True,
-    )
 
 
 def _cell(v) -> str:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 import time
 import uuid
 from dataclasses import dataclass
@@ -172,7 +171,6 @@ def run_tune(
     """Tune into ``out``; return what ``--json`` prints. ``paper_experiments`` (those of
     ``host_tools.experiments.paper.experiments()``) are compared in the report."""
     from optuna.trial import TrialState
-    from tqdm import tqdm
 
     t_start = time.perf_counter()
     cluster.check_address(scheduler)
@@ -210,16 +208,7 @@ def run_tune(
             trials = study.get_trials(deepcopy=False, states=states)
             return sum(t.number not in skip for t in trials)
 
-        bar = tqdm(
-            total=trials,
-            initial=n_done(),
-            unit="trial",
-            desc="gpcemu tune",
-            file=sys.stderr,
-            delay=1.0,
-            disable=not progress,
-            dynamic_ncols=True,
-        )
+        bar = cluster.progress_bar(trials, n_done(), "trial", "gpcemu tune", progress)
         t0 = time.perf_counter()
         with cluster.open_executor(workers, scheduler) as client:
             timing = {"cluster_start_s": time.perf_counter() - t0}

@@ -22,8 +22,9 @@ from host_tools.config import Config, resolve
 from host_tools.design.quantize import quantize
 from host_tools.experiments.bench_campaign import markdown as campaign_markdown
 from host_tools.experiments.bench_campaign import sweep_throughput
-from host_tools.experiments.bench_loop import HARDWARE, setup_per_run, startup, yardstick
 from host_tools.experiments.bench_loop import markdown as loop_markdown
+from host_tools.experiments.bench_loop import setup_per_run, startup, yardstick
+from host_tools.experiments.paper import HARDWARE
 from host_tools.handoff import cbuild, sil, targets
 from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops

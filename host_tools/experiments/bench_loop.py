@@ -29,14 +29,6 @@ from host_tools.config import resolve, with_values
 from host_tools.experiments.lean_loop import floor_run, lean_run, supported
 from host_tools.simulate import prepare_emulated, simulate
 
-HARDWARE = [
-    "gyro.arw_deg_rth=0.05",
-    "gyro.bias_dps=0.00028",
-    "gyro.bandwidth_hz=1000.0",
-    "gyro.lsb_dps=0.0001",
-    "pwm.dead_band_ticks=100",
-]  # = configs/hardware.toml
-
 
 def _mm(xs: list[float]) -> dict:
     return {"min": min(xs), "median": statistics.median(xs)}
@@ -98,7 +90,6 @@ def yardstick(sets: list[str], seconds: float, repeats: int) -> dict:
             "median": statistics.median(ratio),
         },
         "project_over_floor": max(rtf["project"]) / max(rtf["floor"]),
-        "identical_traces": True,
     }
 
 

@@ -20,12 +20,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from emulator.hw_segments import affine, bridge_volts
+from emulator.controller import to_rate_word
+from emulator.hw_segments import R2D, affine, bridge_volts
 from emulator.pwm import BIPOLAR, LOAD_ZERO, cmpa_of
 from firmware import layout as L
 from firmware.gpc_step import gpc_step
-
-R2D = 57.29577951308232
 
 
 def supported(prm) -> str | None:
@@ -68,7 +67,7 @@ def lean_run(prm, phi, gam, tabs, qst, qprm, rate_frac, sp, base_carrier, noise,
                     y += noise[n]
                 if prm.lsb_dps > 0.0:
                     y = prm.lsb_dps * np.floor(y / prm.lsb_dps + 0.5)
-                code = int(gpc_step(qst, qprm, _word(y, scale), _word(sp[n], scale)))
+                code = int(gpc_step(qst, qprm, to_rate_word(y, scale), to_rate_word(sp[n], scale)))
                 meas[n] = y
                 code_out[n] = code
                 shadow = cmpa_of(code, tb, prm.cmp_gain, prm.cmp_shift, prm.cmp_offset)
@@ -91,12 +90,6 @@ def lean_run(prm, phi, gam, tabs, qst, qprm, rate_frac, sp, base_carrier, noise,
                         x0, x1, x2, x3, phi, gam, seg_m[c, s], volts, md + 0.0, base
                     )
     return qst[L.ST_SAT]
-
-
-@njit(inline="always", cache=True, nogil=True)
-def _word(x, scale):
-    v = np.floor(x * scale + 0.5)
-    return np.int32(min(max(v, -2147483648.0), 2147483647.0))
 
 
 @njit(cache=True, nogil=True)

@@ -7,10 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from host_tools.build import hardware
+from emulator.hardware import HwSession
+from host_tools.build import carrier_base_dps, controller, hardware, scenario_signals
 from host_tools.config import resolve
 from host_tools.design.quantize import quantize
 from host_tools.experiments.bench import HORIZONS, bench_all, markdown
+from host_tools.experiments.lean_loop import lean_run
+from host_tools.experiments.paper import HARDWARE
 from host_tools.handoff.cycles import CostModel, budget
 from host_tools.simulate import simulate
 
@@ -30,8 +33,8 @@ def test_bench_reports_every_figure():
         assert r["step_cycles"] == step and r["cycles"] == step + r["isr_overhead_cycles"]
     assert all(v["source"] for v in res["cost_model"].values())
     assert {r["controller"] for r in res["emulated_loop"]} == {"fixed", "float"}
-    for y in res["loop_yardstick"]:  # the lean kernel ran and matched the project's traces
-        assert y["identical_traces"] and y["realtime_factor"]["lean"]["max"] > 0
+    for y in res["loop_yardstick"]:  # the lean kernel ran (and matched, or it raises)
+        assert y["realtime_factor"]["lean"]["max"] > 0 < y["project_over_lean"]["median"]
     assert res["startup"]["wall_s"]["min"] > res["startup"]["imports_s"]["min"] > 0
     assert set(res["setup_per_run"]) == {"controller_change", "plant_change"}
     c = res["campaign"]
@@ -75,3 +78,24 @@ def test_dsp_latency_from_the_cost_model():
     ) / 150e6
     assert hardware(cfg).latency_s == expect
     assert simulate(cfg).metrics["settling_time_2pct_ms"] is not None
+
+
+@pytest.mark.parametrize("sets", [[], HARDWARE, HARDWARE + ["scenario.name='rocking'"]])
+def test_the_lean_kernel_gives_the_project_loops_traces(sets):
+    """The yardstick is only one if it computes the same run: codes and readings equal."""
+    cfg = resolve(  # no recorded window: the lean kernel records none
+        "proposed",
+        overrides=[*sets, "sim.carrier_trace_periods=0"],
+        flags={"sim.controller": "fixed", "scenario.duration_s": 0.5},
+    )
+    hw = hardware(cfg)
+    _, sp, _ = scenario_signals(cfg)
+    base = carrier_base_dps(cfg, hw, sp.size)
+    ref = simulate(cfg)
+    s = HwSession(hw, controller(cfg))
+    noise = s.sigma * s.rng.standard_normal(sp.size) if s.rng is not None else np.zeros(0)
+    c = controller(cfg)
+    meas, code = np.zeros(sp.size), np.zeros(sp.size)
+    lean_run(s.prm, s.phi, s.gam, s.tabs, c.qst, c.qprm, c.rate_frac, sp, base, noise, meas, code)
+    assert np.array_equal(code, ref.code) and np.array_equal(meas, ref.rate_meas_dps)
+    assert np.abs(code).max() > 100
