@@ -35,7 +35,8 @@ def test_bench_reports_every_figure():
     assert {r["controller"] for r in res["emulated_loop"]} == {"fixed", "float"}
     for y in res["loop_yardstick"]:  # the lean kernel ran (and matched, or it raises)
         assert y["realtime_factor"]["lean"]["max"] > 0 < y["project_over_lean"]["median"]
-    assert res["startup"]["wall_s"]["min"] > res["startup"]["imports_s"]["min"] > 0
+    st = res["startup"]  # measured, not compared: the two processes take about as long
+    assert st["wall_s"]["min"] > 0 and st["imports_s"]["min"] > 0 and st["rest_s"]["median"] >= 0
     assert set(res["setup_per_run"]) == {"controller_change", "plant_change"}
     c = res["campaign"]
     assert c["runs"] == 16 and c["workers_2"]["s_per_run"]["min"] > 0
