@@ -14,41 +14,20 @@ from emulator.controller import FIXED, FLOAT, Controller
 from emulator.gyro import GyroParams
 from emulator.hardware import Hardware
 from emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
-from emulator.motor import MotorParams, derive_motor
+from emulator.motor import MotorParams
 from emulator.pwm import PwmSetup, pwm_setup
 from emulator.scenarios import base_rate_dps, signals
 from firmware import layout as L
 from firmware.gpc_step_f64 import new_state
-from host_tools.config import Config, duration_s
+from host_tools import derived
+from host_tools.schema import Config, duration_s
 from host_tools.design.model import reference_params
 from host_tools.design.quantize import quantize
-from host_tools.handoff.cycles import write_latency_s
 
 
 def motor(cfg: Config) -> MotorParams:
-    """The motor: derived from eq. (23) and ``motor.r_ohm``, or as given; the load
-    inertia scaled by ``plant.inertia_factor``."""
-    mo = cfg.motor
-    if mo.parameters == "derived":
-        m = derive_motor(
-            mo.r_ohm,
-            cfg.plant.gain_dps_per_code,
-            cfg.plant.tm_te_s2,
-            cfg.plant.tm_s,
-            cfg.controller.volts_per_code,
-        )
-    else:
-        m = MotorParams(mo.r_ohm, mo.l_h, mo.k_e, mo.k_t, mo.j_kgm2)
-    return MotorParams(
-        m.r_ohm,
-        m.l_h,
-        m.k_e,
-        m.k_t,
-        m.j_kgm2 * cfg.plant.inertia_factor,
-        mo.viscous_nms,
-        mo.coulomb_nm,
-        mo.disturbance_nm,
-    )
+    """The motor (see :func:`host_tools.derived.motor_params`)."""
+    return derived.motor_params(cfg)
 
 
 def gyro(cfg: Config) -> GyroParams:
@@ -92,9 +71,6 @@ def pwm_map_table(cfg: Config) -> dict:
 
 def hardware(cfg: Config) -> Hardware:
     """The emulated hardware of ``cfg``."""
-    latency_s = cfg.dsp.latency_us * 1e-6
-    if cfg.dsp.latency_source == "cost_model":
-        latency_s = write_latency_s(quantize(cfg))
     return Hardware(
         pwm(cfg),
         motor(cfg),
@@ -102,7 +78,7 @@ def hardware(cfg: Config) -> Hardware:
         cfg.pwm.modulation,
         cfg.pwm.load,
         cfg.pwm.dead_band_ticks,
-        latency_s,
+        derived.latency_s(cfg),
         cfg.motor.friction_substep_ticks,
         1.0 / cfg.sim.ts_s,
     )

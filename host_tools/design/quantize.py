@@ -35,13 +35,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from firmware import layout as L
-from host_tools.config import Config, ConfigError
+from host_tools.schema import Config, ConfigError
 from host_tools.design import model
 from host_tools.design.pack import MODE_OF
 
 INT32_MAX = 2**31 - 1
 ACC_LIMIT = 2**62  # 64-bit accumulators keep a factor 2 of headroom
 SHIFT_MAX = 62
+
+
+DESIGN_KEYS = "plant.*, model.*, controller.*, sim.ts_s"
+"""The keys a design depends on, named when it does not quantise."""
 
 
 class QuantizeError(ConfigError):
@@ -127,7 +131,7 @@ def _constant(name: str, m, signal_q, rel_tol: float, shift_offset: int) -> Cons
         raise QuantizeError(
             f"constant {name}: its products would need a shift of "
             f"{n + shift_offset} (allowed: 0 to {SHIFT_MAX}); the design "
-            f"does not quantise"
+            f"does not quantise ({DESIGN_KEYS}, firmware.range_margin)"
         )
     c = Constant(name, v, n, np.round(v * 2.0**n).astype(np.int64))
     if c.max_rel_err() > rel_tol:
@@ -144,7 +148,10 @@ def _constant(name: str, m, signal_q, rel_tol: float, shift_offset: int) -> Cons
 def _frac_for_range(name: str, bound: float) -> int:
     n = frac_for(bound)
     if n < 0:
-        raise QuantizeError(f"signal {name} range +-{bound:.6g} does not fit 32 bits")
+        raise QuantizeError(
+            f"signal {name} range +-{bound:.6g} does not fit 32 bits "
+            f"(firmware.rate_fullscale_dps, firmware.range_margin, controller.error_limit_dps)"
+        )
     return n
 
 
@@ -258,7 +265,7 @@ def quantize(cfg: Config) -> Quantized:
     if wide.size:  # never reached by the rules above; refuse, never wrap
         raise QuantizeError(
             f"parameter word {int(wide[0])} = {int(prm[wide[0]])} does not fit "
-            f"32 bits; the design does not quantise"
+            f"32 bits; the design does not quantise ({DESIGN_KEYS})"
         )
     return Quantized(
         prm.astype(np.int32),

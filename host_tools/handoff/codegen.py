@@ -26,9 +26,10 @@ from importlib import resources
 import numpy as np
 
 from firmware import layout as L
+from host_tools.design import dsp_cost
 from host_tools.design.quantize import Quantized
 
-OPS = ("mac", "mul", "shift", "clamp", "add", "load", "store", "branch")
+OPS = dsp_cost.OPS
 """Operation classes counted by the instrumented build (see host_tools.handoff.cycles)."""
 
 

@@ -46,7 +46,7 @@ BAD = [
     (["--set", "controller.alpha=0"], "0 < alpha < 1"),
     (["--set", "controller.p=0"], "controller.p"),
     (["--set", "controller.p=17"], "1 to 16"),
-    (["--set", "controller.lam=-1e-6"], "a number >= 0"),
+    (["--set", "controller.lam=-1e-6"], "0 <= lam"),
     (["--set", "controller.q=[1.0, 2.0]"], "controller.q"),
     (["--set", "controller.eps=[1, 2, 3, 4, 5, 6, 7]"], "controller.eps"),
     (["--set", "controller.alpha=nan"], "finite"),
@@ -211,7 +211,7 @@ def test_limits_that_are_real(cli):
     machine, are refused up front, naming the key and the estimate."""
     r = cli("simulate", "--set", "sim.ts_s=0.0001", "--duration", "2592000")
     assert r.returncode == 2 and "2^31" in r.stderr
-    r = cli("simulate", "--set", "pwm.clock_hz=1e10", "--set", "pwm.carrier_hz=1000")
+    r = cli("simulate", *("--set", "sim.ts_s=0.01", "--set", "pwm.clock_hz=1e9"), "--set", "pwm.carrier_hz=100")
     assert r.returncode == 2 and "MiB" in r.stderr and "pwm.carrier_hz" in r.stderr
 
 

@@ -101,12 +101,12 @@ def test_alternating_full_scale_history_does_not_saturate():
 
 def test_a_constant_that_cannot_be_represented_is_named():
     with pytest.raises(QuantizeError, match=r"constant \w+.*firmware.rel_tol"):
-        quantize(resolve(overrides=["firmware.rel_tol=1e-15"]))
+        quantize(resolve(overrides=["firmware.rel_tol=1e-10"]))
 
 
 def test_a_signal_that_does_not_fit_is_named():
-    with pytest.raises(QuantizeError, match="signal rate range"):
-        quantize(resolve(overrides=["firmware.rate_fullscale_dps=1e12"]))
+    with pytest.raises(QuantizeError, match="signal err range.*firmware.range_margin"):
+        quantize(resolve(overrides=["firmware.rate_fullscale_dps=1e5", "firmware.range_margin=1000"]))
 
 
 def test_cli_quantize_table_and_json(cli):

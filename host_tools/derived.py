@@ -1,0 +1,364 @@
+"""What the emulator computes from several keys, derived and checked in one place.
+
+:func:`check` runs after every key is inside its own range (:mod:`host_tools.schema`) and
+before anything runs. It derives what the loops will be built from (the run's length in
+periods, the PWM block's integers, the motor and gyro as one linear system and its poles
+against the clock tick, the friction sub-step against the carrier, the GPC design and
+its conditioning, the code bounds in 16 bits, the latency actually used) and refuses, in
+one line naming the keys involved, any configuration whose derived quantities the
+emulator cannot represent exactly or the firmware cannot hold. An internal assertion or
+arithmetic exception that a configuration can reach is a rule missing here.
+
+>>> from host_tools.config import resolve
+>>> round(latency_s(resolve()) * 1e6, 3)
+20.0
+>>> resolve(overrides=["gyro.lsb_dps=1e-300"])  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+host_tools.schema.ConfigError: config key 'gyro.lsb_dps' = 1e-300 (allowed: 0 or ...)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from emulator.motor import MotorParams, derive_motor
+from emulator.pwm import CODE_MAX, PwmSetupError, pwm_setup
+from firmware import layout as L
+from host_tools.design import dsp_cost
+from host_tools.design.gpc import ORDER_MAX
+from host_tools.design.model import design, prediction_model, reference_params
+from host_tools.schema import (
+    TICK_TABLE_MAX_MIB,
+    Config,
+    ConfigError,
+    bad,
+    duration_s,
+    eps_weights,
+    q_weights,
+)
+
+COND_MAX = 1e12
+"""The largest condition number of the GPC's normal matrix ``G'QG + lambda I``: beyond
+it the gain row loses more than 4 of float64's 16 digits and no Q format holds it."""
+FASTEST_MODE_TICKS = 1.0
+"""The motor's and the gyro's fastest mode must not be faster than one clock tick
+(``|lambda| tick <= 1``): the tick tables compose the one-tick exponential, which a
+faster mode turns into a product of stiff factors."""
+GYRO_LSBS_MAX = 2.0**31
+"""At most 2^31 gyro LSBs per full scale (its word is 32 bits)."""
+DESIGN_KEYS = (
+    "plant.gain_dps_per_code, plant.tm_te_s2, plant.tm_s, model.*, controller.p, "
+    "controller.lam, controller.q*, sim.ts_s"
+)
+
+
+def check(cfg: Config) -> None:
+    """Raise :class:`ConfigError` on the first rule between keys, or derived quantity,
+    that does not hold."""
+    with np.errstate(all="raise"):
+        try:
+            _model(cfg)
+            _weights(cfg)
+            _run(cfg)
+            _scenario(cfg)
+            _faults(cfg)
+            _hardware(cfg)
+            _design(cfg)
+        except (FloatingPointError, OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
+            raise ConfigError(
+                f"the design of this configuration is not finite ({DESIGN_KEYS})"
+            ) from None
+
+
+def _ok(ok: bool, name: str, value, allowed: str) -> None:
+    if not ok:
+        raise bad(name, value, allowed)
+
+
+def _model(cfg: Config) -> None:
+    m = cfg.model
+    if m.num or m.den:
+        _ok(
+            1 <= len(m.den) - 1 <= ORDER_MAX and m.den[0] == 1.0,
+            "model.den",
+            m.den,
+            f"[1, a1, ...] with 1 to {ORDER_MAX} coefficients after the leading 1",
+        )
+        _ok(
+            1 <= len(m.num) <= ORDER_MAX + 1 and m.num[0] != 0.0,
+            "model.num",
+            m.num,
+            f"[b0, b1, ...] with b0 != 0 and 1 to {ORDER_MAX + 1} terms",
+        )
+
+
+def _weights(cfg: Config) -> None:
+    c = cfg.controller
+    for name, vec in (("controller.q", c.q), ("controller.eps", c.eps)):
+        _ok(not vec or len(vec) == c.p, name, vec, f"empty or a list of p = {c.p} numbers")
+    q = [float(x) for x in q_weights(c)]
+    _ok(
+        all(0 < x <= 1e6 for x in q),
+        "controller.q_slope" if not c.q else "controller.q",
+        q,
+        "every q_j from the slope and origin in 0 < q_j <= 1e6 (Q positive definite)",
+    )
+    eps = [float(x) for x in eps_weights(c)]
+    _ok(
+        all(0 <= x <= 1e3 for x in eps),
+        "controller.eps_slope" if not c.eps else "controller.eps",
+        eps,
+        "every eps_j from the slope and origin in 0 <= eps_j <= 1000",
+    )
+
+
+def _run(cfg: Config) -> None:
+    s, ts = cfg.scenario, cfg.sim.ts_s
+    n = duration_s(cfg) / ts
+    _ok(
+        n >= 10,
+        "scenario.duration_s" if s.duration_s else "sim.ts_s",
+        s.duration_s if s.duration_s else ts,
+        f"a run of at least 10 samples: duration {duration_s(cfg):g} s at sim.ts_s = "
+        f"{ts:g} s",
+    )
+    _ok(
+        n < 2**31 - 1,
+        "scenario.duration_s",
+        s.duration_s,
+        "fewer than 2^31 - 1 control periods (the firmware's int32 counters of saturations "
+        "and overflows must not wrap)",
+    )
+
+
+def _scenario(cfg: Config) -> None:
+    s, fs = cfg.scenario, cfg.firmware.rate_fullscale_dps
+    for name in ("step_dps", "square_amplitude_dps"):
+        v = getattr(s, name)
+        _ok(
+            abs(v) <= fs,
+            f"scenario.{name}",
+            v,
+            f"a set-point within the gyro's full scale, |rate| <= "
+            f"firmware.rate_fullscale_dps = {fs:g} deg/s",
+        )
+    nyquist = 0.5 / cfg.sim.ts_s
+    _ok(
+        s.rocking_freq_hz < nyquist,
+        "scenario.rocking_freq_hz",
+        s.rocking_freq_hz,
+        f"below the control rate's Nyquist frequency, {nyquist:g} Hz at sim.ts_s",
+    )
+    _ok(
+        s.square_period_s >= 2 * cfg.sim.ts_s,
+        "scenario.square_period_s",
+        s.square_period_s,
+        f"at least two control periods ({2 * cfg.sim.ts_s:g} s)",
+    )
+
+
+def _faults(cfg: Config) -> None:
+    f = cfg.faults
+    for name in ("gyro", "overrun", "bus_sag"):
+        a, b = getattr(f, f"{name}_start_s"), getattr(f, f"{name}_end_s")
+        _ok(b >= a, f"faults.{name}_end_s", b, f"a time >= faults.{name}_start_s = {a:g} s")
+    if f.gyro != "none":
+        _ok(
+            f.gyro_end_s > f.gyro_start_s,
+            "faults.gyro_end_s",
+            f.gyro_end_s,
+            "a time after faults.gyro_start_s (the gyro fault's window)",
+        )
+    if f.bus_sag_end_s > f.bus_sag_start_s:
+        _ok(
+            0 < f.bus_sag_v <= cfg.pwm.bus_v,
+            "faults.bus_sag_v",
+            f.bus_sag_v,
+            f"the bus during the sag: 0 < V <= pwm.bus_v = {cfg.pwm.bus_v:g} V",
+        )
+    active = (
+        f.gyro != "none"
+        or f.overrun_end_s > f.overrun_start_s
+        or (f.bus_sag_end_s > f.bus_sag_start_s)
+    )
+    _ok(
+        not active or cfg.sim.plant == "emulated",
+        "sim.plant",
+        cfg.sim.plant,
+        "emulated (faults are injected into the emulated hardware)",
+    )
+
+
+def motor_params(cfg: Config) -> MotorParams:
+    """The motor: derived from eq. (23) and ``motor.r_ohm``, or as given; the load
+    inertia scaled by ``plant.inertia_factor``."""
+    mo = cfg.motor
+    if mo.parameters == "derived":
+        m = derive_motor(
+            mo.r_ohm,
+            cfg.plant.gain_dps_per_code,
+            cfg.plant.tm_te_s2,
+            cfg.plant.tm_s,
+            cfg.controller.volts_per_code,
+        )
+    else:
+        m = MotorParams(mo.r_ohm, mo.l_h, mo.k_e, mo.k_t, mo.j_kgm2)
+    return MotorParams(
+        m.r_ohm,
+        m.l_h,
+        m.k_e,
+        m.k_t,
+        m.j_kgm2 * cfg.plant.inertia_factor,
+        mo.viscous_nms,
+        mo.coulomb_nm,
+        mo.disturbance_nm,
+    )
+
+
+def latency_s(cfg: Config) -> float:
+    """The time from the ISR's start to the code's write that the loop uses: as given,
+    or from the step's operation counts for its shape times the C28x cost model."""
+    if cfg.dsp.latency_source == "given":
+        return cfg.dsp.latency_us * 1e-6
+    return dsp_cost.write_latency_s(*design_shape(cfg))
+
+
+def design_shape(cfg: Config) -> tuple[int, int, int]:
+    """``(p, na1, nb)`` of the configured design: horizon, measured outputs and past
+    increments of the free response (as the firmware's parameter array holds them)."""
+    prm = reference_params(cfg)
+    return int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB])
+
+
+def _hardware(cfg: Config) -> None:
+    pw, mo, gy, sim = cfg.pwm, cfg.motor, cfg.gyro, cfg.sim
+    for name in ("l_h", "k_e", "k_t", "j_kgm2"):
+        v = getattr(mo, name)
+        if mo.parameters == "given":
+            _ok(v > 0, f"motor.{name}", v, "a number > 0 (motor.parameters = 'given')")
+        else:
+            _ok(
+                v == 0.0,
+                f"motor.{name}",
+                v,
+                "0: it is derived from eq. (23) while "
+                "motor.parameters = 'derived' (set it to 'given' to give every parameter)",
+            )
+    try:
+        setup = pwm_setup(pw.clock_hz, pw.carrier_hz, pw.bus_v, cfg.controller.volts_per_code, 1.0 / sim.ts_s)
+    except PwmSetupError as exc:
+        raise ConfigError(str(exc)) from None
+    table_mib = (setup.period_ticks + 1) * 28 * 8 / 2**20
+    _ok(
+        table_mib <= TICK_TABLE_MAX_MIB,
+        "pwm.carrier_hz",
+        pw.carrier_hz,
+        f"a carrier period of at most {TICK_TABLE_MAX_MIB * 2**20 // (28 * 8)} clock ticks: "
+        f"{setup.period_ticks} ticks at pwm.clock_hz = {pw.clock_hz:g} need "
+        f"{table_mib:.0f} MiB of exact transition tables",
+    )
+    _ok(
+        0 <= pw.dead_band_ticks < setup.tbprd,
+        "pwm.dead_band_ticks",
+        pw.dead_band_ticks,
+        f"0 to {setup.tbprd - 1} ticks, shorter than half the carrier period",
+    )
+    _ok(
+        mo.friction_substep_ticks <= setup.period_ticks,
+        "motor.friction_substep_ticks",
+        mo.friction_substep_ticks,
+        f"1 to {setup.period_ticks} ticks, at most one carrier period",
+    )
+    lat = latency_s(cfg)
+    _ok(
+        gy.sample_offset_us + lat * 1e6 < 1e6 * sim.ts_s,
+        "dsp.latency_us" if cfg.dsp.latency_source == "given" else "dsp.latency_source",
+        cfg.dsp.latency_us if cfg.dsp.latency_source == "given" else cfg.dsp.latency_source,
+        f"gyro.sample_offset_us + the latency used ({lat * 1e6:.6g} us) below the control "
+        f"period ({1e6 * sim.ts_s:g} us)",
+    )
+    fs = cfg.firmware.rate_fullscale_dps
+    _ok(
+        gy.lsb_dps == 0 or fs / gy.lsb_dps <= GYRO_LSBS_MAX,
+        "gyro.lsb_dps",
+        gy.lsb_dps,
+        f"0 or at least firmware.rate_fullscale_dps / 2^31 = {fs / GYRO_LSBS_MAX:.3g} deg/s "
+        f"(a 32-bit gyro word)",
+    )
+    _ok(
+        abs(gy.bias_dps) <= fs,
+        "gyro.bias_dps",
+        gy.bias_dps,
+        f"within the gyro's full scale, firmware.rate_fullscale_dps = {fs:g} deg/s",
+    )
+    if sim.plant == "emulated":
+        _poles(cfg, 1.0 / pw.clock_hz)
+
+
+def _poles(cfg: Config, tick_s: float) -> None:
+    """The motor's electrical and mechanical modes and the gyro's: finite, stable, not
+    faster than a clock tick."""
+    m = motor_params(cfg)
+    keys = (
+        "motor.*, plant.*, controller.volts_per_code"
+        if cfg.motor.parameters == "derived"
+        else "motor.r_ohm, motor.l_h, motor.k_e, motor.k_t, motor.j_kgm2, motor.viscous_nms"
+    )
+    a = np.array(
+        [
+            [-m.r_ohm / m.l_h, -m.k_e / m.l_h],
+            [m.k_t / m.j_kgm2, -m.viscous_nms / m.j_kgm2],
+        ]
+    )
+    lam = np.linalg.eigvals(a)
+    fastest = float(np.abs(lam).max()) * tick_s
+    if not (np.isfinite(lam).all() and fastest <= FASTEST_MODE_TICKS):
+        raise ConfigError(
+            f"the motor's fastest mode is {fastest:.3g} clock ticks^-1 ({keys}; allowed: "
+            f"time constants of at least one tick of pwm.clock_hz, |pole| tick <= 1)"
+        )
+    gy = cfg.gyro
+    if gy.bandwidth_hz > 0:
+        wn = 2 * math.pi * gy.bandwidth_hz
+        fastest = wn * (gy.damping + math.sqrt(abs(gy.damping**2 - 1))) * tick_s
+        _ok(
+            fastest <= FASTEST_MODE_TICKS,
+            "gyro.bandwidth_hz",
+            gy.bandwidth_hz,
+            f"a gyro whose fastest pole (bandwidth and gyro.damping = {gy.damping:g}) is "
+            f"slower than one tick of pwm.clock_hz: {fastest:.3g} ticks^-1 (allowed <= 1)",
+        )
+
+
+def _design(cfg: Config) -> None:
+    c = cfg.controller
+    num, den = prediction_model(cfg)
+    _ok(
+        all(math.isfinite(x) for x in (*num, *den)) and abs(num[0]) > 0,
+        "model.num" if cfg.model.num else "plant.gain_dps_per_code",
+        num,
+        f"a finite prediction model with b0 != 0 ({DESIGN_KEYS})",
+    )
+    d = design(cfg)
+    arrays = (d.g, d.G, d.F, d.H, d.k)
+    mat = d.G.T @ np.diag(d.q) @ d.G + d.lam * np.eye(d.p)
+    cond = float(np.linalg.cond(mat))
+    finite = all(np.isfinite(x).all() for x in arrays) and math.isfinite(d.kc + d.c1)
+    if not (finite and cond <= COND_MAX):
+        raise ConfigError(
+            f"the GPC design's normal matrix G'QG + lambda I has condition number "
+            f"{cond:.3g} ({DESIGN_KEYS}; allowed: at most {COND_MAX:g})"
+        )
+    for name in ("u_max_v", "du_max_v"):
+        v = getattr(c, name)
+        codes = v / c.volts_per_code
+        _ok(
+            1 <= codes <= CODE_MAX,
+            f"controller.{name}",
+            v,
+            f"a bound of 1 to {CODE_MAX} codes of controller.volts_per_code = "
+            f"{c.volts_per_code:g} V (the firmware's 16-bit code): {codes:.6g} codes",
+        )
