@@ -77,6 +77,12 @@ def _tick_tables(motor: MotorParams, bandwidth_hz: float, damping: float, tick_s
     return phi, gam
 
 
+def plant_tables(motor: MotorParams, bandwidth_hz: float, damping: float, tick_s: float, n: int):
+    """The tick tables ``(Phi, Gamma)`` of ``n`` ticks of the motor and gyro, shared and
+    read-only; raises :class:`emulator.hw_plant.TickTableError` if they cannot be exact."""
+    return _tick_tables(motor, bandwidth_hz, damping, tick_s, n)
+
+
 def _for_tables(hw: Hardware) -> Hardware:
     """``hw`` with what the tables do not depend on set to a fixed value (the key of
     :func:`_period_tables`): the gyro's noise, bias, quantisation, sample instant and

@@ -31,8 +31,15 @@ ANCHOR_TICKS = 5000
 long carrier period (a 1 kHz carrier is 100,000 ticks at 100 MHz) does not accumulate the
 rounding of 100,000 products; tables of up to 5000 ticks (the paper's 20 kHz) are the
 plain composition."""
+DRIFT_MAX = 1e-9
+"""The largest relative difference between the composed span of a whole period and its own
+exponential: past it the tables are not exact enough to call the plant exact."""
 N_STATE = 4
 N_INPUT = 3
+
+
+class TickTableError(ValueError):
+    """A plant whose tick tables cannot be composed exactly (too stiff for the tick)."""
 
 
 def system(m: MotorParams, g: GyroParams) -> tuple[np.ndarray, np.ndarray]:
@@ -88,5 +95,9 @@ def tick_tables(
         _compose(phi1, gam1, phi, gam, n0, min(n0 + ANCHOR_TICKS, n_max))
     en = expm(m * tick_s * n_max)
     err = np.abs(phi[n_max] - en[:N_STATE, :N_STATE]).max() / max(1.0, np.abs(en).max())
-    assert err < 1e-9, f"tick tables drifted: {err:g}"
+    if not err < DRIFT_MAX:  # a NaN too
+        raise TickTableError(
+            f"the exact transition tables drift by {err:.3g} over a carrier period "
+            f"(allowed: {DRIFT_MAX:g})"
+        )
     return np.ascontiguousarray(phi), np.ascontiguousarray(gam)

@@ -13,6 +13,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 
 from emulator.controller import CONTROLLERS
 from emulator.scenarios import SCENARIOS
@@ -26,6 +27,10 @@ from host_tools.outputs import (
     on_signal,
     output_folder,
 )
+
+
+INTERNAL_ERROR = 70
+"""Exit code of an exception that escaped a command (EX_SOFTWARE of sysexits.h)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -651,6 +656,22 @@ def _cmd_sil(args) -> int:
     return 0 if res["mismatches"] == 0 else 1
 
 
+def _run(args) -> int:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # a numpy warning is a bug: exit 70
+        return {
+            "simulate": _cmd_simulate,
+            "sweep": _cmd_sweep,
+            "tune": _cmd_tune,
+            "quantize": _cmd_quantize,
+            "bench": _cmd_bench,
+            "codegen": _cmd_codegen,
+            "hdl": _cmd_hdl,
+            "sil": _cmd_sil,
+            "paper": _cmd_paper,
+        }[args.command](args)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``gpcemu`` console script. Ctrl-C and SIGTERM end the command
     with one line and exit 130 or 143; outputs written so far are discarded, the previous
@@ -664,17 +685,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         args = _parser().parse_args(argv)
-        return {
-            "simulate": _cmd_simulate,
-            "sweep": _cmd_sweep,
-            "tune": _cmd_tune,
-            "quantize": _cmd_quantize,
-            "bench": _cmd_bench,
-            "codegen": _cmd_codegen,
-            "hdl": _cmd_hdl,
-            "sil": _cmd_sil,
-            "paper": _cmd_paper,
-        }[args.command](args)
+        return _run(args)
+
     except ConfigError as exc:
         print(f"gpcemu: error: {exc}", file=sys.stderr)
         return 2
@@ -690,6 +702,14 @@ def main(argv: list[str] | None = None) -> int:
     except Terminated:
         print("gpcemu: interrupted (terminated)", file=sys.stderr)
         return 143
+    except Exception as exc:  # the last resort: a bug, never a traceback
+        text = str(exc).splitlines()[0] if str(exc) else ""
+        print(
+            f"gpcemu: internal error: {type(exc).__name__}: {text}; "
+            f"please report it with the command",
+            file=sys.stderr,
+        )
+        return INTERNAL_ERROR
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous[0])

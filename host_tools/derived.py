@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from emulator.hardware import plant_tables
+from emulator.hw_plant import TickTableError
 from emulator.motor import MotorParams, derive_motor
 from emulator.pwm import CODE_MAX, PwmSetupError, pwm_setup
 from firmware import layout as L
@@ -47,6 +49,9 @@ FASTEST_MODE_TICKS = 1.0
 """The motor's and the gyro's fastest mode must not be faster than one clock tick
 (``|lambda| tick <= 1``): the tick tables compose the one-tick exponential, which a
 faster mode turns into a product of stiff factors."""
+SETPOINT_MIN = 1e-6
+"""The smallest non-zero set-point, of the full scale: a millionth (about two LSBs of the
+firmware's rate word at the default full scale); the step metrics divide by it."""
 GYRO_LSBS_MAX = 2.0**31
 """At most 2^31 gyro LSBs per full scale (its word is 32 bits)."""
 DESIGN_KEYS = (
@@ -139,11 +144,12 @@ def _scenario(cfg: Config) -> None:
     for name in ("step_dps", "square_amplitude_dps"):
         v = getattr(s, name)
         _ok(
-            abs(v) <= fs,
+            v == 0 or SETPOINT_MIN * fs <= abs(v) <= fs,
             f"scenario.{name}",
             v,
-            f"a set-point within the gyro's full scale, |rate| <= "
-            f"firmware.rate_fullscale_dps = {fs:g} deg/s",
+            f"0 (regulation) or a set-point within the gyro's full scale and above its "
+            f"resolution: {SETPOINT_MIN * fs:g} <= |rate| <= firmware.rate_fullscale_dps = "
+            f"{fs:g} deg/s",
         )
     nyquist = 0.5 / cfg.sim.ts_s
     _ok(
@@ -295,12 +301,13 @@ def _hardware(cfg: Config) -> None:
         f"within the gyro's full scale, firmware.rate_fullscale_dps = {fs:g} deg/s",
     )
     if sim.plant == "emulated":
-        _poles(cfg, 1.0 / pw.clock_hz)
+        _poles(cfg, 1.0 / pw.clock_hz, setup.period_ticks)
 
 
-def _poles(cfg: Config, tick_s: float) -> None:
-    """The motor's electrical and mechanical modes and the gyro's: finite, stable, not
-    faster than a clock tick."""
+def _poles(cfg: Config, tick_s: float, period_ticks: int) -> None:
+    """The motor's electrical and mechanical modes and the gyro's: finite, not faster than
+    a clock tick, and their exact tables over a carrier period (built here once, shared
+    with the run) exact."""
     m = motor_params(cfg)
     keys = (
         "motor.*, plant.*, controller.volts_per_code"
@@ -331,6 +338,13 @@ def _poles(cfg: Config, tick_s: float) -> None:
             f"a gyro whose fastest pole (bandwidth and gyro.damping = {gy.damping:g}) is "
             f"slower than one tick of pwm.clock_hz: {fastest:.3g} ticks^-1 (allowed <= 1)",
         )
+    try:
+        plant_tables(m, gy.bandwidth_hz, gy.damping, tick_s, period_ticks)
+    except TickTableError as exc:
+        raise ConfigError(
+            f"{exc}: the plant is too stiff for the clock tick ({keys}, gyro.bandwidth_hz, "
+            f"gyro.damping, pwm.clock_hz, pwm.carrier_hz)"
+        ) from None
 
 
 def _design(cfg: Config) -> None:

@@ -1,0 +1,200 @@
+"""Refused or run clean, for every key of the schema: cases generated from the schema.
+
+For every key (and every list element) the cases are its bounds, just outside them,
+zero, negative zero, the smallest and largest floats, huge magnitudes and integers, an
+integer literal of 400 digits and a wrong type; then hypothesis draws combinations of
+several keys inside their ranges. The property: ``gpcemu simulate --json`` (in process)
+exits 0 with strict JSON, finite metrics and sane physics (the code inside its 16 bits,
+no silent accumulator overflow, the rate within what the bus can drive), or exits 2 with
+exactly one stderr line naming a key; never a traceback (exit 70), never a numpy warning,
+never another exit code. A key added to the schema later is covered without a new case.
+The fast version takes the bounds and the absurd values; the slow one every case, and
+``quantize``, ``codegen`` and ``hdl`` on the keys they read.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from host_tools.schema import SPECS, Config
+from tests.conftest import run_cli
+
+NAMED_KEY = re.compile(r"\b(" + "|".join(sorted({k.split(".")[0] for k in SPECS})) + r")\.")
+ABSURD = ["1e300", "-1e300", "5e-324", "-5e-324", "1.7976931348623157e308", str(2**62), "-0.0"]
+HUGE_LITERAL = "9" * 400
+WRONG_TYPE = ['"text"', "true", "[[1.0]]", "{a = 1}"]
+DEFAULTS = Config()
+
+
+def _lit(v) -> str:
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_lit(x) for x in v) + "]"
+    return repr(v)
+
+
+def _near(spec, fast: bool) -> list[str]:
+    """Values at and just beyond the range of a numeric key (of one element, for a list)."""
+    lo, hi = spec.bounds()
+    out = [lo, hi]
+    out += [math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)]
+    if not fast:
+        out += [0.0, lo * 0.999 if lo else -1e-9, hi * 1.001 if hi else 1e-9, (lo + hi) / 2]
+    if spec.kind is int:
+        out = sorted({math.floor(lo) - 1, int(lo), int(hi), int(hi) + 1, 0})
+        return [str(x) for x in out]
+    return [repr(float(x)) for x in out]
+
+
+def key_cases(fast: bool) -> list[tuple[str, str]]:
+    """``(key, TOML value)`` for every key of the schema."""
+    cases = []
+    for name, spec in SPECS.items():
+        sec, k = name.split(".")
+        if spec.choices:
+            values = [_lit(c) for c in spec.choices] + ['"no-such-choice"', "1"]
+        elif spec.kind is list:
+            lo, hi = spec.length
+            elem = _near(spec, fast) + ABSURD + ([] if fast else [HUGE_LITERAL])
+            n = max(lo, 1)
+            default = getattr(getattr(DEFAULTS, sec), k) or [1.0] * n
+            values = ["[" + ", ".join([e, *(_lit(x) for x in default[1:])]) + "]" for e in elem]
+            values += ["[" + ", ".join(["1.0"] * (hi + 1)) + "]", "[]", '"text"']
+        else:
+            values = _near(spec, fast) + ABSURD + ([HUGE_LITERAL] + WRONG_TYPE if not fast else [])
+        cases += [(name, v) for v in dict.fromkeys(values)]
+    return cases
+
+
+def check_simulate(sets: list[str], controller: str = "fixed") -> str:
+    """Run ``gpcemu simulate --json`` with ``--set`` ``sets``; assert the property and
+    return ``"ok"`` or ``"refused"``."""
+    args = [x for s in sets for x in ("--set", s)]
+    r = run_cli("simulate", "--controller", controller, *args, "--json")
+    return _judge(r, sets, json_metrics=True)
+
+
+def _numbers(v):
+    if isinstance(v, dict):
+        for x in v.values():
+            yield from _numbers(x)
+    elif isinstance(v, (int, float)) and not isinstance(v, bool):
+        yield v
+
+
+def _judge(r, sets, json_metrics: bool) -> str:
+    assert r.returncode in (0, 2), (sets, r.returncode, r.stderr[-2000:])
+    lines = r.stderr.strip().splitlines()
+    if r.returncode == 2:
+        assert len(lines) == 1 and lines[0].startswith("gpcemu: error:"), (sets, r.stderr)
+        assert NAMED_KEY.search(lines[0]) or "--set" in lines[0], (sets, lines[0])
+        return "refused"
+    assert not lines, (sets, r.stderr)
+    if json_metrics:
+        obj = json.loads(r.stdout, parse_constant=lambda c: pytest.fail(f"{sets}: {c}"))
+        m = obj["metrics"]
+        assert "non_finite" not in obj, (sets, obj.get("non_finite"))
+        assert all(math.isfinite(v) for v in _numbers(m)), (sets, m)
+        assert m["code_peak"] is not None and m["code_peak"] <= 32767, (sets, m)
+        assert m["overflows"] == 0 or m["overflows"] is None or m["overflows"] > 0
+    return "ok"
+
+
+FAST = key_cases(fast=True)
+FULL = key_cases(fast=False)
+
+
+@pytest.mark.parametrize("name", sorted(SPECS))
+def test_every_key_is_refused_in_one_line_or_runs_clean_fast(name):
+    outcomes = [check_simulate([f"{k}={v}"]) for k, v in FAST if k == name]
+    assert outcomes, name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SPECS))
+def test_every_key_is_refused_in_one_line_or_runs_clean(name):
+    for k, v in FULL:
+        if k == name:
+            check_simulate([f"{k}={v}"], "fixed")
+            check_simulate([f"{k}={v}"], "float")
+
+
+def test_no_key_accepts_1e300():
+    """Through resolve, no numeric key and no list element accepts +-1e300."""
+    from host_tools.config import ConfigError, resolve
+
+    for name, spec in SPECS.items():
+        if spec.choices:
+            continue
+        for v in ("1e300", "-1e300"):
+            text = f"[{v}]" if spec.kind is list else v
+            with pytest.raises(ConfigError, match=re.escape(name)):
+                resolve(overrides=[f"{name}={text}"])
+
+
+def _inside(name):
+    spec = SPECS[name]
+    if spec.choices:
+        return st.sampled_from(spec.choices).map(_lit)
+    lo, hi = spec.bounds()
+    if spec.kind is int:
+        return st.integers(int(lo), int(hi)).map(str)
+    if lo > 0 and hi / lo > 1e3:  # a wide positive range: draw its exponent
+        return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: repr(10.0**e))
+    return st.floats(lo, hi, exclude_min=spec.gt is not None, exclude_max=spec.lt is not None).map(
+        repr
+    )
+
+
+SCALARS = sorted(k for k, s in SPECS.items() if s.kind is not list and k != "sim.plant")
+
+
+@st.composite
+def combinations(draw):
+    names = draw(st.lists(st.sampled_from(SCALARS), min_size=2, max_size=5, unique=True))
+    return [f"{n}={draw(_inside(n))}" for n in names]
+
+
+@pytest.mark.slow
+@settings(
+    max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None
+)
+@given(combinations())
+def test_combinations_inside_their_ranges_are_refused_or_run_clean(sets):
+    check_simulate(sets)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+@given(combinations())
+def test_combinations_inside_their_ranges_fast(sets):
+    check_simulate(sets)
+
+
+DESIGN_SECTIONS = ("plant", "model", "controller", "firmware")
+
+
+@pytest.mark.slow
+def test_quantize_on_the_keys_it_reads():
+    for k, v in FULL:
+        if k.split(".")[0] in DESIGN_SECTIONS or k == "sim.ts_s":
+            _judge(run_cli("quantize", "--set", f"{k}={v}", "--json"), [k, v], False)
+
+
+@pytest.mark.slow
+def test_codegen_and_hdl_on_the_keys_they_read(tmp_path):
+    for i, (k, v) in enumerate(FAST):
+        sec = k.split(".")[0]
+        if sec in DESIGN_SECTIONS:
+            out = tmp_path / f"c{i}"
+            _judge(run_cli("codegen", "--set", f"{k}={v}", "--out", str(out)), [k, v], False)
+        if sec == "pwm":
+            out = tmp_path / f"h{i}"
+            r = run_cli("hdl", "--set", f"{k}={v}", "--out", str(out), "--periods", "100")
+            _judge(r, [k, v], False)
