@@ -41,10 +41,10 @@ lint: $(STAMP)  ## ruff (lint and format check) and pyright (basic)
 	$(BIN)/pyright
 
 targets: $(STAMP) ## the C handoff on an AVR (simavr) and a Cortex-M4 (QEMU), and Frama-C's proof
-	$(BIN)/python -m host_tools.handoff.targets
+	$(BIN)/python -m host_tools.handoff.targets $(TARGETS_ARGS)
 
 bench: $(STAMP) ## benchmarks (they report, they do not pass or fail)
-	$(GPCEMU) bench
+	$(GPCEMU) bench $(BENCH_ARGS)
 
 golden: $(STAMP) ## regenerate the golden regression vectors (deliberately: say why in the commit)
 	$(BIN)/python -m tests.make_golden

@@ -7,6 +7,8 @@ or inside a function, is an edge of the module graph.
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -19,9 +21,25 @@ MAY_IMPORT = {
     "emulator": {"firmware", "emulator"},
     "host_tools": {"firmware", "emulator", "host_tools"},
 }
-NOT_FROM = {"host_tools.campaigns": "host_tools.experiments"}
+TOOLS = ("host_tools.handoff", "host_tools.fpga", "host_tools.campaigns", "host_tools.experiments")
+CORE = (
+    "host_tools.schema",
+    "host_tools.config",
+    "host_tools.derived",
+    "host_tools.design",
+    "host_tools.build",
+    "host_tools.simulate",
+    "host_tools.metrics",
+    "host_tools.stream_metrics",
+)
+NOT_FROM: dict[str, tuple[str, ...]] = {
+    "host_tools.campaigns": ("host_tools.experiments",),
+    **{core: TOOLS for core in CORE},
+}
 """Within host_tools: the experiments (the paper, the bench) use the campaigns' engine,
-never the reverse."""
+never the reverse; the core (configuration, design, build, simulation, metrics) imports
+none of the tools (the C handoff and its compiler, the FPGA, the campaigns, the
+experiments), so a simulation, and a Dask worker, never loads a compiler or shells out."""
 LAZY_OK = {"host_tools.cli"}
 """Modules allowed to import project modules inside functions: the command line imports
 each command's module when that command runs, to keep start-up light."""
@@ -73,9 +91,10 @@ def violations(g: dict[str, list[tuple[str, bool]]]) -> list[str]:
                     f"{mod} imports {target}: {layer} may import only "
                     f"{', '.join(sorted(MAY_IMPORT[layer]))}"
                 )
-            for src, dst in NOT_FROM.items():
-                if mod.startswith(src) and target.startswith(dst):
-                    bad.append(f"{mod} imports {target}: {src} may not import {dst}")
+            for src, dsts in NOT_FROM.items():
+                for dst in dsts:
+                    if (mod == src or mod.startswith(src + ".")) and target.startswith(dst):
+                        bad.append(f"{mod} imports {target}: {src} may not import {dst}")
             if in_func and mod not in LAZY_OK:
                 bad.append(f"{mod} imports {target} inside a function")
     return bad
@@ -116,6 +135,8 @@ def test_no_import_cycle():
         ("firmware/bad.py", "import emulator.pwm\n"),
         ("host_tools/bad.py", "def f():\n    from host_tools import config\n"),
         ("host_tools/campaigns/bad.py", "from host_tools.experiments import paper\n"),
+        ("host_tools/simulate.py", "from host_tools.handoff import cycles\n"),
+        ("host_tools/design/bad.py", "import host_tools.fpga.vcd\n"),
     ],
 )
 def test_the_checks_catch_a_wrong_way_import(tmp_path, planted, expect):
@@ -124,10 +145,12 @@ def test_the_checks_catch_a_wrong_way_import(tmp_path, planted, expect):
         (tmp_path / pkg / "__init__.py").write_text("")
     (tmp_path / "host_tools" / "config.py").write_text("")
     (tmp_path / "emulator" / "pwm.py").write_text("")
-    for sub in ("campaigns", "experiments"):
+    for sub in ("campaigns", "experiments", "handoff", "fpga", "design"):
         (tmp_path / "host_tools" / sub).mkdir()
         (tmp_path / "host_tools" / sub / "__init__.py").write_text("")
     (tmp_path / "host_tools" / "experiments" / "paper.py").write_text("")
+    (tmp_path / "host_tools" / "handoff" / "cycles.py").write_text("")
+    (tmp_path / "host_tools" / "fpga" / "vcd.py").write_text("")
     (tmp_path / planted).write_text(expect)
     bad = violations(graph(tmp_path))
     assert bad and all(b.startswith(planted[:-3].replace("/", ".") + " ") for b in bad)
@@ -139,3 +162,13 @@ def test_the_cycle_check_catches_a_cycle(tmp_path):
     (tmp_path / "host_tools" / "a.py").write_text("from host_tools import b\n")
     (tmp_path / "host_tools" / "b.py").write_text("import host_tools.a\n")
     assert cycles(graph(tmp_path)) != []
+
+
+def test_the_simulation_loads_no_tool():
+    """``import host_tools.simulate`` in a fresh process loads none of the tools."""
+    code = (
+        "import sys, host_tools.simulate; print([m for m in sys.modules if "
+        f"m.startswith({TOOLS!r})])"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode == 0 and p.stdout.strip() == "[]", p.stdout + p.stderr

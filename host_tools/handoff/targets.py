@@ -17,6 +17,8 @@ and for horizons 1 and 16, with the static proof of ``host_tools.handoff.prove``
 
 from __future__ import annotations
 
+import argparse
+
 import re
 import shutil
 import subprocess
@@ -265,14 +267,19 @@ BUNDLES = {
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``make targets``: every bundle on both targets, and the EVA proof."""
+    """``make targets``: every bundle on both targets, and the EVA proof
+    (``--bundle NAME``, repeatable: only those)."""
+    parser = argparse.ArgumentParser(prog="make targets", description=main.__doc__)
+    parser.add_argument("--bundle", action="append", choices=list(BUNDLES), default=[])
+    args = parser.parse_args(argv)
+    chosen = {k: v for k, v in BUNDLES.items() if not args.bundle or k in args.bundle}
     gaps = missing(AVR_TOOLS) + missing(ARM_TOOLS)
     if gaps:
         print(f"make targets: missing {', '.join(gaps)} (make setup-tools installs them)")
         return 2
     bad = 0
     with tempfile.TemporaryDirectory(prefix="gpcemu-targets-") as tmp:
-        for name, (preset, sets) in BUNDLES.items():
+        for name, (preset, sets) in chosen.items():
             d = Path(tmp) / name
             cfg = resolve(preset, overrides=sets)
             write_bundle(cfg, str(d))
@@ -310,9 +317,6 @@ def main(argv: list[str] | None = None) -> int:
     print("make targets: " + ("all bit-exact, no alarm" if bad == 0 else f"{bad} failures"))
     return 0 if bad == 0 else 1
 
-
-if __name__ == "__main__":
-    sys.exit(main())
 
 
 AVR_BRANCH_CYCLES = 5
@@ -375,3 +379,7 @@ def avr_cycle_check(bundle: str | Path, counts: dict[str, float], measured: dict
         "ratio": predicted / measured["mean"],
         "cost_model": costs,
     }
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -60,10 +60,11 @@ def test_a_dropout_holds_the_last_sample(clean):
 
 def test_faults_in_a_chunked_run_equal_the_whole_run(tmp_path):
     cfg = resolve(overrides=BASE + FAULTS["spikes"], flags={"sim.controller": "fixed"})
-    a, b = simulate(cfg), simulate(cfg, chunk=97)
-    np.testing.assert_array_equal(
-        a.rate_meas_dps, np.asarray(b.rate_meas_dps)
-    ) if b.rate_meas_dps.size else None
+    a, b = simulate(cfg), simulate(cfg, chunk=97, trace_dir=str(tmp_path / "traces"))
+    chunked = np.load(tmp_path / "traces" / "rate_meas_dps.npy")
+    assert chunked.size == a.rate_meas_dps.size > 0
+    np.testing.assert_array_equal(a.rate_meas_dps, chunked)
+    np.testing.assert_array_equal(a.code, np.load(tmp_path / "traces" / "code.npy"))
     assert a.metrics["recovery_time_ms"] == b.metrics["recovery_time_ms"]
 
 

@@ -27,7 +27,9 @@ def test_chunked_run_equals_the_whole_run(tmp_path, scenario, sets, dur):
     chunked = simulate(cfg, trace_dir=str(tmp_path / "tr"), chunk=777)
     assert chunked.streamed and not whole.streamed
     for name in TRACE_NAMES:  # the same numbers, bit for bit, across 777-period chunks
-        np.testing.assert_array_equal(np.asarray(chunked.traces()[name]), whole.traces()[name])
+        got = np.asarray(chunked.traces()[name])
+        assert got.size == whole.traces()[name].size > 0, name
+        np.testing.assert_array_equal(got, whole.traces()[name])
     np.testing.assert_array_equal(chunked.carrier, whole.carrier)
     for k, v in whole.metrics.items():
         got = chunked.metrics[k]

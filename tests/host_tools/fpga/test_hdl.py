@@ -102,7 +102,9 @@ def test_cli_hdl_bundle_and_bad_input(cli, tmp_path):
     assert r.returncode == 0, r.stderr
     info = json.loads(r.stdout)
     assert "gpc_pwm.v" in info["files"] and (out / "Makefile").exists()
-    if not MISSING:
-        assert info["lint"] == [] and info["synth"]["ice40"]["flip_flops"] > 0
     r = cli("hdl", "--out", str(tmp_path / "c"), "--periods", "5")
     assert r.returncode == 2 and "--periods" in r.stderr and not (tmp_path / "c").exists()
+    assert (info["lint"] is None) == bool(MISSING)
+    if MISSING:
+        pytest.skip(f"lint and synthesis need {', '.join(MISSING)} (make setup-tools)")
+    assert info["lint"] == [] and info["synth"]["ice40"]["flip_flops"] > 0

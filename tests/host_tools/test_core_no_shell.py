@@ -1,0 +1,79 @@
+"""A simulation never shells out: the cost-model latency comes from the step's operation
+counts per shape, which the instrumented C confirms, and no compiler runs on the way."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from host_tools import derived
+from host_tools.config import resolve
+from host_tools.design import dsp_cost
+from host_tools.design.quantize import quantize
+from tests.conftest import ROOT
+from tests.firmware.test_gpc_step_shaped import SHAPED_CONFIGS
+
+
+def _no_compiler_env(tmp_path):
+    """An environment whose PATH reaches the Python and nothing else, and whose
+    temporary folder is a fresh one the test can inspect."""
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    os.symlink(sys.executable, bindir / "python3")
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    env = dict(os.environ, PATH=str(bindir), TMPDIR=str(scratch), PYTHONPATH=str(ROOT))
+    return env, scratch
+
+
+@pytest.mark.parametrize("preset, sets", SHAPED_CONFIGS)
+def test_operation_counts_per_shape_are_those_of_the_instrumented_c(preset, sets):
+    from host_tools.handoff.cycles import count_ops
+
+    cfg = resolve(preset, overrides=sets)
+    z = np.zeros(4, dtype=np.int32)
+    assert count_ops(quantize(cfg), z, z) == dsp_cost.step_op_counts(*derived.design_shape(cfg))
+
+
+def test_the_latency_used_is_the_cost_models_and_the_cross_key_rule_checks_it():
+    cfg = resolve(overrides=["dsp.latency_source='cost_model'"])
+    lat = derived.latency_s(cfg)
+    assert lat == dsp_cost.write_latency_s(*derived.design_shape(cfg))
+    assert 1e-6 < lat < 20e-6  # the step's few hundred cycles, not the given 20 us
+    # the rule checks the latency used: an offset that leaves room for the given 20 us
+    # but not for the cost model's would pass with "given"; the reverse is refused
+    off = 1e6 * 1e-3 - lat * 1e6 + 1.0  # just too late for the cost model's latency
+    with pytest.raises(Exception, match="latency used"):
+        resolve(
+            overrides=["dsp.latency_source='cost_model'", f"gyro.sample_offset_us={off}",
+                       "dsp.latency_us=0"]
+        )
+    resolve(overrides=[f"gyro.sample_offset_us={off - 2.0}", "dsp.latency_us=0"])
+
+
+def test_a_cost_model_simulation_runs_without_a_compiler_and_leaves_no_temporary(tmp_path):
+    env, scratch = _no_compiler_env(tmp_path)
+    cmd = [sys.executable, "-m", "host_tools.cli", "simulate", "--controller", "fixed",
+           "--duration", "0.05", "--set", "dsp.latency_source='cost_model'", "--json"]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert list(scratch.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_a_cost_model_sweep_runs_on_workers_without_a_compiler(tmp_path):
+    env, scratch = _no_compiler_env(tmp_path)
+    cmd = [sys.executable, "-m", "host_tools.cli", "sweep", "--controller", "fixed",
+           "--duration", "0.05", "--set", "dsp.latency_source='cost_model'",
+           "--grid", "controller.p=4,6", "--workers", "1", "--no-progress",
+           "--out", str(tmp_path / "sweep"), "--json"]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    assert p.returncode == 0, p.stderr
+    counts = json.loads(p.stdout)["counts"]
+    assert counts["failed"] == 0 and counts["ok"] + counts["saturated"] == 2, counts
+    assert not [x for x in scratch.iterdir() if "gpcemu-c" in x.name or x.suffix == ".so"]
