@@ -20,9 +20,9 @@ from emulator.scenarios import base_rate_dps, signals
 from firmware import layout as L
 from firmware.gpc_step_f64 import new_state
 from host_tools import derived
-from host_tools.schema import Config, duration_s
 from host_tools.design.model import reference_params
 from host_tools.design.quantize import quantize
+from host_tools.schema import Config, duration_s
 
 
 def motor(cfg: Config) -> MotorParams:

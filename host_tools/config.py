@@ -77,7 +77,7 @@ INT_DIGITS_MAX = 30
 """The longest integer literal read (every integer key fits in 10 digits)."""
 NESTING_MAX = 4
 """The deepest nesting of arrays and tables read (the schema needs 1)."""
-_LONG_INT = re.compile(r"(?<![.\d_])\d[\d_]{%d,}(?![\d_]*[.eE])" % INT_DIGITS_MAX)
+_LONG_INT = re.compile(r"(?<![.\d_])\d[\d_]{" + str(INT_DIGITS_MAX) + r",}(?![\d_]*[.eE])")
 _DEEP = re.compile(r"[\[{]\s*" * (NESTING_MAX + 1))
 
 
@@ -207,8 +207,7 @@ def resolve(
     file_preset = file_data.pop("preset", None)
     if file_preset is not None and not isinstance(file_preset, str):
         raise ConfigError(
-            f"config file '{config_file}': preset is not a name "
-            f"(allowed: {', '.join(PRESETS)})"
+            f"config file '{config_file}': preset is not a name (allowed: {', '.join(PRESETS)})"
         )
     name = preset or file_preset or "proposed"
     if name not in PRESETS:

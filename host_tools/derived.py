@@ -127,8 +127,7 @@ def _run(cfg: Config) -> None:
         n >= 10,
         "scenario.duration_s" if s.duration_s else "sim.ts_s",
         s.duration_s if s.duration_s else ts,
-        f"a run of at least 10 samples: duration {duration_s(cfg):g} s at sim.ts_s = "
-        f"{ts:g} s",
+        f"a run of at least 10 samples: duration {duration_s(cfg):g} s at sim.ts_s = {ts:g} s",
     )
     _ok(
         n < 2**31 - 1,
@@ -254,7 +253,9 @@ def _hardware(cfg: Config) -> None:
                 "motor.parameters = 'derived' (set it to 'given' to give every parameter)",
             )
     try:
-        setup = pwm_setup(pw.clock_hz, pw.carrier_hz, pw.bus_v, cfg.controller.volts_per_code, 1.0 / sim.ts_s)
+        setup = pwm_setup(
+            pw.clock_hz, pw.carrier_hz, pw.bus_v, cfg.controller.volts_per_code, 1.0 / sim.ts_s
+        )
     except PwmSetupError as exc:
         raise ConfigError(str(exc)) from None
     table_mib = (setup.period_ticks + 1) * 28 * 8 / 2**20

@@ -40,7 +40,18 @@ NOT_FROM: dict[str, tuple[str, ...]] = {
 never the reverse; the core (configuration, design, build, simulation, metrics) imports
 none of the tools (the C handoff and its compiler, the FPGA, the campaigns, the
 experiments), so a simulation, and a Dask worker, never loads a compiler or shells out."""
-LAZY_OK = {"host_tools.cli"}
+LAZY_OK = {
+    "host_tools.cli",
+    "host_tools.cli.simulate",
+    "host_tools.cli.sweep",
+    "host_tools.cli.tune",
+    "host_tools.cli.quantize",
+    "host_tools.cli.bench",
+    "host_tools.cli.codegen",
+    "host_tools.cli.hdl",
+    "host_tools.cli.paper",
+    "host_tools.cli.sil",
+}
 """Modules allowed to import project modules inside functions: the command line imports
 each command's module when that command runs, to keep start-up light."""
 

@@ -12,9 +12,9 @@ import numpy as np
 from firmware import layout as L
 from firmware.gpc_step import gpc_step
 from firmware.gpc_step_f64 import gpc_step_f64
-from host_tools.schema import Config
 from host_tools.design.model import reference_params
 from host_tools.design.quantize import Quantized
+from host_tools.schema import Config
 
 
 def check_inputs(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

@@ -16,9 +16,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from host_tools.schema import Config, eps_weights, q_weights
 from host_tools.design.gpc import GpcDesign, design_gpc, discretize, scale_denominator
 from host_tools.design.pack import pack_params
+from host_tools.schema import Config, eps_weights, q_weights
 
 
 def plant_tf(cfg: Config) -> tuple[float, float, float]:

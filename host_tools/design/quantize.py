@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from firmware import layout as L
-from host_tools.schema import Config, ConfigError
 from host_tools.design import model
 from host_tools.design.pack import MODE_OF
+from host_tools.schema import Config, ConfigError
 
 INT32_MAX = 2**31 - 1
 ACC_LIMIT = 2**62  # 64-bit accumulators keep a factor 2 of headroom

@@ -18,7 +18,6 @@ and for horizons 1 and 16, with the static proof of ``host_tools.handoff.prove``
 from __future__ import annotations
 
 import argparse
-
 import re
 import shutil
 import subprocess
@@ -316,7 +315,6 @@ def main(argv: list[str] | None = None) -> int:
                 )
     print("make targets: " + ("all bit-exact, no alarm" if bad == 0 else f"{bad} failures"))
     return 0 if bad == 0 else 1
-
 
 
 AVR_BRANCH_CYCLES = 5

@@ -56,7 +56,7 @@ BAD = [
     (["--set", "controller.p='six'"], "controller.p"),
     (["--set", "noequals"], "section.key=value"),
     (["--duration", "abc"], "--duration"),
-    (["--plant", "analog"], "sim.plant"),
+    (["--plant", "analog"], "--plant analog"),
     # the emulated hardware
     (["--set", "pwm.carrier_hz=30000.0"], "pwm.carrier_hz"),
     (["--set", "motor.r_ohm=0.0"], "motor.r_ohm"),
@@ -211,7 +211,12 @@ def test_limits_that_are_real(cli):
     machine, are refused up front, naming the key and the estimate."""
     r = cli("simulate", "--set", "sim.ts_s=0.0001", "--duration", "2592000")
     assert r.returncode == 2 and "2^31" in r.stderr
-    r = cli("simulate", *("--set", "sim.ts_s=0.01", "--set", "pwm.clock_hz=1e9"), "--set", "pwm.carrier_hz=100")
+    r = cli(
+        "simulate",
+        *("--set", "sim.ts_s=0.01", "--set", "pwm.clock_hz=1e9"),
+        "--set",
+        "pwm.carrier_hz=100",
+    )
     assert r.returncode == 2 and "MiB" in r.stderr and "pwm.carrier_hz" in r.stderr
 
 

@@ -171,7 +171,9 @@ def test_combinations_inside_their_ranges_are_refused_or_run_clean(sets):
     check_simulate(sets)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None
+)
 @given(combinations())
 def test_combinations_inside_their_ranges_fast(sets):
     check_simulate(sets)

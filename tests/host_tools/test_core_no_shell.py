@@ -50,16 +50,30 @@ def test_the_latency_used_is_the_cost_models_and_the_cross_key_rule_checks_it():
     off = 1e6 * 1e-3 - lat * 1e6 + 1.0  # just too late for the cost model's latency
     with pytest.raises(Exception, match="latency used"):
         resolve(
-            overrides=["dsp.latency_source='cost_model'", f"gyro.sample_offset_us={off}",
-                       "dsp.latency_us=0"]
+            overrides=[
+                "dsp.latency_source='cost_model'",
+                f"gyro.sample_offset_us={off}",
+                "dsp.latency_us=0",
+            ]
         )
     resolve(overrides=[f"gyro.sample_offset_us={off - 2.0}", "dsp.latency_us=0"])
 
 
 def test_a_cost_model_simulation_runs_without_a_compiler_and_leaves_no_temporary(tmp_path):
     env, scratch = _no_compiler_env(tmp_path)
-    cmd = [sys.executable, "-m", "host_tools.cli", "simulate", "--controller", "fixed",
-           "--duration", "0.05", "--set", "dsp.latency_source='cost_model'", "--json"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "host_tools.cli",
+        "simulate",
+        "--controller",
+        "fixed",
+        "--duration",
+        "0.05",
+        "--set",
+        "dsp.latency_source='cost_model'",
+        "--json",
+    ]
     p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
     assert p.returncode == 0, p.stderr
     assert list(scratch.iterdir()) == []
@@ -68,10 +82,26 @@ def test_a_cost_model_simulation_runs_without_a_compiler_and_leaves_no_temporary
 @pytest.mark.slow
 def test_a_cost_model_sweep_runs_on_workers_without_a_compiler(tmp_path):
     env, scratch = _no_compiler_env(tmp_path)
-    cmd = [sys.executable, "-m", "host_tools.cli", "sweep", "--controller", "fixed",
-           "--duration", "0.05", "--set", "dsp.latency_source='cost_model'",
-           "--grid", "controller.p=4,6", "--workers", "1", "--no-progress",
-           "--out", str(tmp_path / "sweep"), "--json"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "host_tools.cli",
+        "sweep",
+        "--controller",
+        "fixed",
+        "--duration",
+        "0.05",
+        "--set",
+        "dsp.latency_source='cost_model'",
+        "--grid",
+        "controller.p=4,6",
+        "--workers",
+        "1",
+        "--no-progress",
+        "--out",
+        str(tmp_path / "sweep"),
+        "--json",
+    ]
     p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
     assert p.returncode == 0, p.stderr
     counts = json.loads(p.stdout)["counts"]

@@ -13,7 +13,7 @@ from tests.conftest import run_cli
     [
         (["--sampler", "foo", "--sample", "controller.lam=0:1", "--samples", "3"], "--sampler"),
         (["--samples", "3"], "--samples needs at least one --sample"),
-        (["--seeds", "20000"], "--seeds 20000 (allowed: 1 to 10000)"),
+        (["--seeds", "20000"], "--seeds 20000 (allowed: 0 to 10000)"),
         (["--workers", "-1"], "--workers -1"),
         (["--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], "one of them"),
         (["--batch", "0"], "--batch 0"),
@@ -32,7 +32,7 @@ def test_bad_sweep_options(tmp_path, args, words):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["--aggregate", "max"], "--aggregate 'max' (allowed: worst, mean)"),
+        (["--aggregate", "max"], "--aggregate max (allowed: worst, mean)"),
         (["--trials", "0"], "--trials 0"),
         (["--param", "controller.nope=0:1"], "--param 'controller.nope=0:1'"),
         (["--param", "controller.lam=0:1e-5:log"], "LO > 0 for :log"),

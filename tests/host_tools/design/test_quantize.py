@@ -105,8 +105,10 @@ def test_a_constant_that_cannot_be_represented_is_named():
 
 
 def test_a_signal_that_does_not_fit_is_named():
-    with pytest.raises(QuantizeError, match="signal err range.*firmware.range_margin"):
-        quantize(resolve(overrides=["firmware.rate_fullscale_dps=1e5", "firmware.range_margin=1000"]))
+    with pytest.raises(QuantizeError, match=r"signal err range.*firmware\.range_margin"):
+        quantize(
+            resolve(overrides=["firmware.rate_fullscale_dps=1e5", "firmware.range_margin=1000"])
+        )
 
 
 def test_cli_quantize_table_and_json(cli):

@@ -1,0 +1,44 @@
+"""``gpcemu codegen``: the C handoff bundle for the DSP."""
+
+from __future__ import annotations
+
+from host_tools import strict_json
+from host_tools.cli import options as o
+from host_tools.cli.common import UsageError, check_out_dir
+from host_tools.config import resolve
+
+HELP = "C99 for the DSP: sources, test vectors, driver, Makefile"
+OPTIONS = (*o.COMMON, o.out("the handoff bundle's folder", required=True), "--prove")
+
+
+def run(args) -> int:
+    cfg = resolve(args.preset, args.config, args.overrides)
+    check_out_dir(args.out)
+    from host_tools.design.quantize import quantize
+    from host_tools.handoff.bundle import write_bundle
+
+    quantize(cfg)  # a design that does not quantise: exit 2
+    if args.prove:
+        from host_tools.handoff.prove import missing_frama_c
+
+        if missing_frama_c():
+            raise UsageError("--prove needs frama-c (allowed: install it, make setup-tools)")
+    info = write_bundle(cfg, args.out)
+    if args.prove:
+        from host_tools.handoff.prove import MACHDEPS, prove
+
+        info["proof"] = [prove(args.out, m) for m in MACHDEPS]
+    if args.json:
+        print(strict_json.dumps(info))
+    else:
+        print(
+            f"gpcemu codegen: wrote {', '.join(info['files'])} ({info['vectors']} vectors) "
+            f"to {args.out}; `make -C {args.out} test` builds and checks them"
+        )
+        for pr in info.get("proof", []):
+            print(
+                f"  Frama-C EVA, machine {pr['machdep']}: {pr['alarms']} alarms: "
+                f"{pr['verdict']} for every input sequence ({pr['seconds']:.0f} s)"
+            )
+    proved = all(pr["alarms"] == 0 for pr in info.get("proof", []))
+    return 0 if proved else 1

@@ -1,0 +1,41 @@
+"""What the commands share: the configuration from the base options, the output check,
+the number format of the text reports."""
+
+from __future__ import annotations
+
+from host_tools.cli.options import UsageError
+from host_tools.outputs import check_writable
+
+__all__ = ["UsageError", "base_flags", "campaign_checks", "check_out_dir", "fmt"]
+
+
+def check_out_dir(path: str | None) -> None:
+    """Refuse an ``--out`` that cannot be written before any work is done."""
+    if path:
+        check_writable(path)
+
+
+def fmt(v) -> str:
+    """A metric as the text reports print it."""
+    if v is None:
+        return "-"
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+def base_flags(args) -> dict:
+    """The configuration keys the base options set (None: not given)."""
+    return {
+        "scenario.name": args.scenario,
+        "sim.controller": args.controller,
+        "sim.plant": args.plant,
+        "scenario.duration_s": args.duration,
+    }
+
+
+def campaign_checks(args) -> None:
+    """The combinations of campaign options that are refused, and the output folder."""
+    if args.workers is not None and args.scheduler:
+        raise UsageError("--workers with --scheduler (allowed: one of them)")
+    if args.resume and args.fresh:
+        raise UsageError("--resume with --fresh (allowed: one of them)")
+    check_out_dir(args.out)

@@ -1,0 +1,76 @@
+"""``gpcemu quantize``: the Q-format table of the fixed-point firmware."""
+
+from __future__ import annotations
+
+from host_tools import strict_json
+from host_tools.cli import options as o
+from host_tools.config import resolve
+
+HELP = "the Q-format table of the fixed-point firmware"
+OPTIONS = (*o.COMMON, "--check-steps")
+
+
+def run(args) -> int:
+    from host_tools.build import pwm_map_table
+    from host_tools.design.quantize import error_bound, quantize, table
+
+    cfg = resolve(args.preset, args.config, args.overrides)
+    qz = quantize(cfg)
+    tab = table(qz)
+    tab["error_bound"] = error_bound(qz, cfg)
+    tab["pwm_map"] = pwm_map_table(cfg)
+    if args.check_steps:
+        from host_tools.design.bound_check import observed_error
+
+        tab["observed_error"] = observed_error(cfg, qz, args.check_steps)
+    if args.json:
+        print(strict_json.dumps({"config": cfg.to_dict(), "quantization": tab}))
+        return 0
+    c = cfg.controller
+    print(
+        f"gpcemu quantize: correction {c.correction}, p={c.p}; rate format {tab['rate_format']}"
+        f", row-error format {tab['row_error_format']}, code format {tab['code_format']}"
+    )
+    print(
+        f"  {'constant':<8} {'n':>3} {'largest value':>15} {'format':>6} {'stored':>12}"
+        f" {'max abs err':>11} {'max rel err':>11}"
+    )
+    for r in tab["constants"]:
+        print(
+            f"  {r['name']:<8} {r['n']:>3} {r['value']:>15.8g} {r['q']:>6} {r['stored']:>12}"
+            f" {r['abs_err']:>11.3g} {r['rel_err']:>11.3g}"
+        )
+    print(f"  {'signal':<9} {'range':>14} {'format':>6} {'LSB':>12} unit")
+    for r in tab["signals"]:
+        print(
+            f"  {r['name']:<9} {'+-' + format(r['range'], '.6g'):>14} {r['q']:>6}"
+            f" {r['lsb']:>12.4g} {r['unit']}"
+        )
+    print("  shifts: " + ", ".join(f"{k} {v}" for k, v in tab["shifts"].items()))
+    print(
+        "  64-bit accumulator use (bound / 2^63): "
+        + ", ".join(f"{k} {v:.3g}" for k, v in tab["accumulator_use"].items())
+    )
+    b = tab["error_bound"]
+    print(
+        f"  per-step bound, firmware vs float64 reference from the same state: "
+        f"{b['u_code']:.4g} code internal, {b['code']:.0f} code at the output"
+    )
+    pm = tab["pwm_map"]
+    print(
+        f"  PWM compare map: CMPA = clamp(({pm['offset']} - sat16(code) * {pm['gain']}) >>> "
+        f"{pm['shift']}, 0, {pm['tbprd']}), {pm['acc_bits']}-bit accumulator; "
+        + (
+            "exact (the rational ideal for every code)"
+            if pm["exact"]
+            else f"worst {pm['worst_ticks']} tick ({pm['worst_volts']:.3g} V) from the rational "
+            f"ideal {pm['ideal_ticks_per_code']}"
+        )
+    )
+    if "observed_error" in tab:
+        o = tab["observed_error"]
+        print(
+            f"  observed over {o['steps']} steps: {o['u_code']:.4g} code internal "
+            f"({o['u_code'] / b['u_code']:.2f} of the bound), {o['code']:.0f} code at the output"
+        )
+    return 0

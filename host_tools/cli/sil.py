@@ -1,0 +1,28 @@
+"""``gpcemu sil``: the generated C in the loop against the firmware."""
+
+from __future__ import annotations
+
+from host_tools import strict_json
+
+HELP = "software-in-the-loop: the generated C against the firmware"
+OPTIONS = ("--steps", "--json")
+
+
+def run(args) -> int:
+    from host_tools.handoff.silrun import run_sil
+
+    res = run_sil(args.steps)
+    if args.json:
+        print(strict_json.dumps(res))
+    else:
+        print(
+            f"gpcemu sil: {res['steps']} steps, {res['mismatches']} mismatches "
+            f"(presets {', '.join(res['presets'])}; scenarios {', '.join(res['scenarios'])}"
+            f" on the {' and '.join(res['plants'])} plants; inputs at the range limits)"
+        )
+        for part in res["parts"]:
+            print(
+                f"  {part['preset']:<12} {part['what']:<17} {part['steps']:>8} steps "
+                f"{part['mismatches']:>3} mismatches"
+            )
+    return 0 if res["mismatches"] == 0 else 1

@@ -1,0 +1,125 @@
+"""``gpcemu simulate``: one closed-loop experiment."""
+
+from __future__ import annotations
+
+import os
+
+from host_tools import strict_json
+from host_tools.cli import options as o
+from host_tools.cli.common import UsageError, base_flags, check_out_dir, fmt
+from host_tools.config import resolve
+from host_tools.outputs import output_folder
+
+HELP = "run one closed-loop experiment"
+OPTIONS = (
+    *o.COMMON,
+    *o.BASE,
+    o.out("write traces/NAME.npy and plot.png here"),
+    o.Opt(
+        "--vcd",
+        "write the window's waveforms as VCD (PWM counter, compares, switch drives, bridge, "
+        "motor, ISR; emulated plant)",
+        metavar="FILE",
+    ),
+    o.Opt(
+        "--vcd-window",
+        "the VCD's span in seconds, one control period by default",
+        metavar="T0:T1",
+        default="0.02:0.021",
+    ),
+)
+
+
+def _vcd_window(text: str) -> tuple[float, float]:
+    try:
+        t0, t1 = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise UsageError(f"--vcd-window '{text}' (allowed: T0:T1 in seconds)") from None
+    if not 0.0 <= t0 < t1:
+        raise UsageError(f"--vcd-window '{text}' (allowed: 0 <= T0 < T1)")
+    return t0, t1
+
+
+def run(args) -> int:
+    from host_tools.build import n_samples
+
+    flags = base_flags(args)
+    cfg = resolve(args.preset, args.config, args.overrides, flags)
+    check_out_dir(args.out)
+    vcd_ticks = None
+    if args.vcd:
+        from host_tools.build import pwm
+        from host_tools.config import duration_s
+
+        t0, t1 = _vcd_window(args.vcd_window)
+        if cfg.sim.plant != "emulated":
+            raise UsageError("--vcd needs the emulated plant (allowed: --plant emulated)")
+        if t1 > duration_s(cfg) + 1e-12:
+            raise UsageError(
+                f"--vcd-window ends at {t1:g} s, after the run's "
+                f"{duration_s(cfg):g} s (allowed: within the run)"
+            )
+        p = pwm(cfg)
+        k0 = int(t0 * p.clock_hz) // p.period_ticks
+        k1 = -(-round(t1 * p.clock_hz) // p.period_ticks)
+        if k1 - k0 > 1000:
+            raise UsageError(
+                f"--vcd-window spans {k1 - k0} carrier periods (allowed: at most 1000)"
+            )
+        if os.path.isdir(args.vcd):
+            raise UsageError(f"--vcd '{args.vcd}' is a directory (allowed: a file)")
+        vcd_ticks = (round(t0 * p.clock_hz), round(t1 * p.clock_hz))
+        cfg = resolve(
+            args.preset,
+            args.config,
+            args.overrides,
+            {
+                **flags,
+                "sim.carrier_trace_start_s": k0 * p.period_ticks / p.clock_hz,
+                "sim.carrier_trace_periods": k1 - k0,
+            },
+        )
+    from host_tools.simulate import simulate
+
+    if args.out:
+        import numpy as np
+
+        from host_tools.experiments.plots import plot_carrier, plot_run
+        from host_tools.simulate import IN_MEMORY_MAX_SAMPLES
+
+        with output_folder(args.out) as tmp:
+            traces = os.path.join(tmp, "traces")
+            long_run = n_samples(cfg) > IN_MEMORY_MAX_SAMPLES
+            run = simulate(cfg, trace_dir=traces if long_run else None)
+            if not run.streamed:
+                os.makedirs(traces)
+                for name, v in run.traces().items():
+                    np.save(os.path.join(traces, f"{name}.npy"), v)
+            plot_run(run, os.path.join(tmp, "plot.png"))
+            if run.carrier is not None and run.carrier.size:
+                plot_carrier(run, os.path.join(tmp, "carrier.png"))
+    else:
+        run = simulate(cfg)
+    if vcd_ticks is not None and run.carrier is not None:
+        from host_tools.build import hardware
+        from host_tools.fpga.vcd import write_vcd
+
+        write_vcd(args.vcd, hardware(cfg), run.code, run.carrier, *vcd_ticks)
+    if args.json:
+        print(strict_json.dumps({"config": cfg.to_dict(), "metrics": run.metrics}))
+    else:
+        c = cfg.controller
+        print(
+            f"gpcemu simulate: scenario {cfg.scenario.name}, correction {c.correction}, "
+            f"p={c.p}, alpha={c.alpha}, lambda={c.lam:g}, {cfg.sim.controller} controller, "
+            f"{cfg.sim.plant} plant, {n_samples(cfg)} steps"
+        )
+        width = max(len(k) for k in run.metrics)
+        for k, v in run.metrics.items():
+            print(f"  {k:<{width}}  {fmt(v)}")
+        if args.out:
+            extra = " and carrier.png" if run.carrier is not None and run.carrier.size else ""
+            print(f"wrote {args.out}/traces/*.npy, plot.png{extra}")
+        if args.vcd:
+            print(f"wrote {args.vcd} ({args.vcd_window} s)")
+    return 0
