@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,7 +33,7 @@ class Opt:
 
     flag: str
     help: str
-    kind: type = str
+    kind: Callable[[str], Any] = str
     default: Any = None
     lo: float | None = None
     hi: float | None = None

@@ -204,7 +204,7 @@ def test_failing_row_is_recorded_and_the_others_complete(tmp_path):
         "--controller",
         "fixed",
         "--grid",
-        "firmware.rel_tol=1e-6,1e-15,1e-5",
+        "firmware.rel_tol=1e-6,1e-10,1e-5",
         "--workers",
         "0",
         "--out",

@@ -126,7 +126,7 @@ def test_cli_quantize_table_and_json(cli):
 
 
 def test_cli_quantize_bad_design_is_exit_2(cli):
-    r = cli("quantize", "--set", "firmware.rel_tol=1e-15")
+    r = cli("quantize", "--set", "firmware.rel_tol=1e-10")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "rel_tol" in r.stderr and "Traceback" not in r.stderr
 

@@ -277,7 +277,7 @@ def test_codegen_bad_input(cli, tmp_path):
     r = cli("codegen", "--out", str(f))
     assert r.returncode == 2 and "is a file" in r.stderr and f.read_text() == "x"
     d = tmp_path / "nq"
-    r = cli("codegen", "--set", "firmware.rel_tol=1e-15", "--out", str(d))
+    r = cli("codegen", "--set", "firmware.rel_tol=1e-10", "--out", str(d))
     assert r.returncode == 2 and "rel_tol" in r.stderr and not d.exists()
     assert len(r.stderr.strip().splitlines()) == 1
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".gpcemu-")]
