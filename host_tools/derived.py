@@ -142,13 +142,12 @@ def _scenario(cfg: Config) -> None:
     s, fs = cfg.scenario, cfg.firmware.rate_fullscale_dps
     for name in ("step_dps", "square_amplitude_dps"):
         v = getattr(s, name)
-        _ok(
-            v == 0 or SETPOINT_MIN * fs <= abs(v) <= fs,
+        _ok(  # beyond the full scale is allowed: the firmware's rate clamp is tested so
+            v == 0 or SETPOINT_MIN * fs <= abs(v),
             f"scenario.{name}",
             v,
-            f"0 (regulation) or a set-point within the gyro's full scale and above its "
-            f"resolution: {SETPOINT_MIN * fs:g} <= |rate| <= firmware.rate_fullscale_dps = "
-            f"{fs:g} deg/s",
+            f"0 (regulation) or a set-point above the gyro's resolution: |rate| >= "
+            f"{SETPOINT_MIN:g} firmware.rate_fullscale_dps = {SETPOINT_MIN * fs:g} deg/s",
         )
     nyquist = 0.5 / cfg.sim.ts_s
     _ok(
