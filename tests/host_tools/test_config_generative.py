@@ -191,7 +191,11 @@ def test_quantize_on_the_keys_it_reads():
 
 @pytest.mark.slow
 def test_codegen_and_hdl_on_the_keys_they_read(tmp_path):
+    seen: dict[str, int] = {}
     for i, (k, v) in enumerate(FAST):
+        seen[k] = seen.get(k, 0) + 1
+        if seen[k] > 4:  # the bounds and just outside them: each bundle costs seconds
+            continue
         sec = k.split(".")[0]
         if sec in DESIGN_SECTIONS:
             out = tmp_path / f"c{i}"
