@@ -14,7 +14,6 @@ from emulator.controller import FIXED, FLOAT, Controller
 from emulator.gyro import GyroParams
 from emulator.hardware import Hardware
 from emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
-from emulator.motor import MotorParams
 from emulator.pwm import PwmSetup, pwm_setup
 from emulator.scenarios import base_rate_dps, signals
 from firmware import layout as L
@@ -24,10 +23,8 @@ from host_tools.design.model import reference_params
 from host_tools.design.quantize import quantize
 from host_tools.schema import Config, duration_s
 
-
-def motor(cfg: Config) -> MotorParams:
-    """The motor (see :func:`host_tools.derived.motor_params`)."""
-    return derived.motor_params(cfg)
+motor = derived.motor_params
+"""The motor of a configuration (:func:`host_tools.derived.motor_params`)."""
 
 
 def gyro(cfg: Config) -> GyroParams:

@@ -78,7 +78,6 @@ INT_DIGITS_MAX = 30
 NESTING_MAX = 4
 """The deepest nesting of arrays and tables read (the schema needs 1)."""
 _LONG_INT = re.compile(r"(?<![.\d_])\d[\d_]{" + str(INT_DIGITS_MAX) + r",}(?![\d_]*[.eE])")
-_DEEP = re.compile(r"[\[{]\s*" * (NESTING_MAX + 1))
 
 
 def _set(cfg: Config, name: str, value, source: str = "") -> None:
@@ -99,24 +98,21 @@ def _set(cfg: Config, name: str, value, source: str = "") -> None:
 
 
 def _number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
+    """A number a key can hold: not a bool, an integer within 64 bits."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    return not (isinstance(v, int) and abs(v) >= 2**63)
 
 
 def _coerce(spec: KeySpec, value, where: str):
     kind = spec.kind
-    if _number(value) and isinstance(value, int) and abs(value) >= 2**63:
-        raise bad(spec.name, value, spec.describe(), where)
     if kind is float and _number(value):
         return float(value)
     if kind is int and _number(value) and (isinstance(value, int) or value.is_integer()):
         return int(value)
     if kind is str and isinstance(value, str):
         return value
-    if (
-        kind is list
-        and isinstance(value, list)
-        and all(_number(v) and not (isinstance(v, int) and abs(v) >= 2**63) for v in value)
-    ):
+    if kind is list and isinstance(value, list) and all(_number(v) for v in value):
         return [float(v) for v in value]
     raise bad(spec.name, value, spec.describe(), where)
 
@@ -141,8 +137,6 @@ def _loads(text: str, what: str) -> dict:
             f"{what}: an integer literal of more than {INT_DIGITS_MAX} digits "
             f"(allowed: the ranges of the keys)"
         )
-    if _DEEP.search(text):
-        raise ConfigError(f"{what}: arrays nested more than {NESTING_MAX} deep")
     try:
         data = tomllib.loads(text)
     except RecursionError:

@@ -24,8 +24,9 @@ import math
 
 import numpy as np
 
+from emulator.gyro import GyroParams
 from emulator.hardware import plant_tables
-from emulator.hw_plant import TickTableError
+from emulator.hw_plant import TickTableError, system
 from emulator.motor import MotorParams, derive_motor
 from emulator.pwm import CODE_MAX, PwmSetupError, pwm_setup
 from firmware import layout as L
@@ -46,9 +47,9 @@ COND_MAX = 1e12
 """The largest condition number of the GPC's normal matrix ``G'QG + lambda I``: beyond
 it the gain row loses more than 4 of float64's 16 digits and no Q format holds it."""
 FASTEST_MODE_TICKS = 1.0
-"""The motor's and the gyro's fastest mode must not be faster than one clock tick
-(``|lambda| tick <= 1``): the tick tables compose the one-tick exponential, which a
-faster mode turns into a product of stiff factors."""
+"""No mode of the motor and gyro faster than one clock tick (``|lambda| tick <= 1``):
+the tick tables compose the one-tick exponential, which a faster mode turns into a
+product of stiff factors."""
 SETPOINT_MIN = 1e-6
 """The smallest non-zero set-point, of the full scale: a millionth (about two LSBs of the
 firmware's rate word at the default full scale); the step metrics divide by it."""
@@ -305,46 +306,43 @@ def _hardware(cfg: Config) -> None:
 
 
 def _poles(cfg: Config, tick_s: float, period_ticks: int) -> None:
-    """The motor's electrical and mechanical modes and the gyro's: finite, not faster than
-    a clock tick, and their exact tables over a carrier period (built here once, shared
-    with the run) exact."""
-    m = motor_params(cfg)
+    """The motor's electrical and mechanical modes and the gyro's, as the emulator's own
+    linear system has them: finite, none faster than a clock tick, and their exact tables
+    over a carrier period exact (built once per distinct plant, the verdict kept)."""
+    m, gy = motor_params(cfg), cfg.gyro
     keys = (
         "motor.*, plant.*, controller.volts_per_code"
         if cfg.motor.parameters == "derived"
         else "motor.r_ohm, motor.l_h, motor.k_e, motor.k_t, motor.j_kgm2, motor.viscous_nms"
-    )
-    a = np.array(
-        [
-            [-m.r_ohm / m.l_h, -m.k_e / m.l_h],
-            [m.k_t / m.j_kgm2, -m.viscous_nms / m.j_kgm2],
-        ]
-    )
+    ) + ", gyro.bandwidth_hz, gyro.damping, pwm.clock_hz"
+    a, _ = system(m, GyroParams(gy.bandwidth_hz, gy.damping, 0.0, 0.0, 0.0, 0.0, 0))
     lam = np.linalg.eigvals(a)
     fastest = float(np.abs(lam).max()) * tick_s
     if not (np.isfinite(lam).all() and fastest <= FASTEST_MODE_TICKS):
         raise ConfigError(
-            f"the motor's fastest mode is {fastest:.3g} clock ticks^-1 ({keys}; allowed: "
+            f"the plant's fastest mode is {fastest:.3g} clock ticks^-1 ({keys}; allowed: "
             f"time constants of at least one tick of pwm.clock_hz, |pole| tick <= 1)"
         )
-    gy = cfg.gyro
-    if gy.bandwidth_hz > 0:
-        wn = 2 * math.pi * gy.bandwidth_hz
-        fastest = wn * (gy.damping + math.sqrt(abs(gy.damping**2 - 1))) * tick_s
-        _ok(
-            fastest <= FASTEST_MODE_TICKS,
-            "gyro.bandwidth_hz",
-            gy.bandwidth_hz,
-            f"a gyro whose fastest pole (bandwidth and gyro.damping = {gy.damping:g}) is "
-            f"slower than one tick of pwm.clock_hz: {fastest:.3g} ticks^-1 (allowed <= 1)",
-        )
-    try:
-        plant_tables(m, gy.bandwidth_hz, gy.damping, tick_s, period_ticks)
-    except TickTableError as exc:
+    table = (m, gy.bandwidth_hz, gy.damping, tick_s, period_ticks)
+    if table not in _TABLES_EXACT:
+        if len(_TABLES_EXACT) >= TABLE_VERDICTS_MAX:
+            _TABLES_EXACT.pop(next(iter(_TABLES_EXACT)))  # the oldest
+        try:
+            plant_tables(*table)
+            _TABLES_EXACT[table] = ""
+        except TickTableError as exc:
+            _TABLES_EXACT[table] = str(exc)
+    if _TABLES_EXACT[table]:
         raise ConfigError(
-            f"{exc}: the plant is too stiff for the clock tick ({keys}, gyro.bandwidth_hz, "
-            f"gyro.damping, pwm.clock_hz, pwm.carrier_hz)"
-        ) from None
+            f"{_TABLES_EXACT[table]}: the plant is too stiff for the clock tick ({keys}, "
+            f"pwm.carrier_hz)"
+        )
+
+
+TABLE_VERDICTS_MAX = 4096
+"""Plants whose tick tables' exactness is remembered (a sweep over a million rows of the
+same few plants builds each plant's tables once to check them, not once a row)."""
+_TABLES_EXACT: dict[tuple, str] = {}
 
 
 def _design(cfg: Config) -> None:

@@ -341,8 +341,6 @@ class KeySpec:
         return None if self._inside(v) else self.describe()
 
     def _inside(self, x) -> bool:
-        if isinstance(x, float) and not math.isfinite(x):
-            return False
         return not (
             (self.ge is not None and x < self.ge)
             or (self.gt is not None and x <= self.gt)
@@ -408,11 +406,6 @@ SPECS: dict[str, KeySpec] = _specs()
 def bad(name: str, value, allowed: str, where: str = "") -> ConfigError:
     """The one-line refusal of ``name = value``."""
     return ConfigError(f"config key '{name}'{where} = {_plain(value)} (allowed: {allowed})")
-
-
-def plain(v) -> str:
-    """A value as a person writes it (see :func:`_plain`)."""
-    return _plain(v)
 
 
 def q_weights(c: ControllerConfig):

@@ -36,14 +36,14 @@ NOT_HERE = {
     "make clean": "removes the checkout's outputs and caches",
 }
 SHORT = {
-    "simulate": ["--duration", "0.05"],
-    "sweep": ["--workers", "0", "--duration", "0.05", "--no-progress"],
-    "tune": ["--trials", "2", "--workers", "0", "--duration", "0.05", "--no-progress"],
-    "bench": ["--seconds", "0.05", "--repeats", "1", "--campaign-runs", "0"],
-    "hdl": ["--periods", "100"],
-    "sil": ["--steps", "1000"],
+    "simulate": [("--duration", "0.05")],
+    "sweep": [("--workers", "0"), ("--duration", "0.05"), ("--no-progress",)],
+    "tune": [("--trials", "2"), ("--workers", "0"), ("--duration", "0.05"), ("--no-progress",)],
+    "bench": [("--seconds", "0.05"), ("--repeats", "1"), ("--campaign-runs", "0")],
+    "hdl": [("--periods", "100")],
+    "sil": [("--steps", "1000")],
 }
-"""What shortens each command (its own ``--duration`` wins over the one added)."""
+"""What shortens each command; an option the command gives itself is kept as it is."""
 MAKE_ARGS = {
     "bench": 'BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 0 --out {tmp}/out/bench',
     "targets": "TARGETS_ARGS=--bundle proposed",
@@ -118,11 +118,7 @@ def run_readme_command(cmd: str, tmp: Path) -> tuple[int, str]:
     words = shlex.split(cmd)
     if words[0] == "gpcemu":
         args = [_local(a, tmp) for a in words[1:]]
-        extra = [a for a in SHORT.get(args[0], []) if not (a == "--duration" and a in args)]
-        if "--duration" in args and "--duration" in SHORT.get(args[0], []):
-            i = extra.index("--duration") if "--duration" in extra else None
-            if i is not None:
-                del extra[i : i + 2]
+        extra = [x for opt in SHORT.get(args[0], []) if opt[0] not in args for x in opt]
         if args[0] == "bench" and "--out" not in args:
             extra += ["--out", str(tmp / "out" / "bench")]
         r = run_cli(*args, *extra, cwd=tmp)
@@ -160,6 +156,9 @@ def test_make_targets_fails_on_a_planted_exit_before_a_definition(tmp_path):
     """A ``sys.exit(main())`` placed before functions main calls (as it once was) is
     what the README test catches: planted in a copy of the targets module, run as
     ``python -m`` would, it ends in a NameError, not a run."""
+    why = _skip_reason("make targets")
+    if why:
+        pytest.skip(why)  # without the toolchains main returns before the planted call
     src = (ROOT / "host_tools" / "handoff" / "targets.py").read_text()
     tail = '\n\nif __name__ == "__main__":\n    sys.exit(main())\n'
     assert src.endswith(tail)

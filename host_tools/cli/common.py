@@ -6,7 +6,7 @@ from __future__ import annotations
 from host_tools.cli.options import UsageError
 from host_tools.outputs import check_writable
 
-__all__ = ["UsageError", "base_flags", "campaign_checks", "check_out_dir", "fmt"]
+__all__ = ["UsageError", "base_flags", "campaign_checks", "campaign_kwargs", "check_out_dir", "fmt"]
 
 
 def check_out_dir(path: str | None) -> None:
@@ -39,3 +39,16 @@ def campaign_checks(args) -> None:
     if args.resume and args.fresh:
         raise UsageError("--resume with --fresh (allowed: one of them)")
     check_out_dir(args.out)
+
+
+def campaign_kwargs(args) -> dict:
+    """Where and how a campaign runs, from the campaign options (as ``run_sweep`` and
+    ``run_tune`` take them)."""
+    return {
+        "batch": args.batch,
+        "workers": args.workers,
+        "scheduler": args.scheduler,
+        "resume": args.resume,
+        "fresh": args.fresh,
+        "progress": not args.no_progress,
+    }

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from host_tools import strict_json
 from host_tools.cli import options as o
-from host_tools.cli.common import base_flags, campaign_checks
+from host_tools.cli.common import base_flags, campaign_checks, campaign_kwargs
 from host_tools.config import resolve
 
 HELP = "a campaign: runs over axes of config keys, on Dask"
@@ -46,17 +46,7 @@ def run(args) -> int:
     spec.seeds = args.seeds or spec.seeds
     if args.seed is not None:
         spec.base_seed = args.seed
-    info = run_sweep(
-        cfg,
-        spec,
-        args.out,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        resume=args.resume,
-        fresh=args.fresh,
-        batch=args.batch,
-        progress=not args.no_progress,
-    )
+    info = run_sweep(cfg, spec, args.out, **campaign_kwargs(args))
     if args.json:
         print(strict_json.dumps(info))
     else:

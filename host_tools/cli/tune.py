@@ -7,7 +7,7 @@ import sys
 from emulator.scenarios import SCENARIOS
 from host_tools import strict_json
 from host_tools.cli import options as o
-from host_tools.cli.common import UsageError, base_flags, campaign_checks, fmt
+from host_tools.cli.common import UsageError, base_flags, campaign_checks, campaign_kwargs, fmt
 from host_tools.config import resolve, with_values
 
 HELP = "search controller parameters (Optuna TPE on Dask) over a robustness set"
@@ -73,13 +73,8 @@ def run(args) -> int:
         args.out,
         trials=args.trials,
         seed=args.seed,
-        batch=args.batch,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        resume=args.resume,
-        fresh=args.fresh,
-        progress=not args.no_progress,
         paper_experiments=experiments(),
+        **campaign_kwargs(args),
     )
     if args.json:
         print(strict_json.dumps(info))

@@ -105,6 +105,11 @@ class CostModel:
     def isr_cycles(self) -> float:
         return sum(c.cycles for c in self.isr.values())
 
+    def write_cycles(self, step_cycles: float) -> float:
+        """Cycles from the ISR's start to the code's write: interrupt entry, context save,
+        the call and the step."""
+        return step_cycles + sum(self.isr[k].cycles for k in ("entry", "context_save", "call"))
+
 
 def step_op_counts(p: int, na1: int, nb: int) -> dict[str, float]:
     """Operations of one ``gpc_step`` call of shape ``(p, na1, nb)``, by class.
@@ -132,6 +137,4 @@ def write_latency_s(p: int, na1: int, nb: int, model: CostModel | None = None) -
     """Time from the ISR's start to the code's write at 150 MHz: interrupt entry, context
     save, the call and the step of shape ``(p, na1, nb)``."""
     model = model or CostModel()
-    step = model.step_cycles(step_op_counts(p, na1, nb))
-    to_write = step + sum(model.isr[k].cycles for k in ("entry", "context_save", "call"))
-    return to_write / SYSCLK_HZ
+    return model.write_cycles(model.step_cycles(step_op_counts(p, na1, nb))) / SYSCLK_HZ

@@ -48,7 +48,6 @@ def budget(
     counts = count_ops(qz, meas, ref)
     step = model.step_cycles(counts)
     total = step + model.isr_cycles()
-    to_write = step + sum(model.isr[k].cycles for k in ("entry", "context_save", "call"))
     return {
         "counts": counts,
         "step_cycles": step,
@@ -56,5 +55,5 @@ def budget(
         "cycles": total,
         "us_at_150MHz": total / SYSCLK_HZ * 1e6,
         "budget_pct": 100.0 * total / BUDGET_CYCLES,
-        "write_latency_us": to_write / SYSCLK_HZ * 1e6,
+        "write_latency_us": model.write_cycles(step) / SYSCLK_HZ * 1e6,
     }

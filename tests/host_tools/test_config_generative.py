@@ -22,6 +22,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from host_tools.build import n_samples
+from host_tools.config import ConfigError, resolve
 from host_tools.schema import SPECS, Config
 from tests.conftest import run_cli
 
@@ -43,13 +45,11 @@ def _lit(v) -> str:
 def _near(spec, fast: bool) -> list[str]:
     """Values at and just beyond the range of a numeric key (of one element, for a list)."""
     lo, hi = spec.bounds()
-    out = [lo, hi]
-    out += [math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)]
+    if spec.kind is int:
+        return [str(x) for x in sorted({int(lo) - 1, int(lo), int(hi), int(hi) + 1, 0})]
+    out = [lo, hi, math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)]
     if not fast:
         out += [0.0, lo * 0.999 if lo else -1e-9, hi * 1.001 if hi else 1e-9, (lo + hi) / 2]
-    if spec.kind is int:
-        out = sorted({math.floor(lo) - 1, int(lo), int(hi), int(hi) + 1, 0})
-        return [str(x) for x in out]
     return [repr(float(x)) for x in out]
 
 
@@ -73,12 +73,23 @@ def key_cases(fast: bool) -> list[tuple[str, str]]:
     return cases
 
 
+RUN_SAMPLES_MAX = 20_000
+"""An accepted configuration longer than this many control periods runs shortened to it
+(its own duration is validated whole; long runs themselves are test_long_runs')."""
+
+
 def check_simulate(sets: list[str], controller: str = "fixed") -> str:
     """Run ``gpcemu simulate --json`` with ``--set`` ``sets``; assert the property and
     return ``"ok"`` or ``"refused"``."""
     args = [x for s in sets for x in ("--set", s)]
+    try:
+        cfg = resolve(overrides=sets)
+    except ConfigError:
+        cfg = None  # the command must refuse it the same way: judged below
+    if cfg is not None and n_samples(cfg) > RUN_SAMPLES_MAX:
+        args += ["--duration", repr(RUN_SAMPLES_MAX * cfg.sim.ts_s)]
     r = run_cli("simulate", "--controller", controller, *args, "--json")
-    return _judge(r, sets, json_metrics=True)
+    return _judge(r, sets, json_metrics=True, controller=controller)
 
 
 def _numbers(v):
@@ -89,7 +100,7 @@ def _numbers(v):
         yield v
 
 
-def _judge(r, sets, json_metrics: bool) -> str:
+def _judge(r, sets, json_metrics: bool, controller: str = "") -> str:
     assert r.returncode in (0, 2), (sets, r.returncode, r.stderr[-2000:])
     lines = r.stderr.strip().splitlines()
     if r.returncode == 2:
@@ -103,7 +114,12 @@ def _judge(r, sets, json_metrics: bool) -> str:
         assert "non_finite" not in obj, (sets, obj.get("non_finite"))
         assert all(math.isfinite(v) for v in _numbers(m)), (sets, m)
         assert m["code_peak"] is not None and m["code_peak"] <= 32767, (sets, m)
-        assert m["overflows"] == 0 or m["overflows"] is None or m["overflows"] > 0
+        # the firmware counts every 32-bit saturation (none is silent); the float64
+        # reference has no words to saturate
+        if controller == "fixed":
+            assert isinstance(m["overflows"], int) and m["overflows"] >= 0, (sets, m)
+        else:
+            assert m["overflows"] is None, (sets, m)
     return "ok"
 
 
@@ -128,8 +144,6 @@ def test_every_key_is_refused_in_one_line_or_runs_clean(name):
 
 def test_no_key_accepts_1e300():
     """Through resolve, no numeric key and no list element accepts +-1e300."""
-    from host_tools.config import ConfigError, resolve
-
     for name, spec in SPECS.items():
         if spec.choices:
             continue

@@ -7,28 +7,34 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from host_tools import derived
-from host_tools.config import resolve
+from host_tools.config import ConfigError, resolve
 from host_tools.design import dsp_cost
 from host_tools.design.quantize import quantize
 from tests.conftest import ROOT
 from tests.firmware.test_gpc_step_shaped import SHAPED_CONFIGS
 
 
-def _no_compiler_env(tmp_path):
-    """An environment whose PATH reaches the Python and nothing else, and whose
-    temporary folder is a fresh one the test can inspect."""
+def gpcemu_without_compiler(tmp_path, *args: str) -> tuple[subprocess.CompletedProcess, Path]:
+    """Run ``gpcemu ARGS`` with ``dsp.latency_source = "cost_model"`` in a process whose
+    PATH reaches the Python and nothing else (no gcc for it or its Dask workers) and
+    whose temporary folder is a fresh one: the process and that folder."""
     bindir = tmp_path / "bin"
     bindir.mkdir()
     os.symlink(sys.executable, bindir / "python3")
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     env = dict(os.environ, PATH=str(bindir), TMPDIR=str(scratch), PYTHONPATH=str(ROOT))
-    return env, scratch
+    cmd = [sys.executable, "-m", "host_tools.cli", *args]
+    cmd += ["--controller", "fixed", "--duration", "0.05", "--json"]
+    cmd += ["--set", "dsp.latency_source='cost_model'"]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    return p, scratch
 
 
 @pytest.mark.parametrize("preset, sets", SHAPED_CONFIGS)
@@ -48,7 +54,7 @@ def test_the_latency_used_is_the_cost_models_and_the_cross_key_rule_checks_it():
     # the rule checks the latency used: an offset that leaves room for the given 20 us
     # but not for the cost model's would pass with "given"; the reverse is refused
     off = 1e6 * 1e-3 - lat * 1e6 + 1.0  # just too late for the cost model's latency
-    with pytest.raises(Exception, match="latency used"):
+    with pytest.raises(ConfigError, match="latency used"):
         resolve(
             overrides=[
                 "dsp.latency_source='cost_model'",
@@ -60,50 +66,17 @@ def test_the_latency_used_is_the_cost_models_and_the_cross_key_rule_checks_it():
 
 
 def test_a_cost_model_simulation_runs_without_a_compiler_and_leaves_no_temporary(tmp_path):
-    env, scratch = _no_compiler_env(tmp_path)
-    cmd = [
-        sys.executable,
-        "-m",
-        "host_tools.cli",
-        "simulate",
-        "--controller",
-        "fixed",
-        "--duration",
-        "0.05",
-        "--set",
-        "dsp.latency_source='cost_model'",
-        "--json",
-    ]
-    p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=300)
+    p, scratch = gpcemu_without_compiler(tmp_path, "simulate")
     assert p.returncode == 0, p.stderr
     assert list(scratch.iterdir()) == []
 
 
 @pytest.mark.slow
 def test_a_cost_model_sweep_runs_on_workers_without_a_compiler(tmp_path):
-    env, scratch = _no_compiler_env(tmp_path)
-    cmd = [
-        sys.executable,
-        "-m",
-        "host_tools.cli",
-        "sweep",
-        "--controller",
-        "fixed",
-        "--duration",
-        "0.05",
-        "--set",
-        "dsp.latency_source='cost_model'",
-        "--grid",
-        "controller.p=4,6",
-        "--workers",
-        "1",
-        "--no-progress",
-        "--out",
-        str(tmp_path / "sweep"),
-        "--json",
-    ]
-    p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    grid = ("--grid", "controller.p=4,6", "--workers", "1", "--no-progress")
+    p, scratch = gpcemu_without_compiler(tmp_path, "sweep", *grid, "--out", str(tmp_path / "s"))
     assert p.returncode == 0, p.stderr
     counts = json.loads(p.stdout)["counts"]
     assert counts["failed"] == 0 and counts["ok"] + counts["saturated"] == 2, counts
-    assert not [x for x in scratch.iterdir() if "gpcemu-c" in x.name or x.suffix == ".so"]
+    # Dask's workers keep their scratch space there; no build of the C does
+    assert not [x for x in scratch.iterdir() if x.name.startswith("gpcemu-")]
