@@ -19,6 +19,7 @@ from typing import Any
 
 from emulator.controller import CONTROLLERS
 from emulator.scenarios import SCENARIOS
+from host_tools.config import INT_DIGITS_MAX
 from host_tools.schema import PLANTS, PRESETS, SEED_MAX, Config, ConfigError
 
 
@@ -69,7 +70,8 @@ class Opt:
         return " ".join(parts)
 
     def parse(self, text: str):
-        """The value of ``text``, or :class:`UsageError` naming the option."""
+        """The value of ``text``; outside the option's range, an
+        ``argparse.ArgumentTypeError`` naming the option (one line, exit 2)."""
         what = f"{self.flag} {text!r}" if not text.strip() else f"{self.flag} {text}"
         kind = {_int: "an integer", _float: "a number"}.get(self.kind, "text")
         try:
@@ -110,7 +112,7 @@ def _fmt(v) -> str:
 
 
 def _int(text: str) -> int:
-    if len(text.strip()) > 30:
+    if len(text.strip()) > INT_DIGITS_MAX:
         raise ValueError(text)
     return int(text)
 

@@ -7,7 +7,7 @@ import os
 from host_tools import strict_json
 from host_tools.cli import options as o
 from host_tools.cli.common import UsageError, base_flags, check_out_dir, fmt
-from host_tools.config import resolve
+from host_tools.config import duration_s, resolve
 from host_tools.outputs import output_folder
 
 HELP = "run one closed-loop experiment"
@@ -49,7 +49,6 @@ def run(args) -> int:
     vcd_ticks = None
     if args.vcd:
         from host_tools.build import pwm
-        from host_tools.config import duration_s
 
         t0, t1 = _vcd_window(args.vcd_window)
         if cfg.sim.plant != "emulated":
