@@ -117,7 +117,10 @@ def startup(repeats: int = 3) -> dict:
 
 def setup_per_run(runs: int = 40) -> dict:
     """In-process set-up of a 1 s run (fixed-point firmware, emulated hardware), seconds:
-    a new controller parameter each run, and a new load inertia each run."""
+    a new controller parameter each run, and a new load inertia each run; and the
+    validation of each run's configuration before it (``with_values``: the keys, the
+    rules between them and the derived quantities; a new load inertia is a new plant,
+    whose tick tables the validation builds once to check them)."""
     base = resolve(
         "proposed",
         flags={"sim.controller": "fixed", "sim.plant": "emulated", "scenario.duration_s": 1.0},
@@ -128,14 +131,18 @@ def setup_per_run(runs: int = 40) -> dict:
         ("controller_change", "controller.alpha", 0.5, 0.9),
         ("plant_change", "plant.inertia_factor", 0.5, 2.0),
     ):
-        cfgs = [with_values(base, {key: float(v)}) for v in np.linspace(lo, hi, runs)]
+        cfgs, checks = [], []
+        for v in np.linspace(lo, hi, runs):
+            t0 = time.perf_counter()
+            cfgs.append(with_values(base, {key: float(v)}))
+            checks.append(time.perf_counter() - t0)
         ts = []
         for cfg in cfgs:
             t0 = time.perf_counter()
             _, sp, _ = build.scenario_signals(cfg)
             prepare_emulated(cfg, sp, build.controller(cfg))
             ts.append(time.perf_counter() - t0)
-        out[label] = {"key": key, **_mm(ts)}
+        out[label] = {"key": key, **_mm(ts), "validation_s": _mm(checks)}
     return out
 
 
@@ -175,5 +182,10 @@ def markdown(loops: list[dict], start: dict, setup: dict) -> list[str]:
         f"inputs): {1e3 * c['min']:.3f} / {1e3 * c['median']:.3f} ms (min / median) when "
         f"`{c['key']}` changes, {1e3 * p['min']:.3f} / {1e3 * p['median']:.3f} ms when "
         f"`{p['key']}` changes (new tick and period tables).",
+        f"- validation of each run's configuration (keys, rules, derived quantities): "
+        f"{1e3 * c['validation_s']['min']:.3f} / {1e3 * c['validation_s']['median']:.3f} ms "
+        f"when `{c['key']}` changes, {1e3 * p['validation_s']['min']:.3f} / "
+        f"{1e3 * p['validation_s']['median']:.3f} ms when `{p['key']}` changes (a new plant: "
+        f"its tick tables built once to check that they are exact).",
     ]
     return out

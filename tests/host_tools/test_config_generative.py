@@ -218,3 +218,12 @@ def test_codegen_and_hdl_on_the_keys_they_read(tmp_path):
             out = tmp_path / f"h{i}"
             r = run_cli("hdl", "--set", f"{k}={v}", "--out", str(out), "--periods", "100")
             _judge(r, [k, v], False)
+
+
+def test_every_key_has_its_cases():
+    """Every key of the schema gets cases (a key added later too); ``pytest -s`` prints
+    how many the fast and the slow versions run."""
+    for cases in (FAST, FULL):
+        per_key = {name: sum(k == name for k, _ in cases) for name in SPECS}
+        assert min(per_key.values()) >= 4, min(per_key, key=per_key.get)
+    print(f"generative cases: {len(FAST)} fast, {len(FULL)} slow, over {len(SPECS)} keys")

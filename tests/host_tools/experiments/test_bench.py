@@ -38,11 +38,13 @@ def test_bench_reports_every_figure():
     st = res["startup"]  # measured, not compared: the two processes take about as long
     assert st["wall_s"]["min"] > 0 and st["imports_s"]["min"] > 0 and st["rest_s"]["median"] >= 0
     assert set(res["setup_per_run"]) == {"controller_change", "plant_change"}
+    for s in res["setup_per_run"].values():  # measured, not compared
+        assert s["validation_s"]["min"] > 0
     c = res["campaign"]
     assert c["runs"] == 16 and c["workers_2"]["s_per_run"]["min"] > 0
     assert c["speedup_2_over_1"]["min_of_walls"] > 0
     md = markdown(res)
-    assert "## Campaign throughput" in md
+    assert "## Campaign throughput" in md and "- validation of each run's configuration" in md
     assert md.count("| proposed |") == 2 * len(HORIZONS) + 1  # host row, budget and range
     json.dumps(res)
 
