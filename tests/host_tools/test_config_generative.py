@@ -225,5 +225,5 @@ def test_every_key_has_its_cases():
     how many the fast and the slow versions run."""
     for cases in (FAST, FULL):
         per_key = {name: sum(k == name for k, _ in cases) for name in SPECS}
-        assert min(per_key.values()) >= 4, min(per_key, key=per_key.get)
+        assert min(per_key.values()) >= 4, min(per_key, key=lambda k: per_key[k])
     print(f"generative cases: {len(FAST)} fast, {len(FULL)} slow, over {len(SPECS)} keys")
