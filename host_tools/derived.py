@@ -63,20 +63,24 @@ DESIGN_KEYS = (
 
 def check(cfg: Config) -> None:
     """Raise :class:`ConfigError` on the first rule between keys, or derived quantity,
-    that does not hold."""
-    with np.errstate(all="raise"):
-        try:
-            _model(cfg)
-            _weights(cfg)
-            _run(cfg)
-            _scenario(cfg)
-            _faults(cfg)
-            _hardware(cfg)
-            _design(cfg)
-        except (FloatingPointError, OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
-            raise ConfigError(
-                f"the design of this configuration is not finite ({DESIGN_KEYS})"
-            ) from None
+    that does not hold. An arithmetic exception inside a group of rules is that group's
+    refusal, naming the keys it reads."""
+    for rules, keys in (
+        (_model, "model.*"),
+        (_weights, "controller.q*, controller.eps*, controller.p"),
+        (_run, "scenario.duration_s, sim.ts_s"),
+        (_scenario, "scenario.*, firmware.rate_fullscale_dps, sim.ts_s"),
+        (_faults, "faults.*, scenario.duration_s"),
+        (_hardware, "plant.*, pwm.*, motor.*, gyro.*, dsp.*, sim.ts_s"),
+        (_design, DESIGN_KEYS),
+    ):
+        with np.errstate(all="raise"):
+            try:
+                rules(cfg)
+            except (FloatingPointError, OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
+                raise ConfigError(
+                    f"a quantity derived from this configuration is not finite ({keys})"
+                ) from None
 
 
 def _ok(ok: bool, name: str, value, allowed: str) -> None:

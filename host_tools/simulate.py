@@ -25,6 +25,7 @@ from firmware import layout as L
 from host_tools import build
 from host_tools.config import Config, ConfigError, duration_s
 from host_tools.design.model import plant_tf
+from host_tools.errors import InvariantError
 from host_tools.metrics import all_metrics
 from host_tools.stream_metrics import RecoveryAccumulator, StreamMetrics
 
@@ -106,7 +107,16 @@ def _recovery(cfg: Config) -> RecoveryAccumulator | None:
     return RecoveryAccumulator(int(np.ceil(w[0] / ts - 1e-9)), int(np.ceil(w[1] / ts - 1e-9)), ts)
 
 
+CODE_MAX = 32767
+"""The largest magnitude of the DSP's 16-bit code word."""
+
+
 def _finish(cfg: Config, ctrl, metrics: dict) -> dict:
+    peak = metrics.get("code_peak")
+    if peak is None or not peak <= CODE_MAX:  # also NaN: a code is a 16-bit word
+        raise InvariantError(
+            f"the run's code peaked at {peak!r}, outside its 16 bits (|code| <= {CODE_MAX})"
+        )
     state = ctrl.qst if ctrl.kind == FIXED else ctrl.fst
     metrics["saturations"] = int(state[L.ST_SAT])
     metrics["overflows"] = int(ctrl.qst[L.ST_OVF]) if ctrl.kind == FIXED else None

@@ -31,9 +31,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from host_tools.config import SPECS, ConfigError, load_toml, parse_value
+from host_tools.schema import SEED_MAX
 
 SAMPLERS = ("lhs", "random", "sobol")
 MAX_RUNS = 1_000_000
+"""The most runs a campaign spans (grid points x samples x seeds)."""
+SEEDS_MAX = 10_000
+"""The most gyro-noise seeds per point (0: the base configuration's seed alone)."""
+SAMPLES_MAX = MAX_RUNS
+"""The most sampled points."""
 
 
 @dataclass(frozen=True)
@@ -176,17 +182,27 @@ def read_sweep_file(path: str) -> SweepSpec:
         else:
             raise ConfigError(f"{where}: grid '{k}' (allowed: a list or {{start, stop, num}})")
     smp = dict(data.get("samples", {}))
-    spec.samples = int(smp.pop("n", 0))
-    spec.sampler = str(smp.pop("method", "lhs"))
+    spec.samples = _whole(smp.pop("n", 0), f"{where}: samples n")
+    spec.sampler = smp.pop("method", "lhs")
+    if not isinstance(spec.sampler, str):
+        raise ConfigError(f"{where}: samples method (allowed: {', '.join(SAMPLERS)})")
     for k, v in _flat(smp).items():
         if not (isinstance(v, list) and len(v) == 2):
             raise ConfigError(f"{where}: samples '{k}' (allowed: [lo, hi])")
         spec.sampled.append(sampled_axis(f"{k}={v[0]}:{v[1]}", where))
     seeds = data.get("seeds", {})
-    spec.seeds = int(seeds.get("n", 0))
+    if not isinstance(seeds, dict) or set(seeds) - {"n", "base"}:
+        raise ConfigError(f"{where}: seeds (allowed: a table of n and base)")
+    spec.seeds = _whole(seeds.get("n", 0), f"{where}: seeds n")
     if "base" in seeds:
-        spec.base_seed = int(seeds["base"])
+        spec.base_seed = _whole(seeds["base"], f"{where}: seeds base")
     return spec
+
+
+def _whole(v, what: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ConfigError(f"{what} = {v!r} (allowed: a whole number)")
+    return v
 
 
 def check(spec: SweepSpec) -> None:
@@ -201,10 +217,12 @@ def check(spec: SweepSpec) -> None:
         raise ConfigError("--sample needs --samples N (allowed: N >= 1)")
     if spec.samples and not spec.sampled:
         raise ConfigError("--samples needs at least one --sample KEY=lo:hi")
-    if not 0 <= spec.seeds <= 10_000:
-        raise ConfigError(f"--seeds {spec.seeds} (allowed: 1 to 10000)")
-    if not 0 <= spec.base_seed < 2**32:
-        raise ConfigError(f"--seed {spec.base_seed} (allowed: 0 to 2^32 - 1)")
+    if not 0 <= spec.samples <= SAMPLES_MAX:
+        raise ConfigError(f"samples {spec.samples} (allowed: 0 to {SAMPLES_MAX})")
+    if not 0 <= spec.seeds <= SEEDS_MAX:
+        raise ConfigError(f"seeds {spec.seeds} (allowed: 0 to {SEEDS_MAX})")
+    if not 0 <= spec.base_seed <= SEED_MAX:
+        raise ConfigError(f"seed {spec.base_seed} (allowed: 0 to {SEED_MAX})")
     if not keys:
         raise ConfigError("a sweep needs an axis (allowed: --grid, --sample or a sweep file)")
     n = math.prod(len(a.values) for a in spec.grid) * max(spec.samples, 1) * max(spec.seeds, 1)

@@ -3,10 +3,19 @@ the number format of the text reports."""
 
 from __future__ import annotations
 
+from host_tools import strict_json
 from host_tools.cli.options import UsageError
 from host_tools.outputs import check_writable
 
-__all__ = ["UsageError", "base_flags", "campaign_checks", "campaign_kwargs", "check_out_dir", "fmt"]
+__all__ = [
+    "UsageError",
+    "base_flags",
+    "campaign_checks",
+    "campaign_kwargs",
+    "check_out_dir",
+    "fmt",
+    "metric_lines",
+]
 
 
 def check_out_dir(path: str | None) -> None:
@@ -20,6 +29,22 @@ def fmt(v) -> str:
     if v is None:
         return "-"
     return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+def metric_lines(metrics: dict) -> list[str]:
+    """The metrics as the text report prints them, one a line; a value that is not finite
+    is null (``-``) there and named on a last line, as ``--json`` names it.
+
+    >>> metric_lines({"iae": 0.5, "itse": float("inf")})
+    ['  iae   0.5', '  itse  -', '  non_finite: itse inf']
+    """
+    found: dict = {}
+    clean = strict_json.clean(metrics, "", found)
+    width = max(len(k) for k in clean)
+    out = [f"  {k:<{width}}  {fmt(v)}" for k, v in clean.items()]
+    if found:
+        out.append("  non_finite: " + ", ".join(f"{k} {v}" for k, v in found.items()))
+    return out
 
 
 def base_flags(args) -> dict:

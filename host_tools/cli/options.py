@@ -19,6 +19,7 @@ from typing import Any
 
 from emulator.controller import CONTROLLERS
 from emulator.scenarios import SCENARIOS
+from host_tools.campaigns.axes import SAMPLERS, SAMPLES_MAX, SEEDS_MAX
 from host_tools.config import INT_DIGITS_MAX
 from host_tools.schema import PLANTS, PRESETS, SEED_MAX, Config, ConfigError
 
@@ -152,10 +153,16 @@ _LIST = [
     Opt("--fresh", "discard an interrupted campaign's rows", kind=bool),
     Opt("--no-progress", "no progress bar on stderr", kind=bool),
     Opt(
-        "--seeds", "gyro-noise seeds per point", kind=_int, metavar="N", lo=0, hi=10_000, default=0
+        "--seeds",
+        "gyro-noise seeds per point",
+        kind=_int,
+        metavar="N",
+        lo=0,
+        hi=SEEDS_MAX,
+        default=0,
     ),
-    Opt("--samples", "sampled points", kind=_int, metavar="N", lo=0, hi=1_000_000, default=0),
-    Opt("--sampler", "how --sample axes are drawn", choices=("lhs", "random", "sobol")),
+    Opt("--samples", "sampled points", kind=_int, metavar="N", lo=0, hi=SAMPLES_MAX, default=0),
+    Opt("--sampler", "how --sample axes are drawn", choices=SAMPLERS),
     Opt("--trials", "trials of the study", kind=_int, metavar="N", lo=1, hi=100_000, default=200),
     Opt(
         "--max-overshoot",

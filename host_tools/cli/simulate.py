@@ -6,7 +6,7 @@ import os
 
 from host_tools import strict_json
 from host_tools.cli import options as o
-from host_tools.cli.common import UsageError, base_flags, check_out_dir, fmt
+from host_tools.cli.common import UsageError, base_flags, check_out_dir, metric_lines
 from host_tools.config import duration_s, resolve
 from host_tools.outputs import output_folder
 
@@ -113,9 +113,7 @@ def run(args) -> int:
             f"p={c.p}, alpha={c.alpha}, lambda={c.lam:g}, {cfg.sim.controller} controller, "
             f"{cfg.sim.plant} plant, {n_samples(cfg)} steps"
         )
-        width = max(len(k) for k in run.metrics)
-        for k, v in run.metrics.items():
-            print(f"  {k:<{width}}  {fmt(v)}")
+        print("\n".join(metric_lines(run.metrics)))
         if args.out:
             extra = " and carrier.png" if run.carrier is not None and run.carrier.size else ""
             print(f"wrote {args.out}/traces/*.npy, plot.png{extra}")

@@ -228,3 +228,26 @@ def test_an_endless_or_unreadable_config_file_is_one_line(cli, tmp_path):
     d.mkdir()
     r = cli("simulate", "--config", str(d))
     assert r.returncode == 2 and "is a directory" in r.stderr
+
+
+def test_a_code_outside_its_16_bits_is_an_error_never_a_metric():
+    from host_tools import build
+    from host_tools.config import resolve
+    from host_tools.errors import InvariantError
+    from host_tools.simulate import CODE_MAX, _finish
+
+    cfg = resolve()
+    ctrl = build.controller(cfg)
+    assert _finish(cfg, ctrl, {"code_peak": float(CODE_MAX)})["code_peak"] == CODE_MAX
+    for bad in (CODE_MAX + 1.0, float("nan"), 9.22e18, None):
+        with pytest.raises(InvariantError, match="outside its 16 bits"):
+            _finish(cfg, ctrl, {"code_peak": bad})
+
+
+def test_the_text_report_names_what_was_not_finite():
+    from host_tools.cli.common import metric_lines
+
+    lines = metric_lines({"iae": 0.5, "itse": float("nan"), "code_peak": 3.0})
+    assert lines[1].split() == ["itse", "-"]
+    assert lines[-1] == "  non_finite: itse nan"
+    assert "non_finite" not in "".join(metric_lines({"iae": 0.5}))

@@ -18,6 +18,7 @@ import json
 import math
 import re
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -25,7 +26,9 @@ from hypothesis import strategies as st
 from host_tools.build import n_samples
 from host_tools.config import ConfigError, resolve
 from host_tools.schema import SPECS, Config
+from host_tools.simulate import simulate
 from tests.conftest import run_cli
+from tests.physics_bound import rate_bound_dps
 
 NAMED_KEY = re.compile(r"\b(" + "|".join(sorted({k.split(".")[0] for k in SPECS})) + r")\.")
 ABSURD = ["1e300", "-1e300", "5e-324", "-5e-324", "1.7976931348623157e308", str(2**62), "-0.0"]
@@ -86,10 +89,24 @@ def check_simulate(sets: list[str], controller: str = "fixed") -> str:
         cfg = resolve(overrides=sets)
     except ConfigError:
         cfg = None  # the command must refuse it the same way: judged below
+    flags: dict = {"sim.controller": controller}
     if cfg is not None and n_samples(cfg) > RUN_SAMPLES_MAX:
         args += ["--duration", repr(RUN_SAMPLES_MAX * cfg.sim.ts_s)]
+        flags["scenario.duration_s"] = RUN_SAMPLES_MAX * cfg.sim.ts_s
     r = run_cli("simulate", "--controller", controller, *args, "--json")
-    return _judge(r, sets, json_metrics=True, controller=controller)
+    outcome = _judge(r, sets, json_metrics=True, controller=controller)
+    if outcome == "ok":
+        check_physics(resolve(overrides=sets, flags=flags), sets)
+    return outcome
+
+
+def check_physics(cfg: Config, sets) -> None:
+    """The rate stays within what the plant can reach from the bus (or the code), and the
+    code within its configured bound: an accepted run is a physical one."""
+    run = simulate(cfg)
+    peak = float(np.abs(run.rate_plant_dps).max())
+    assert peak <= rate_bound_dps(cfg), (sets, peak, rate_bound_dps(cfg))
+    assert float(np.abs(run.code).max()) <= 32767, sets
 
 
 def _numbers(v):
@@ -140,6 +157,18 @@ def test_every_key_is_refused_in_one_line_or_runs_clean(name):
         if k == name:
             check_simulate([f"{k}={v}"], "fixed")
             check_simulate([f"{k}={v}"], "float")
+
+
+@pytest.mark.parametrize("plant", ["emulated", "ideal"])
+def test_the_physics_check_reaches_its_bound(plant):
+    """Driven as hard as the code allows for five plant time constants, the rate comes
+    within 5 % of the bound and never beyond: the bound is one the run can meet, so the
+    check of every accepted run above can fail on a plant driven harder than its bus."""
+    sets = ["scenario.step_dps=1e5", f'sim.plant="{plant}"', "scenario.duration_s=5.0"]
+    cfg = resolve(overrides=sets)
+    check_physics(cfg, sets)
+    peak = float(np.abs(simulate(cfg).rate_plant_dps).max())
+    assert peak >= 0.95 * rate_bound_dps(cfg), (peak, rate_bound_dps(cfg))
 
 
 def test_no_key_accepts_1e300():
