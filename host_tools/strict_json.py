@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import json
 import math
+from typing import Any
 
 
-def clean(obj, path: str = "", found: dict | None = None):
+def clean(obj, path: str = "", found: dict | None = None) -> Any:
     """``obj`` with every non-finite float replaced by None; ``found`` collects
     ``{dotted path: "nan" | "inf" | "-inf"}``."""
     found = {} if found is None else found

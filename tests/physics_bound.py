@@ -37,9 +37,9 @@ def l1_norm(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     if np.linalg.cond(v) > 1e8:  # (nearly) repeated poles: split them a little
         a = a + np.diag(np.linspace(0.0, 1e-6, a.shape[0])) * np.abs(np.diag(a)).max()
         lam, v = np.linalg.eig(a)
-    assert np.all(lam.real < 0), lam
+    assert np.all(np.real(lam) < 0), lam
     left, right = c @ v, np.linalg.solve(v, b)
-    fast, slow = np.abs(lam).max(), np.abs(lam.real).min()
+    fast, slow = np.abs(lam).max(), np.abs(np.real(lam)).min()
     t = np.concatenate(
         [np.linspace(0.0, 50.0 / fast, 20_001), np.geomspace(50.0 / fast, 60.0 / slow, 400_001)]
     )

@@ -42,6 +42,7 @@ none of the tools (the C handoff and its compiler, the FPGA, the campaigns, the
 experiments), so a simulation, and a Dask worker, never loads a compiler or shells out."""
 LAZY_OK = {
     "host_tools.cli",
+    "host_tools.cli.app",
     "host_tools.cli.simulate",
     "host_tools.cli.sweep",
     "host_tools.cli.tune",

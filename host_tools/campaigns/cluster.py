@@ -31,6 +31,10 @@ run 15 % slower here (3.9 ms against 3.4 ms for a 1 s run: its arrays are freed 
 faulted in again)."""
 
 
+CONNECT_TIMEOUT = "3s"
+"""How long ``--scheduler`` is tried before the command gives up (one line, exit 1)."""
+
+
 class Serial:
     """Runs in this process: what :func:`execute` is handed instead of a Dask client."""
 
@@ -58,7 +62,7 @@ def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
     if scheduler is not None:
         check_address(scheduler)
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError) as exc:
             raise ToolError(f"--scheduler '{scheduler}': cannot connect ({exc})") from None
         with client:

@@ -4,7 +4,8 @@
 A row's ``status`` is ``ok``; ``saturated`` when the run completed but the firmware's code
 saturated or its 32-bit accumulator overflowed (an unstable or overdriven loop; the
 metrics are kept); or ``failed`` when the run raised (a design that does not quantise, for
-one), with the message. A failed row never stops a campaign.
+one, or a metric that came out non-finite: null, and named), with the message. A failed
+row never stops a campaign.
 
 >>> from host_tools.config import resolve
 >>> from host_tools.campaigns.axes import RunSpec
@@ -15,6 +16,7 @@ one), with the message. A failed row never stops a campaign.
 
 from __future__ import annotations
 
+import math
 import os
 import socket
 import time
@@ -78,6 +80,10 @@ def run_row(base: Config, run: RunSpec, worker: str | None = None) -> dict:
         message = f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
     for k in ROW_METRICS:
         row[k] = metrics.get(k)
+    bad = [k for k in ROW_METRICS if isinstance(row[k], float) and not math.isfinite(row[k])]
+    if bad:  # never a row of the table: null, and the row failed saying which
+        row.update(dict.fromkeys(bad))
+        status, message = "failed", f"not finite: {', '.join(bad)}"
     row.update(status=status, message=message)
     row["wall_s"] = time.perf_counter() - t0
     row["worker"] = worker or worker_name()

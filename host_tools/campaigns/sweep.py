@@ -61,6 +61,11 @@ def journal_path(out: str) -> str:
     return str(t.parent / f".{t.name}.journal.jsonl")
 
 
+def campaign_of(base: Config, runs: list) -> str:
+    """The digest naming a sweep's campaign in its journal: its base and its runs."""
+    return digest({"base": base.to_dict(), "runs": [[r.index, r.values, r.seed] for r in runs]})
+
+
 def warm(base: Config) -> None:
     """A short run of the base configuration: compiles (or loads from the Numba cache) the
     kernels a row needs, so that the first batch does not pay for it."""
@@ -85,12 +90,12 @@ def run_sweep(
     cluster.check_address(scheduler)
     runs = prepare(base, spec)
     swept = [a.key for a in spec.grid + spec.sampled]
-    campaign = digest({"base": base.to_dict(), "runs": [[r.index, r.values, r.seed] for r in runs]})
+    campaign = campaign_of(base, runs)
     jpath = journal_path(out)
     with output_folder(out) as tmp:
         if fresh and os.path.exists(jpath):
             os.remove(jpath)
-        journal = Journal(jpath, campaign, len(runs), resume)
+        journal = Journal(jpath, campaign, len(runs), resume, schema(swept))
         resumed = len(journal.rows)
         todo = [r for r in runs if r.index not in journal.rows]
         timing: dict = {"resumed_rows": resumed}
@@ -108,14 +113,17 @@ def run_sweep(
                 # once); an embedded one starts after the first row has run in this
                 # process, which compiles the kernels once into the Numba cache its
                 # workers then load (a run's time sizes the batches, too)
+                # (the journal is written only once the cluster is reached)
                 client = start() if scheduler else None
+                first = []
                 if todo:
                     t0 = time.perf_counter()
-                    bar.update(journal.add([run_row(base, todo[0])]))
+                    first = [run_row(base, todo[0])]
                     timing["first_run_s"] = time.perf_counter() - t0
                     todo = todo[1:]
                 if client is None:
                     client = start()
+                bar.update(journal.add(first))
                 nw = cluster.n_workers(client)
                 timing["workers"] = 0 if isinstance(client, cluster.Serial) else nw
                 timing["worker_warm_s"] = cluster.warm_workers(client, warm, base)
@@ -156,7 +164,8 @@ def run_sweep(
             fh.write(dumps({**info, "base": base.to_dict()}))
         with open(os.path.join(tmp, "base.toml"), "w") as fh:
             fh.write(dump_toml(base, "the base configuration of the sweep (gpcemu sweep)"))
-    os.remove(jpath)
+    if os.path.exists(jpath):
+        os.remove(jpath)
     return info
 
 

@@ -2,9 +2,16 @@
 
 The journal is a text file of one JSON object per line: first a header naming the
 campaign (a digest of its base configuration and runs), then one line per finished row,
-flushed to disk as it arrives. An interrupted campaign (Ctrl-C, a killed process, a lost
-machine) keeps every row whose line is whole; a torn last line is ignored. Resuming reads
-the rows back and runs only the missing indices.
+flushed to disk as it arrives. The file is created with the first row, so a campaign that
+fails before any row (an unreachable cluster) leaves nothing that blocks its retry. An
+interrupted campaign (Ctrl-C, a killed process, a lost machine) keeps every row whose line
+is whole. Resuming reads the rows back and runs only the missing indices.
+
+A journal is data with a schema: each row carries a checksum of its own text (``sum``),
+and on reading it is checked against the table's schema (:func:`check_row`: the run index
+inside the campaign, every column of its type, every number finite, the status one of
+the statuses). A row that fails (torn, edited, of another version) is discarded, counted
+in one warning line on stderr, and run again; it never reaches the table.
 
 The table (``results.parquet``) has one row per run, sorted by ``run_index``, its
 columns typed from the configuration keys (:data:`host_tools.config.SPECS`).
@@ -14,13 +21,15 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
+import sys
 from collections.abc import Iterable
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from host_tools.campaigns.rows import COUNT_METRICS, MACHINE_COLUMNS, ROW_METRICS
+from host_tools.campaigns.rows import COUNT_METRICS, MACHINE_COLUMNS, ROW_METRICS, STATUSES
 from host_tools.config import SPECS, ConfigError
 
 HEAD = ("run_index", "point", "repeat")
@@ -31,17 +40,63 @@ def digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:16]
 
 
-class Journal:
-    """Append-only rows of one campaign at ``path``; see the module text."""
+def row_sum(row: dict) -> str:
+    """The checksum of a row: a digest of its JSON text without its own ``sum``."""
+    return digest({k: v for k, v in row.items() if k != "sum"})
 
-    def __init__(self, path: str, campaign: str, n_runs: int, resume: bool):
+
+def check_row(obj, sch: pa.Schema, n_runs: int, index_key: str = "run_index") -> str | None:
+    """Why ``obj`` is not a valid row of a journal of ``n_runs`` rows of ``sch`` (None:
+    it is): the checksum, the index, each column's type, finite numbers."""
+    if not isinstance(obj, dict):
+        return "not an object"
+    if obj.get("sum") != row_sum(obj):
+        return "checksum"
+    idx = obj.get(index_key)
+    if isinstance(idx, bool) or not isinstance(idx, int) or not 0 <= idx < n_runs:
+        return f"{index_key} {idx!r}"
+    for f in sch:
+        if f.name not in obj:
+            return f"{f.name} missing"
+        v = obj[f.name]
+        if v is None:
+            continue
+        if pa.types.is_integer(f.type):
+            ok = isinstance(v, int) and not isinstance(v, bool)
+        elif pa.types.is_floating(f.type):
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        else:
+            ok = isinstance(v, str)
+        if not ok:
+            return f"{f.name} = {v!r}"
+    if "status" in sch.names and obj["status"] not in STATUSES:
+        return f"status {obj['status']!r}"
+    return None
+
+
+class Journal:
+    """Append-only rows of one campaign at ``path``; see the module text. ``sch``: the
+    rows' schema (checked on reading); ``index_key``: the column that numbers them."""
+
+    def __init__(
+        self,
+        path: str,
+        campaign: str,
+        n_runs: int,
+        resume: bool,
+        sch: pa.Schema,
+        index_key: str = "run_index",
+    ):
         self.path = path
+        self.campaign, self.n_runs, self.index_key = campaign, n_runs, index_key
         self.rows: dict[int, dict] = {}
+        self.discarded = 0
+        self._fh = None
         if os.path.exists(path):
-            head, rows = _read(path)
+            head, objs = _read(path)
             if not resume:
                 raise ConfigError(
-                    f"an interrupted campaign's {len(rows)} rows are in '{path}' "
+                    f"an interrupted campaign's {len(objs)} rows are in '{path}' "
                     f"(allowed: --resume to finish it, --fresh to discard them)"
                 )
             if head.get("campaign") != campaign:
@@ -49,46 +104,57 @@ class Journal:
                     f"--resume: '{path}' is the journal of another campaign "
                     f"(allowed: the same command as the interrupted one, or --fresh)"
                 )
-            self.rows = {r["run_index"]: r for r in rows if r["run_index"] < n_runs}
+            for obj in objs:
+                if check_row(obj, sch, n_runs, index_key) is None:
+                    self.rows.setdefault(obj[index_key], obj)
+                else:
+                    self.discarded += 1
+            if self.discarded:
+                print(
+                    f"gpcemu: warning: {self.discarded} row(s) of the journal '{path}' failed "
+                    f"their check (checksum, schema or index) and are run again",
+                    file=sys.stderr,
+                )
             self._fh = open(path, "a")  # noqa: SIM115 (held open while rows arrive)
-        else:
-            self._fh = open(path, "w")  # noqa: SIM115
-            self._write({"campaign": campaign, "runs": n_runs})
 
-    def _write(self, obj: dict) -> None:
-        self._fh.write(json.dumps(obj) + "\n")
+    def _append(self, objs: list[dict]) -> None:
+        if self._fh is None:  # the first row creates the journal
+            self._fh = open(self.path, "w")  # noqa: SIM115
+            objs = [{"campaign": self.campaign, "runs": self.n_runs}, *objs]
+        self._fh.write("".join(json.dumps(o, allow_nan=False) + "\n" for o in objs))
         self._fh.flush()
         os.fsync(self._fh.fileno())
 
     def add(self, rows: Iterable[dict]) -> int:
         """Record the rows not yet recorded; return how many were new."""
-        new = [r for r in rows if r["run_index"] not in self.rows]
+        new = [r for r in rows if r[self.index_key] not in self.rows]
         for r in new:
-            self.rows[r["run_index"]] = r
+            r["sum"] = row_sum(r)
+            self.rows[r[self.index_key]] = r
         if new:
-            self._fh.write("".join(json.dumps(r) + "\n" for r in new))
-            self._fh.flush()
-            os.fsync(self._fh.fileno())
+            self._append(new)
         return len(new)
 
     def close(self) -> None:
-        self._fh.close()
+        if self._fh is not None:
+            self._fh.close()
 
     def remove(self) -> None:
         self.close()
-        os.remove(self.path)
+        if os.path.exists(self.path):
+            os.remove(self.path)
 
 
-def _read(path: str) -> tuple[dict, list[dict]]:
+def _read(path: str) -> tuple[dict, list]:
     with open(path) as fh:
         lines = fh.read().split("\n")
     objs = []
     for line in lines:
         try:
-            objs.append(json.loads(line))
+            objs.append(json.loads(line, parse_constant=lambda c: c))  # NaN: a string
         except json.JSONDecodeError:
-            continue  # a torn line (the process died while writing it) or the end
-    if not objs or "campaign" not in objs[0]:
+            objs.append(None) if line else None  # a torn line: counted as discarded
+    if not objs or not isinstance(objs[0], dict) or "campaign" not in objs[0]:
         raise ConfigError(f"'{path}' is not a campaign journal (allowed: --fresh to discard it)")
     return objs[0], objs[1:]
 

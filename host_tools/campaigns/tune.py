@@ -7,14 +7,21 @@ sequence of trials depends on the seed and the batch only, not on how many worke
 are or which finishes first. The first trial is the base configuration's own parameters
 (by default the paper's ``proposed``), the yardstick the others are measured against.
 
-The study lives in an Optuna journal beside the output folder, so an interrupted tune
-resumes (``--resume``) where it stopped; the folder (``best.toml``, ``trials.parquet``,
-``history.png``, ``pareto.png``, ``report.md``, ``tune.json``) appears whole at the end.
+A resumed study is the uninterrupted study. Only completed trials are journalled (a
+:class:`~host_tools.campaigns.table.Journal` beside the output folder, one checked row per
+trial, keyed by its number, written as it completes); the study itself lives in memory.
+``--resume`` builds it again from the seed: the same rounds are asked of the same seeded
+sampler, and a trial the journal holds is told its recorded result instead of being run
+(its parameters checked against the journal's), so the trials asked but not told when the
+tune stopped are asked again, identically, and run. Interrupted at any instant, by SIGTERM
+or SIGKILL, and resumed, a tune gives the trials table of the tune run through, value for
+value (apart from the machine columns, ``worker`` and ``wall_s``). The folder
+(``best.toml``, ``trials.parquet``, ``history.png``, ``pareto.png``, ``report.md``,
+``tune.json``) appears whole at the end.
 """
 
 from __future__ import annotations
 
-import math
 import os
 import time
 import uuid
@@ -25,11 +32,11 @@ import pyarrow as pa
 
 from host_tools.campaigns import cluster
 from host_tools.campaigns.objective import CONSTRAINTS, Problem, evaluate, evaluate_batch
-from host_tools.campaigns.table import digest, write_table
+from host_tools.campaigns.table import Journal, digest, write_table
 from host_tools.campaigns.tune_report import plot_history, plot_pareto, report
 from host_tools.config import SPECS, Config, ConfigError, dump_toml, with_values
 from host_tools.outputs import output_folder
-from host_tools.strict_json import dumps
+from host_tools.strict_json import clean, dumps
 
 
 @dataclass(frozen=True)
@@ -91,48 +98,32 @@ def _constraints(trial) -> list[float]:
 
 def journal_path(out: str) -> str:
     t = Path(out).resolve()
-    return str(t.parent / f".{t.name}.optuna.jsonl")
+    return str(t.parent / f".{t.name}.tune.jsonl")
 
 
-def _open_study(path: str, campaign: str, seed: int, resume: bool, fresh: bool):
+TRIAL_SCHEMA = pa.schema(
+    [("number", pa.int64()), ("objective", pa.float64()), ("error", pa.string())]
+)
+"""The checked columns of a journalled trial (the rest is covered by its checksum)."""
+
+
+def _new_study(seed: int):
     import optuna
-    from optuna.storages import JournalStorage
-    from optuna.storages.journal import JournalFileBackend
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    if os.path.exists(path) and fresh:
-        os.remove(path)
-    if os.path.exists(path) and not resume:
-        raise ConfigError(
-            f"an interrupted tune's study is in '{path}' "
-            f"(allowed: --resume to finish it, --fresh to discard it)"
-        )
-    # Optuna's journal lock of a killed tune stays behind and would hold the next one for
-    # its 30 s grace period; the output folder's lock (held now) already keeps every
-    # other gpcemu command out, so a lock file found here is stale
-    stale = path + ".lock"  # JournalFileOpenLock's lock file
-    if os.path.exists(stale):
-        os.remove(stale)
-    storage = JournalStorage(JournalFileBackend(path))
     sampler = optuna.samplers.TPESampler(
         seed=seed, multivariate=True, constant_liar=True, n_startup_trials=STARTUP_TRIALS
     )
-    study = optuna.create_study(
-        study_name="gpcemu-tune",
-        storage=storage,
-        sampler=sampler,
-        direction="minimize",
-        load_if_exists=True,
-    )
-    known = study.user_attrs.get("campaign")
-    if known is None:
-        study.set_user_attr("campaign", campaign)
-    elif known != campaign:
-        raise ConfigError(
-            f"--resume: '{path}' is the study of another tune "
-            f"(allowed: the same command as the interrupted one, or --fresh)"
-        )
-    return study
+    return optuna.create_study(study_name="gpcemu-tune", sampler=sampler, direction="minimize")
+
+
+def _recorded(res: dict) -> dict:
+    """A trial's result as journalled and told: strict JSON (a non-finite number is
+    null), the objective of a run that failed to give one the worst (1e300)."""
+    out = clean(res)
+    if out.get("error") is None and out.get("objective") is None:
+        out["objective"] = 1e300
+    return out
 
 
 def _tell(study, trial, res: dict) -> None:
@@ -146,8 +137,7 @@ def _tell(study, trial, res: dict) -> None:
     trial.set_user_attr("constraints", res["constraints"])
     for name, v in zip(CONSTRAINTS, res["constraints"]):
         trial.set_constraint(name, v)  # the sampler models feasibility from these
-    obj = res["objective"]
-    study.tell(trial, obj if math.isfinite(obj) else 1e300)
+    study.tell(trial, res["objective"])
 
 
 def _feasible(t) -> bool:
@@ -170,7 +160,6 @@ def run_tune(
 ) -> dict:
     """Tune into ``out``; return what ``--json`` prints. ``paper_experiments`` (those of
     ``host_tools.experiments.paper.experiments()``) are compared in the report."""
-    from optuna.trial import TrialState
 
     t_start = time.perf_counter()
     cluster.check_address(scheduler)
@@ -192,63 +181,70 @@ def run_tune(
     )
     jpath = journal_path(out)
     with output_folder(out) as tmp:
-        study = _open_study(jpath, campaign, seed, resume, fresh)
-        running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
-        lost = [t.number for t in running]
-        for n in lost:  # left running by an interruption: not counted, not modelled
-            study.tell(n, state=TrialState.FAIL)
-        if lost:
-            study.set_user_attr("interrupted", study.user_attrs.get("interrupted", []) + lost)
-        if not study.trials:
-            study.enqueue_trial(base_params)
-
-        def n_done() -> int:
-            states = (TrialState.COMPLETE, TrialState.FAIL)
-            skip = set(study.user_attrs.get("interrupted", []))
-            trials = study.get_trials(deepcopy=False, states=states)
-            return sum(t.number not in skip for t in trials)
-
-        bar = cluster.progress_bar(trials, n_done(), "trial", "gpcemu tune", progress)
+        if fresh and os.path.exists(jpath):
+            os.remove(jpath)
+        journal = Journal(jpath, campaign, trials, resume, TRIAL_SCHEMA, "number")
+        study = _new_study(seed)
+        study.enqueue_trial(base_params)
+        resumed = len(journal.rows)
+        bar = cluster.progress_bar(trials, resumed, "trial", "gpcemu tune", progress)
         t0 = time.perf_counter()
-        with cluster.open_executor(workers, scheduler) as client:
-            timing = {"cluster_start_s": time.perf_counter() - t0}
-            timing["workers"] = (
-                0 if isinstance(client, cluster.Serial) else cluster.n_workers(client)
-            )
-            timing["worker_warm_s"] = cluster.warm_workers(client, evaluate, problem, base_params)
-            t0 = time.perf_counter()
-            try:
-                while (done := n_done()) < trials:
-                    asked = [study.ask() for _ in range(min(batch, trials - done))]
-                    work = [(t.number, {p.key: _suggest(t, p) for p in space}) for t in asked]
-                    per_task = max(1, -(-len(work) // (2 * max(timing["workers"], 1))))
-                    chunks = [work[i : i + per_task] for i in range(0, len(work), per_task)]
-                    results: dict[int, dict] = {}
-
-                    def got(rows, results=results):
-                        results.update({r["number"]: r for r in rows})
-
-                    cluster.execute(
-                        client,
-                        evaluate_batch,
-                        problem,
-                        chunks,
-                        got,
-                        f"gpcemu-tune-{uuid.uuid4().hex[:8]}",
-                    )
-                    for t in asked:  # in trial order: the study does not depend on timing
-                        _tell(study, t, results[t.number])
-                    bar.update(len(asked))
-            finally:
-                bar.close()
-            timing["trials_s"] = time.perf_counter() - t0
+        try:
+            with cluster.open_executor(workers, scheduler) as client:
+                timing = {"cluster_start_s": time.perf_counter() - t0}
+                timing["workers"] = (
+                    0 if isinstance(client, cluster.Serial) else cluster.n_workers(client)
+                )
+                timing["worker_warm_s"] = cluster.warm_workers(
+                    client, evaluate, problem, base_params
+                )
+                t0 = time.perf_counter()
+                while (done := len(study.trials)) < trials:
+                    _round(study, journal, client, problem, space, min(batch, trials - done), bar)
+                timing["trials_s"] = time.perf_counter() - t0
+        finally:
+            bar.close()
+            journal.close()
         info = _write(study, problem, space, base_params, tmp, out, paper_experiments or [])
         timing["total_s"] = time.perf_counter() - t_start
         info["timing"] = timing
+        info["resumed_trials"] = resumed
         with open(os.path.join(tmp, "tune.json"), "w") as fh:
             fh.write(dumps(info))
-    os.remove(jpath)
+    if os.path.exists(jpath):
+        os.remove(jpath)
     return info
+
+
+def _round(study, journal: Journal, client, problem: Problem, space, n: int, bar) -> None:
+    """Ask ``n`` trials, run those the journal does not hold, tell all in trial order."""
+    asked = [study.ask() for _ in range(n)]
+    work = [(t.number, {p.key: _suggest(t, p) for p in space}) for t in asked]
+    results: dict[int, dict] = {}
+    todo = []
+    for number, params in work:
+        row = journal.rows.get(number)
+        if row is not None and row.get("params") == params:
+            results[number] = row
+        else:  # not journalled (or journalled with other parameters: run again)
+            journal.rows.pop(number, None)
+            todo.append((number, params))
+    if todo:
+        workers = 1 if isinstance(client, cluster.Serial) else cluster.n_workers(client)
+        per_task = max(1, -(-len(todo) // (2 * workers)))
+        chunks = [todo[i : i + per_task] for i in range(0, len(todo), per_task)]
+
+        def got(rows):
+            rows = [_recorded(r) for r in rows]
+            journal.add(rows)
+            results.update({r["number"]: r for r in rows})
+            bar.update(len(rows))
+
+        cluster.execute(
+            client, evaluate_batch, problem, chunks, got, f"gpcemu-tune-{uuid.uuid4().hex[:8]}"
+        )
+    for t in asked:  # in trial order: the study does not depend on timing
+        _tell(study, t, results[t.number])
 
 
 def _trials_table(study, space: list[Param], problem: Problem) -> pa.Table:

@@ -13,9 +13,10 @@ OPTIONS = (*o.COMMON, o.out("the handoff bundle's folder", required=True), "--pr
 
 def run(args) -> int:
     cfg = resolve(args.preset, args.config, args.overrides)
-    check_out_dir(args.out)
     from host_tools.design.quantize import quantize
-    from host_tools.handoff.bundle import write_bundle
+    from host_tools.handoff.bundle import SCRATCH, write_bundle
+
+    check_out_dir(args.out, SCRATCH)
 
     quantize(cfg)  # a design that does not quantise: exit 2
     if args.prove:

@@ -18,10 +18,11 @@ __all__ = [
 ]
 
 
-def check_out_dir(path: str | None) -> None:
-    """Refuse an ``--out`` that cannot be written before any work is done."""
+def check_out_dir(path: str | None, scratch: tuple[str, ...] = ()) -> None:
+    """Refuse an ``--out`` that cannot be written, or holds what gpcemu did not write,
+    before any work is done (``scratch``: what the bundle's own make adds)."""
     if path:
-        check_writable(path)
+        check_writable(path, scratch)
 
 
 def fmt(v) -> str:

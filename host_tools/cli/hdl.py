@@ -20,11 +20,11 @@ OPTIONS = (
 
 
 def run(args) -> int:
-    from host_tools.fpga.bundle import write_bundle
+    from host_tools.fpga.bundle import SCRATCH, write_bundle
     from host_tools.fpga.tools import lint, missing_tools, synth
 
     cfg = resolve(args.preset, args.config, args.overrides)
-    check_out_dir(args.out)
+    check_out_dir(args.out, SCRATCH)
     info = write_bundle(cfg, args.out, args.periods, args.seed)
     missing = missing_tools()
     if missing:

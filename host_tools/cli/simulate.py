@@ -8,7 +8,7 @@ from host_tools import strict_json
 from host_tools.cli import options as o
 from host_tools.cli.common import UsageError, base_flags, check_out_dir, metric_lines
 from host_tools.config import duration_s, resolve
-from host_tools.outputs import output_folder
+from host_tools.outputs import check_file_writable, output_folder
 
 HELP = "run one closed-loop experiment"
 OPTIONS = (
@@ -65,8 +65,7 @@ def run(args) -> int:
             raise UsageError(
                 f"--vcd-window spans {k1 - k0} carrier periods (allowed: at most 1000)"
             )
-        if os.path.isdir(args.vcd):
-            raise UsageError(f"--vcd '{args.vcd}' is a directory (allowed: a file)")
+        check_file_writable(args.vcd, "--vcd")
         vcd_ticks = (round(t0 * p.clock_hz), round(t1 * p.clock_hz))
         cfg = resolve(
             args.preset,

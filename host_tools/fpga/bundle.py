@@ -11,6 +11,10 @@ from host_tools.config import Config
 from host_tools.fpga.hdl import block_params, generate, template
 from host_tools.outputs import output_folder
 
+SCRATCH = ("sim_build", "results.xml", "cosim_result.json", "rtl.vcd", "__pycache__")
+"""What the bundle's own Makefile builds in it (its ``make clean`` removes them): gpcemu's
+to replace with the bundle."""
+
 
 def readme(bp: dict, periods: int) -> str:
     """The bundle's README, from ``templates/README.md``."""
@@ -37,7 +41,7 @@ def write_bundle(cfg: Config, folder: str, periods: int, seed: int) -> dict:
     """Write the bundle into ``folder``; a failure leaves the previous one untouched."""
     files = generate(cfg, periods, seed)
     files["README.md"] = readme(block_params(cfg), periods)
-    with output_folder(folder) as tmp:
+    with output_folder(folder, SCRATCH) as tmp:
         for name, text in files.items():
             with open(os.path.join(tmp, name), "w") as fh:
                 fh.write(text)

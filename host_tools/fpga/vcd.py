@@ -20,6 +20,7 @@ from vcd import VCDWriter
 from emulator.hardware import Hardware
 from emulator.pwm import LOAD_MODES, MODULATIONS
 from emulator.pwm_block import run_block
+from host_tools.outputs import output_file
 
 
 def _timescale(clock_hz: float) -> tuple[int, str]:
@@ -102,8 +103,8 @@ def write_vcd(
     events.sort(key=lambda e: (e[0], e[1]))
     cw = max(2, (2 * p.tbprd).bit_length())
     mag, unit = _timescale(p.clock_hz)
-    tmp = path + ".tmp"
     with (
+        output_file(path, "--vcd") as tmp,
         open(tmp, "w") as fh,
         VCDWriter(fh, timescale=(mag, unit), date="", version="gpcemu simulate --vcd") as w,
     ):
@@ -128,7 +129,6 @@ def write_vcd(
                 w.change(var[name], t, float(v))
             else:  # the code as its 16-bit two's complement word
                 w.change(var[name], t, int(v) & 0xFFFF if name == "code" else int(v))
-    os.replace(tmp, path)
     return {
         "file": path,
         "from_tick": tick0,

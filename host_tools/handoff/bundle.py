@@ -26,6 +26,11 @@ VECTOR_SCENARIOS = {"step": 0.3, "square": 4.0, "rocking": 2.0}
 LIMIT_VECTORS = 3000
 
 
+SCRATCH = ("gpc_test",)
+"""What the bundle's own Makefile builds in it (its ``make clean`` removes them): gpcemu's
+to replace with the bundle."""
+
+
 def limit_inputs(n: int, qz: Quantized, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Inputs at and around the range limits: int32 extremes, the full scale, zero,
     and servo-sized values, in random order."""
@@ -125,7 +130,7 @@ def write_bundle(cfg: Config, folder: str) -> dict:
     n = sum(s[0].size for s in segs)
     files["vectors.txt"] = vector_text(segs)
     files["README.md"] = readme(cfg, qz, n)
-    with output_folder(folder) as tmp:
+    with output_folder(folder, SCRATCH) as tmp:
         for name, text in files.items():
             with open(os.path.join(tmp, name), "w") as fh:
                 fh.write(text)

@@ -7,7 +7,8 @@ import re
 
 import pytest
 
-from host_tools.cli import COMMANDS, command, options, parser
+from host_tools.cli import options
+from host_tools.cli.app import COMMANDS, command, parser
 from host_tools.schema import Config
 from tests.conftest import run_cli
 

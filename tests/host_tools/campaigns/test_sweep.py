@@ -171,7 +171,9 @@ def test_killed_sweep_resumes_to_the_same_table(tmp_path):
     assert again.stderr.count("\n") == 1
     res = run_cli(*args, "--out", out, "--resume", "--json")
     assert res.returncode == 0, res.stderr
-    assert json.loads(res.stdout)["timing"]["resumed_rows"] >= kept
+    assert json.loads(res.stdout)["timing"]["resumed_rows"] >= kept - 1  # a torn last line
+    # the killed process's temporary folder is gone with the resumed run
+    assert [p for p in os.listdir(tmp_path) if ".new-" in p or ".old-" in p] == []
     whole = run_cli(*args, "--out", str(tmp_path / "whole"))
     assert whole.returncode == 0, whole.stderr
     assert same(rows_of(out), rows_of(tmp_path / "whole"))

@@ -4,8 +4,10 @@ worst-case ITSE is at most 0.6 of ``proposed``'s, without overshoot or saturatio
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -16,7 +18,7 @@ import pytest
 
 from host_tools.campaigns.table import read_table
 from host_tools.campaigns.tune import journal_path
-from tests.conftest import ROOT, run_cli
+from tests.conftest import run_cli
 
 pytestmark = pytest.mark.slow
 
@@ -42,33 +44,58 @@ def test_same_study_on_a_cluster_and_in_process(tmp_path):
     assert "| fig4 | proposed |" in report and "| rock_2deg_1hz | proposed |" in report
 
 
-def test_interrupted_tune_resumes(tmp_path):
+def test_a_tune_interrupted_at_random_instants_is_the_tune_run_through(tmp_path):
+    """20 real processes, each stopped at a random instant from its start (imports
+    included) by SIGTERM or SIGKILL, each resuming the last: the trials table at the end
+    is the uninterrupted study's, value for value (the machine columns apart)."""
+    args = ["tune", "--trials", "24", "--batch", "4", "--workers", "0", "--seed", "7"]
+    args += ["--max-overshoot", "20", "--no-progress"]
+    ref = run_cli(*args, "--out", str(tmp_path / "ref"))
+    assert ref.returncode == 0, ref.stderr
     out = str(tmp_path / "t")
-    args = ["tune", "--trials", "48", "--batch", "2", "--workers", "0", "--max-overshoot", "20"]
-    args += ["--config", str(ROOT / "configs" / "hardware.toml"), "--duration", "1"]
-    args += ["--no-progress"]  # dead band: about 50 ms a trial, slow enough to interrupt
     exe = str(Path(sys.executable).parent / "gpcemu")
-    p = subprocess.Popen(
-        [exe, *args, "--out", out], start_new_session=True, stderr=subprocess.DEVNULL
-    )
+    rng = random.Random(20261214)
+    seen = {"killed": 0, "terminated": 0, "finished": 0}
+    for i in range(20):
+        sig = (signal.SIGTERM, signal.SIGKILL)[i % 2]
+        p = subprocess.Popen(
+            [exe, *args, "--out", out, "--resume"],
+            start_new_session=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        time.sleep(rng.uniform(0.0, 3.0))
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(p.pid, sig)
+        _, err = p.communicate(timeout=60)
+        if p.returncode == 0:
+            seen["finished"] += 1
+        elif sig == signal.SIGKILL:
+            assert p.returncode == -signal.SIGKILL, (p.returncode, err)
+            seen["killed"] += 1
+        else:
+            assert p.returncode == 143, (p.returncode, err)
+            assert err.strip().splitlines() == ["gpcemu: interrupted (terminated)"], err
+            seen["terminated"] += 1
+    res = run_cli(*args, "--out", out, "--resume")
+    assert res.returncode == 0, res.stderr
+    print("interruptions:", seen)
+    assert seen["killed"] + seen["terminated"] >= 10, seen
+    assert trials_of(out) == trials_of(tmp_path / "ref")
+    assert not os.path.exists(journal_path(out))
+
+
+def test_a_journal_of_another_tune_or_a_plain_retry_is_refused(tmp_path):
+    out = str(tmp_path / "t")
+    args = ["tune", "--trials", "4", "--batch", "2", "--workers", "0", "--no-progress"]
     jp = journal_path(out)
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and p.poll() is None:
-            if os.path.exists(jp) and Path(jp).read_text().count("\n") >= 120:
-                break
-            time.sleep(0.01)
-        os.killpg(p.pid, signal.SIGKILL)
-    finally:
-        p.wait(timeout=30)
-    assert os.path.exists(jp) and not os.path.exists(out)
+    Path(jp).write_text('{"campaign": "another", "runs": 4}\n')
     again = run_cli(*args, "--out", out)
     assert again.returncode == 2 and "--resume" in again.stderr
-    res = run_cli(*args, "--out", out, "--resume", "--json")
-    assert res.returncode == 0, res.stderr
-    rows = trials_of(out)
-    done = [r for r in rows if r["state"] == "COMPLETE" or r["error"]]
-    assert len(done) == 48 and rows[0]["number"] == 0  # the first trials were kept
+    other = run_cli(*args, "--out", out, "--resume")
+    assert other.returncode == 2 and "journal of another campaign" in other.stderr
+    assert run_cli(*args, "--out", out, "--fresh", "--max-overshoot", "20").returncode == 0
 
 
 def test_best_toml_is_a_config_for_simulate_and_codegen(tmp_path):

@@ -1,0 +1,121 @@
+"""The ``gpcemu`` application behind :func:`host_tools.cli.main`: one module per
+command, each option declared once.
+
+Every bad input ends in one line on stderr, ``gpcemu: error: ...``, and exit code 2,
+before any output file is written; an exception that still escapes a command is one
+line, ``gpcemu: internal error: ...``, and exit code 70, never a traceback. Each
+command's module declares its options (:mod:`host_tools.cli.options`: type, range,
+default and help from one table) and its ``run``; the heavy modules a command uses are
+imported when it runs, so that ``gpcemu simulate`` does not pay for matplotlib, the C
+compiler or the paper's experiments it does not use.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import re
+import signal
+import sys
+import threading
+import warnings
+
+import host_tools.cli.options as options
+from host_tools.config import ConfigError
+from host_tools.errors import ToolError
+from host_tools.outputs import Terminated, forget_signals, on_signal, set_command
+
+COMMANDS = ("simulate", "sweep", "tune", "quantize", "bench", "codegen", "hdl", "paper", "sil")
+"""The commands, each a module ``host_tools.cli.NAME`` with ``HELP``, ``OPTIONS``, ``run``."""
+INTERNAL_ERROR = 70
+"""Exit code of an exception that escaped a command (EX_SOFTWARE of sysexits.h)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2 (argparse prints usage too)
+        raise ConfigError(re.sub(r"^argument [^:]+: (?=--)", "", message))
+
+
+def command(name: str):
+    """The module of command ``name``."""
+    return importlib.import_module(f"host_tools.cli.{name}")
+
+
+def parser() -> argparse.ArgumentParser:
+    """The whole command line, from each command's declared options."""
+    p = _Parser(
+        prog="gpcemu",
+        description="Emulator of a GPC rate-loop servo firmware "
+        "(DSP28335 + FPGA PWM + DC torque motor).",
+    )
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMANDS:
+        mod = command(name)
+        options.add(sub.add_parser(name, help=mod.HELP, description=mod.HELP), *mod.OPTIONS)
+    return p
+
+
+def _run(args) -> int:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # a numpy warning is a bug: exit 70
+        return command(args.command).run(args)
+
+
+def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int:
+    """Run the command line ``argv``. Ctrl-C and SIGTERM end the command with one line and
+    exit 130 or 143; outputs written so far are discarded, the previous ones kept
+    (:mod:`host_tools.outputs`). ``pending``: signals that arrived before this was called
+    (during the imports); they end the command at once, the same way."""
+    in_main = threading.current_thread() is threading.main_thread()
+    forget_signals()
+    set_command(sys.argv[1:] if argv is None else list(argv))
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, []) if in_main else None
+    previous = (
+        (signal.signal(signal.SIGTERM, on_signal), signal.signal(signal.SIGINT, on_signal))
+        if in_main
+        else None
+    )
+    hook = sys.unraisablehook
+    sys.unraisablehook = _unraisable
+    msg = None
+    try:
+        if pending:
+            on_signal(pending[0], None)
+        rc = _run(parser().parse_args(argv))
+    except ConfigError as exc:
+        rc, msg = 2, f"gpcemu: error: {exc}"
+    except ToolError as exc:
+        rc, msg = 1, f"gpcemu: error: {str(exc).splitlines()[0]}"
+    except BrokenPipeError:  # `gpcemu ... | head`: the reader left, not an error
+        sys.stderr.close()
+        rc = 0
+    except KeyboardInterrupt:
+        rc, msg = 130, "gpcemu: interrupted"
+    except Terminated:
+        rc, msg = 143, "gpcemu: interrupted (terminated)"
+    except Exception as exc:  # the last resort: a bug, never a traceback
+        text = str(exc).splitlines()[0] if str(exc) else ""
+        rc = INTERNAL_ERROR
+        msg = (
+            f"gpcemu: internal error: {type(exc).__name__}: {text}; "
+            f"please report it with the command"
+        )
+    finally:
+        sys.unraisablehook = hook
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous[0])
+            signal.signal(signal.SIGINT, previous[1])
+        if mask is not None:  # a signal held back while the command unwound: now theirs
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    if msg is not None:
+        print(msg, file=sys.stderr)
+    return rc
+
+
+def _unraisable(u) -> None:
+    """An interrupt raised inside a finaliser or a weakref callback, which Python cannot
+    raise further: remembered by :func:`host_tools.outputs.on_signal` already, so not
+    printed ("Exception ignored in ..."); anything else as Python prints it."""
+    if u.exc_type is not None and issubclass(u.exc_type, (KeyboardInterrupt, Terminated)):
+        return
+    sys.__unraisablehook__(u)

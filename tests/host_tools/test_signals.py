@@ -1,0 +1,85 @@
+"""Signals from the first instant: SIGINT and SIGTERM sent to the real ``gpcemu`` program
+at random instants from its start (the imports included, the run, the interpreter's
+shutdown) give ``gpcemu: interrupted`` and 130 or 143 with nothing else on stderr, or, if
+the command had already ended, its own complete output and exit 0.
+
+One span is not gpcemu's: the interpreter's own start-up (CPython and its ``site``
+module, about 20 ms here) runs before the first line of gpcemu's code, and a signal there
+ends the process the way CPython does. The test measures that span on this machine (a
+bare ``python -c pass``) and judges every instant after it.
+"""
+
+from __future__ import annotations
+
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+EXE = Path(sys.executable).parent / "gpcemu"
+MESSAGES = {130: "gpcemu: interrupted", 143: "gpcemu: interrupted (terminated)"}
+
+
+def _interpreter_start_s() -> float:
+    """The longest a bare interpreter start takes here (five tries), plus 10 ms for the
+    console script's own first lines."""
+    spans = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "pass"], check=True)
+        spans.append(time.perf_counter() - t0)
+    return max(spans) + 0.010
+
+
+def _try(sig: int, after_s: float) -> tuple[int, str, str]:
+    p = subprocess.Popen(
+        [str(EXE), "simulate", "--duration", "120"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(after_s)
+    p.send_signal(sig)
+    out, err = p.communicate(timeout=120)
+    return p.returncode, out, err
+
+
+def _judge(sig: int, rc: int, out: str, err: str) -> str:
+    if rc == 0:  # ended before the signal: its whole report, nothing on stderr
+        assert err == "" and "code_peak" in out, (rc, out, err)
+        return "finished"
+    code = 130 if sig == signal.SIGINT else 143
+    assert rc == code and err == MESSAGES[code] + "\n", (signal.Signals(sig).name, rc, err)
+    return "interrupted"
+
+
+def _run(tries: int, seed: int) -> dict:
+    if not EXE.exists():
+        pytest.skip(f"no console script at {EXE} (make setup installs it)")
+    window = _interpreter_start_s()
+    rng = random.Random(seed)
+    seen = {"interrupted": 0, "finished": 0, "in the interpreter's start": 0}
+    for i in range(tries):
+        sig = (signal.SIGINT, signal.SIGTERM)[i % 2]
+        after = rng.uniform(0.0, 1.5)
+        rc, out, err = _try(sig, after)
+        if after < window:
+            seen["in the interpreter's start"] += 1
+            continue
+        seen[_judge(sig, rc, out, err)] += 1
+    print(f"signals: {seen} (interpreter start {1e3 * window:.0f} ms)")
+    assert seen["interrupted"] >= tries // 4, seen
+    return seen
+
+
+def test_signals_at_random_instants_fast():
+    _run(8, 1)
+
+
+@pytest.mark.slow
+def test_signals_at_random_instants_from_the_start():
+    _run(60, 20261214)
