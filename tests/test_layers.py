@@ -52,9 +52,12 @@ LAZY_OK = {
     "host_tools.cli.hdl",
     "host_tools.cli.paper",
     "host_tools.cli.sil",
+    "host_tools.cli.common",
+    "host_tools.api",
 }
 """Modules allowed to import project modules inside functions: the command line imports
-each command's module when that command runs, to keep start-up light."""
+each command's module when that command runs, to keep start-up light; the library
+surface (``host_tools.api``) imports a tool (C, HDL, campaigns) when it is called."""
 
 
 def module_name(path: Path, root: Path) -> str:

@@ -34,11 +34,16 @@ from host_tools.config import SPECS, ConfigError, load_toml, parse_value
 from host_tools.schema import SEED_MAX
 
 SAMPLERS = ("lhs", "random", "sobol")
-MAX_RUNS = 1_000_000
-"""The most runs a campaign spans (grid points x samples x seeds)."""
+MAX_RUNS = 10_000_000
+"""The most runs a campaign can span at all (grid points x samples x seeds)."""
+RUNS_DEFAULT_MAX = 20_000
+"""The most runs a sweep spans unless ``--max-runs`` lifts it: every run is validated
+before anything runs (about half a millisecond each), and its row is kept in memory."""
 SEEDS_MAX = 10_000
 """The most gyro-noise seeds per point (0: the base configuration's seed alone)."""
-SAMPLES_MAX = MAX_RUNS
+SAMPLES_MAX = 1_000_000
+AXIS_POINTS_MAX = 1_000_000
+"""The most points of one evenly spaced grid axis (checked before it is built)."""
 """The most sampled points."""
 
 
@@ -61,6 +66,7 @@ class SweepSpec:
     samples: int = 0
     sampler: str = "lhs"
     seeds: int = 0  # 0: every run keeps the base configuration's gyro seed
+    max_runs: int = RUNS_DEFAULT_MAX
     base_seed: int = 1
 
     def to_dict(self) -> dict:
@@ -102,8 +108,8 @@ def _split(text: str, what: str) -> tuple[str, str]:
 
 
 def _linear(key: str, a: float, b: float, n: int, what: str) -> tuple:
-    if n < 2 or n > MAX_RUNS:
-        raise ConfigError(f"{what} '{key}' has {n} points (allowed: 2 to {MAX_RUNS})")
+    if n < 2 or n > AXIS_POINTS_MAX:
+        raise ConfigError(f"{what} '{key}' has {n} points (allowed: 2 to {AXIS_POINTS_MAX})")
     vals = np.linspace(a, b, n)
     if SPECS[key].kind is int:
         if not all(float(v).is_integer() for v in vals):
@@ -226,8 +232,11 @@ def check(spec: SweepSpec) -> None:
     if not keys:
         raise ConfigError("a sweep needs an axis (allowed: --grid, --sample or a sweep file)")
     n = math.prod(len(a.values) for a in spec.grid) * max(spec.samples, 1) * max(spec.seeds, 1)
-    if n > MAX_RUNS:
-        raise ConfigError(f"the sweep has {n} runs (allowed: at most {MAX_RUNS})")
+    if n > spec.max_runs:
+        raise ConfigError(
+            f"the sweep has {n} runs (allowed: at most {spec.max_runs}; --max-runs N lifts "
+            f"it, up to {MAX_RUNS})"
+        )
 
 
 def _samples(spec: SweepSpec) -> list[dict]:

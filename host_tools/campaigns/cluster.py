@@ -5,6 +5,15 @@ process per core, started and shut down by the command; with a scheduler address
 existing cluster (``dask scheduler`` / ``dask worker``). With ``workers=0`` the runs
 execute in this process, one after the other (the reference a cluster is checked against).
 
+Only its owner gets in: the embedded cluster speaks TLS with credentials made for the run
+(Dask's ``Security.temporary()``: a CA and a certificate held in this process's memory and
+handed to the workers it starts), so another user or process of the machine cannot
+connect to its scheduler and run code as the sweep's user. ``tls://HOST:PORT`` reaches a
+cluster of one's own with the credentials of Dask's configuration
+(``distributed.comm.tls.*``). No dashboard unless asked for, then on a free port, named in
+the command's output. The local workers are bounded by the machine: at most one per core,
+and no more than the available memory holds at :data:`WORKER_MIB` each.
+
 Runs are batched into tasks so that Dask's dispatch (about a millisecond per task) stays
 small next to the runs; a batch's rows come back together. A worker that dies has its
 tasks re-run elsewhere by the scheduler; the caller keeps each row once (by run index).
@@ -31,6 +40,9 @@ run 15 % slower here (3.9 ms against 3.4 ms for a 1 s run: its arrays are freed 
 faulted in again)."""
 
 
+WORKER_MIB = 490
+"""A local worker's footprint: 245 MiB for the worker process after a warm run and 243 MiB
+for its nanny (resident sizes measured on the paper's configuration)."""
 CONNECT_TIMEOUT = "3s"
 """How long ``--scheduler`` is tried before the command gives up (one line, exit 1)."""
 
@@ -46,13 +58,64 @@ def check_address(scheduler: str | None) -> None:
     proto, _, rest = scheduler.partition("://")
     host, _, port = rest.rpartition(":")
     if proto not in ("tcp", "tls") or not host or not port.isdigit():
-        raise ConfigError(f"--scheduler '{scheduler}' (allowed: tcp://HOST:PORT)")
+        raise ConfigError(
+            f"--scheduler '{scheduler}' (allowed: tcp://HOST:PORT or tls://HOST:PORT)"
+        )
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def available_mib() -> float:
+    """The memory available for new processes (MemAvailable), in MiB."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES") / 2**20
+
+
+def check_workers(workers: int | None) -> None:
+    """Refuse more local workers than the cores, or than the available memory holds."""
+    if not workers:
+        return
+    by_mem = max(1, int(available_mib() // WORKER_MIB))
+    most = min(cores(), by_mem)
+    if workers > most:
+        raise ConfigError(
+            f"--workers {workers} (allowed: 0 to {most} here: {cores()} cores, and memory "
+            f"for {by_mem} workers of {WORKER_MIB} MiB)"
+        )
+
+
+HTTP_OFF = {"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []}
+"""Dask's HTTP routes (dashboard, metrics, JSON state) off: nothing served over HTTP."""
+
+
+def has_dashboard() -> bool:
+    """Whether Dask can serve its dashboard here (it needs bokeh)."""
+    import importlib.util
+
+    return importlib.util.find_spec("bokeh") is not None
 
 
 @contextlib.contextmanager
-def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
+def open_executor(
+    workers: int | None, scheduler: str | None, tls: bool = True, dashboard: bool = False
+) -> Iterator[Any]:
     """A Dask client (or :class:`Serial` for ``workers == 0``), closed on exit, with the
-    cluster it started if it started one."""
+    cluster it started if it started one; ``tls``: the embedded cluster's credentials
+    (off only to measure what they cost); ``dashboard``: serve one on a free port
+    (``client.dashboard_link``)."""
+    check_workers(workers)
     if workers == 0 and scheduler is None:
         yield Serial()
         return
@@ -61,6 +124,16 @@ def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
 
     if scheduler is not None:
         check_address(scheduler)
+        if scheduler.startswith("tls://"):
+            from distributed.security import Security
+
+            sec = Security()
+            if not (sec.tls_ca_file and sec.tls_client_cert):
+                raise ConfigError(
+                    f"--scheduler '{scheduler}' needs TLS credentials (allowed: Dask's "
+                    "distributed.comm.tls.ca-file, .client.cert and .client.key, e.g. "
+                    "DASK_DISTRIBUTED__COMM__TLS__CA_FILE=ca.pem)"
+                )
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError) as exc:
@@ -69,14 +142,19 @@ def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
             client.wait_for_workers(1, timeout=60)
             yield client
         return
-    n = workers or os.cpu_count() or 1
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
+    n = workers or cores()
+    quiet = {} if dashboard else HTTP_OFF
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV, **quiet}):
         cluster = LocalCluster(
             n_workers=n,
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=None,  # pyright: ignore[reportArgumentType] (None: no dashboard)
+            security=True if tls else None,
+            # Dask's scheduler always listens for HTTP (on 8787 unless told): on a free
+            # loopback port, and with no routes unless the dashboard is asked for
+            dashboard_address="127.0.0.1:0",
+            scheduler_kwargs={"dashboard": dashboard},
             silence_logs=logging.ERROR,
         )
     try:
@@ -84,6 +162,15 @@ def open_executor(workers: int | None, scheduler: str | None) -> Iterator[Any]:
             yield client
     finally:
         cluster.close()
+
+
+def announce_dashboard(client, asked: bool) -> str | None:
+    """The dashboard's address when it was asked for, said once on stderr; else None."""
+    if not asked or isinstance(client, Serial):
+        return None
+    link = str(client.dashboard_link)
+    print(f"gpcemu: the Dask dashboard is at {link}", file=sys.stderr)
+    return link
 
 
 def n_workers(client) -> int:

@@ -84,6 +84,7 @@ def run_sweep(
     fresh: bool = False,
     batch: int | None = None,
     progress: bool = True,
+    dashboard: bool = False,
 ) -> dict:
     """Run the sweep into ``out``; return what ``--json`` prints."""
     t_start = time.perf_counter()
@@ -105,8 +106,11 @@ def run_sweep(
 
                 def start():
                     t0 = time.perf_counter()
-                    client = stack.enter_context(cluster.open_executor(workers, scheduler))
+                    client = stack.enter_context(
+                        cluster.open_executor(workers, scheduler, dashboard=dashboard)
+                    )
                     timing["cluster_start_s"] = time.perf_counter() - t0
+                    timing["dashboard"] = cluster.announce_dashboard(client, dashboard)
                     return client
 
                 # a cluster of one's own is reached first (an unreachable one fails at

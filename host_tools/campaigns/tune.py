@@ -157,6 +157,7 @@ def run_tune(
     fresh: bool = False,
     progress: bool = True,
     paper_experiments: list | None = None,
+    dashboard: bool = False,
 ) -> dict:
     """Tune into ``out``; return what ``--json`` prints. ``paper_experiments`` (those of
     ``host_tools.experiments.paper.experiments()``) are compared in the report."""
@@ -190,8 +191,9 @@ def run_tune(
         bar = cluster.progress_bar(trials, resumed, "trial", "gpcemu tune", progress)
         t0 = time.perf_counter()
         try:
-            with cluster.open_executor(workers, scheduler) as client:
-                timing = {"cluster_start_s": time.perf_counter() - t0}
+            with cluster.open_executor(workers, scheduler, dashboard=dashboard) as client:
+                timing: dict = {"cluster_start_s": time.perf_counter() - t0}
+                timing["dashboard"] = cluster.announce_dashboard(client, dashboard)
                 timing["workers"] = (
                     0 if isinstance(client, cluster.Serial) else cluster.n_workers(client)
                 )

@@ -64,6 +64,15 @@ def campaign_checks(args) -> None:
         raise UsageError("--workers with --scheduler (allowed: one of them)")
     if args.resume and args.fresh:
         raise UsageError("--resume with --fresh (allowed: one of them)")
+    if args.dashboard and args.scheduler:
+        raise UsageError("--dashboard with --scheduler (allowed: your cluster's own dashboard)")
+    if args.dashboard and args.workers == 0:
+        raise UsageError("--dashboard with --workers 0 (allowed: a cluster to show)")
+    from host_tools.campaigns import cluster
+
+    if args.dashboard and not cluster.has_dashboard():
+        raise UsageError("--dashboard needs bokeh (allowed: pip install bokeh, or no --dashboard)")
+    cluster.check_workers(args.workers)
     check_out_dir(args.out)
 
 
@@ -77,4 +86,5 @@ def campaign_kwargs(args) -> dict:
         "resume": args.resume,
         "fresh": args.fresh,
         "progress": not args.no_progress,
+        "dashboard": args.dashboard,
     }

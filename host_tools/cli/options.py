@@ -19,7 +19,7 @@ from typing import Any
 
 from emulator.controller import CONTROLLERS
 from emulator.scenarios import SCENARIOS
-from host_tools.campaigns.axes import SAMPLERS, SAMPLES_MAX, SEEDS_MAX
+from host_tools.campaigns.axes import MAX_RUNS, RUNS_DEFAULT_MAX, SAMPLERS, SAMPLES_MAX, SEEDS_MAX
 from host_tools.config import INT_DIGITS_MAX
 from host_tools.schema import PLANTS, PRESETS, SEED_MAX, Config, ConfigError
 
@@ -153,6 +153,21 @@ _LIST = [
     Opt("--fresh", "discard an interrupted campaign's rows", kind=bool),
     Opt("--no-progress", "no progress bar on stderr", kind=bool),
     Opt(
+        "--dashboard",
+        "serve the embedded cluster's Dask dashboard on a free loopback port (needs bokeh)",
+        kind=bool,
+    ),
+    Opt(
+        "--max-runs",
+        "the most runs a sweep may span (lift it knowingly: validation alone takes about "
+        "half a millisecond a run)",
+        kind=_int,
+        metavar="N",
+        lo=1,
+        hi=MAX_RUNS,
+        default=RUNS_DEFAULT_MAX,
+    ),
+    Opt(
         "--seeds",
         "gyro-noise seeds per point",
         kind=_int,
@@ -264,4 +279,12 @@ def add(parser: argparse.ArgumentParser, *opts: Opt | str) -> None:
 
 COMMON = ("--preset", "--config", "--set", "--json")
 BASE = ("--scenario", "--controller", "--plant", "--duration")
-CAMPAIGN = ("--workers", "--scheduler", "--batch", "--resume", "--fresh", "--no-progress")
+CAMPAIGN = (
+    "--workers",
+    "--scheduler",
+    "--batch",
+    "--resume",
+    "--fresh",
+    "--no-progress",
+    "--dashboard",
+)

@@ -22,13 +22,14 @@ OPTIONS = (
     o.Opt(
         "--sampler",
         "how --sample axes are drawn (default lhs, or the sweep file's)",
-        choices=("lhs", "random", "sobol"),
+        choices=o.SAMPLERS,
     ),
     "--seeds",
     o.seed("base seed (default gyro.seed)", None),
     o.Opt("--sweep", "a sweep file: [grid], [samples], [seeds]", metavar="FILE.toml"),
     o.out("the campaign's folder", required=True),
     *o.CAMPAIGN,
+    "--max-runs",
 )
 
 
@@ -44,6 +45,7 @@ def run(args) -> int:
     spec.samples = args.samples or spec.samples
     spec.sampler = args.sampler or spec.sampler
     spec.seeds = args.seeds or spec.seeds
+    spec.max_runs = args.max_runs
     if args.seed is not None:
         spec.base_seed = args.seed
     info = run_sweep(cfg, spec, args.out, **campaign_kwargs(args))

@@ -8,7 +8,9 @@ sweep). Three figures, each the min and median of ``repeats``:
 * the same runs as sweep rows on a LocalCluster of 1 and of 2 single-threaded workers,
   timed from the first task handed to Dask to the last row back (the cluster started and
   its workers warmed beforehand, as a sweep does);
-* the per-run overhead: (1-worker wall per run - bare wall per run) / bare wall per run.
+* the per-run overhead: (1-worker wall per run - bare wall per run) / bare wall per run;
+* what the embedded cluster's TLS costs: the 2-worker figure again on plain TCP, the ratio
+  of the two from the same run.
 """
 
 from __future__ import annotations
@@ -53,9 +55,13 @@ def sweep_throughput(n_runs: int = 400, repeats: int = 3) -> dict:
             simulate(config_of(base, r))
         bare.append((time.perf_counter() - t0) / n_runs)
     out: dict = {"runs": n_runs, "simulated_s_per_run": 1.0, "bare_s_per_run": _stats(bare)}
-    for workers in (1, 2):
+    for name, workers, tls in (
+        ("workers_1", 1, True),
+        ("workers_2", 2, True),
+        ("workers_2_plain_tcp", 2, False),
+    ):
         t0 = time.perf_counter()
-        with cluster.open_executor(workers, None) as client:
+        with cluster.open_executor(workers, None, tls=tls) as client:
             start_s = time.perf_counter() - t0
             warm_s = cluster.warm_workers(client, warm, base)
             size = cluster.batch_size(n_runs, workers, min(bare))
@@ -70,7 +76,7 @@ def sweep_throughput(n_runs: int = 400, repeats: int = 3) -> dict:
                 walls.append((time.perf_counter() - t1) / n_runs)
                 if len(rows) != n_runs or any(r["status"] != "ok" for r in rows):
                     raise RuntimeError("a bench sweep lost or failed rows")
-        out[f"workers_{workers}"] = {
+        out[name] = {
             "s_per_run": _stats(walls),
             "runs_per_minute": {"max": 60 / min(walls), "median": 60 / statistics.median(walls)},
             "batch_runs": size,
@@ -81,6 +87,11 @@ def sweep_throughput(n_runs: int = 400, repeats: int = 3) -> dict:
     out["speedup_2_over_1"] = {
         "min_of_walls": w1["min"] / w2["min"],
         "median_of_walls": w1["median"] / w2["median"],
+    }
+    plain = out["workers_2_plain_tcp"]["s_per_run"]
+    out["tls_over_plain_tcp_2_workers"] = {
+        "min_of_walls": w2["min"] / plain["min"],
+        "median_of_walls": w2["median"] / plain["median"],
     }
     out["overhead_1_worker_over_bare"] = {
         "min_of_walls": w1["min"] / out["bare_s_per_run"]["min"] - 1.0,
@@ -106,14 +117,21 @@ def markdown(r: dict) -> list[str]:
             f"{60 / b['min']:.0f} / {60 / b['median']:.0f} | - |",
         ]
         + [
-            f"| LocalCluster, {n} worker{'s' if n > 1 else ''} | "
+            f"| LocalCluster, {label} | "
             f"{1e3 * w['s_per_run']['min']:.3f} / "
             f"{1e3 * w['s_per_run']['median']:.3f} | {w['runs_per_minute']['max']:.0f} / "
             f"{w['runs_per_minute']['median']:.0f} | {w['batch_runs']} |"
-            for n, w in ((1, w1), (2, w2))
+            for label, w in (
+                ("1 worker, TLS", w1),
+                ("2 workers, TLS", w2),
+                ("2 workers, plain TCP", r["workers_2_plain_tcp"]),
+            )
         ]
         + [
             "",
+            f"- the cluster's TLS against plain TCP (2 workers, time per run): "
+            f"{r['tls_over_plain_tcp_2_workers']['min_of_walls']:.3f}x (min), "
+            f"{r['tls_over_plain_tcp_2_workers']['median_of_walls']:.3f}x (median).",
             f"- 2 workers over 1: {r['speedup_2_over_1']['min_of_walls']:.2f}x (min), "
             f"{r['speedup_2_over_1']['median_of_walls']:.2f}x (median).",
             f"- overhead of a sweep row over a bare run (1 worker): "

@@ -25,9 +25,12 @@ def free_port() -> int:
 class DaskProcesses:
     """Start with :meth:`scheduler` and :meth:`worker`; :meth:`stop_all` kills them all."""
 
-    def __init__(self, log_dir: Path):
+    def __init__(self, log_dir: Path, tls: list[str] | None = None):
+        """``tls``: the ``--tls-ca-file/--tls-cert/--tls-key`` options of a cluster that
+        speaks TLS (None: plain TCP)."""
         self.procs: list[subprocess.Popen] = []
         self.log_dir = log_dir
+        self.tls = tls or []
 
     def _start(self, name: str, args: list[str]) -> subprocess.Popen:
         log = open(self.log_dir / f"{name}.log", "w")  # noqa: SIM115 (the process holds it)
@@ -39,10 +42,12 @@ class DaskProcesses:
 
     def scheduler(self) -> str:
         port = free_port()
+        proto = ["--protocol", "tls", *self.tls] if self.tls else []
         self._start(
-            "scheduler", ["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"]
+            "scheduler",
+            ["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard", *proto],
         )
-        addr = f"tcp://127.0.0.1:{port}"
+        addr = f"{'tls' if self.tls else 'tcp'}://127.0.0.1:{port}"
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             with socket.socket() as s:
@@ -65,6 +70,7 @@ class DaskProcesses:
                 "--host",
                 "127.0.0.1",
                 "--no-dashboard",
+                *self.tls,
             ],
         )
 

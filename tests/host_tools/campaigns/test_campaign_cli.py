@@ -17,7 +17,10 @@ from tests.conftest import run_cli
         (["--workers", "-1"], "--workers -1"),
         (["--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], "one of them"),
         (["--batch", "0"], "--batch 0"),
-        (["--scheduler", "bogus"], "--scheduler 'bogus' (allowed: tcp://HOST:PORT)"),
+        (
+            ["--scheduler", "bogus"],
+            "--scheduler 'bogus' (allowed: tcp://HOST:PORT or tls://HOST:PORT)",
+        ),
         (["--resume", "--fresh"], "--resume with --fresh"),
         (["--sweep", "/nonexistent.toml"], "sweep file '/nonexistent.toml' not found"),
         (["--grid", "controller.alpha=0.5:0.9:x"], "KEY=start:stop:num"),

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -219,3 +220,50 @@ def test_failing_row_is_recorded_and_the_others_complete(tmp_path):
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
     assert "rel_tol" in rows[1]["message"] and rows[1]["itse"] is None
     assert rows[0]["itse"] > 0 and "failed" in (out / "summary.md").read_text()
+
+
+def test_a_tls_cluster_of_ones_own_as_the_readme_sets_it_up(tmp_path):
+    """The README's recipe: a self-signed certificate (openssl), a ``dask scheduler`` and
+    ``dask worker`` that speak TLS with it, and ``gpcemu sweep --scheduler tls://...``
+    with the credentials in Dask's configuration (environment variables)."""
+    if shutil.which("openssl") is None:
+        pytest.skip("needs openssl")
+    key, cert = tmp_path / "key.pem", tmp_path / "cert.pem"
+    subprocess.run(
+        ["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "30"]
+        + ["-subj", "/CN=gpcemu", "-keyout", str(key), "-out", str(cert)],
+        check=True,
+        capture_output=True,
+    )
+    tls = ["--tls-ca-file", str(cert), "--tls-cert", str(cert), "--tls-key", str(key)]
+    procs = DaskProcesses(tmp_path, tls)
+    try:
+        addr = procs.scheduler()
+        procs.worker(addr, "w1")
+        env = {
+            **os.environ,
+            "DASK_DISTRIBUTED__COMM__TLS__CA_FILE": str(cert),
+            "DASK_DISTRIBUTED__COMM__TLS__CLIENT__CERT": str(cert),
+            "DASK_DISTRIBUTED__COMM__TLS__CLIENT__KEY": str(key),
+        }
+        exe = str(Path(sys.executable).parent / "gpcemu")
+        args = ["sweep", "--grid", "controller.p=4,5", "--duration", "0.1", "--no-progress"]
+        r = subprocess.run(
+            [exe, *args, "--scheduler", addr, "--json", "--out", str(tmp_path / "s")],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert r.returncode == 0, r.stderr
+        assert json.loads(r.stdout)["counts"]["ok"] == 2
+        without = subprocess.run(  # the same cluster without the credentials: one line
+            [exe, *args, "--scheduler", addr, "--out", str(tmp_path / "t")],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert without.returncode == 2 and "needs TLS credentials" in without.stderr
+        assert len(without.stderr.strip().splitlines()) == 1
+    finally:
+        procs.stop_all()
