@@ -52,6 +52,7 @@ NEEDS = {
     "--prove": ["frama-c"],
     "make targets": ["avr-gcc", "simavr", "arm-none-eabi-gcc", "qemu-system-arm", "frama-c"],
     "make -C DIR test": ["gcc"],
+    "make -C out/hdl test-vectors": ["iverilog", "verilator"],
     "make -C out/hdl": ["iverilog"],
 }
 

@@ -11,7 +11,15 @@ from host_tools.config import Config
 from host_tools.fpga.hdl import block_params, generate, template
 from host_tools.outputs import output_folder
 
-SCRATCH = ("sim_build", "results.xml", "cosim_result.json", "rtl.vcd", "__pycache__")
+SCRATCH = (
+    "sim_build",
+    "results.xml",
+    "cosim_result.json",
+    "rtl.vcd",
+    "__pycache__",
+    "tb_vectors.vvp",
+    "obj_dir",
+)
 """What the bundle's own Makefile builds in it (its ``make clean`` removes them): gpcemu's
 to replace with the bundle."""
 

@@ -15,15 +15,20 @@ True
 from __future__ import annotations
 
 import json
-import string
-import sys
 from importlib import resources
 
 from emulator.pwm import LOAD_MODES, MODULATIONS, UNIPOLAR, PwmSetup
 from host_tools import build
 from host_tools.config import Config
 
-STATIC_FILES = ("gpc_pwm.v", "tb_gpc_pwm.v", "test_gpc_pwm.py", "run_cosim.py")
+STATIC_FILES = (
+    "gpc_pwm.v",
+    "tb_gpc_pwm.v",
+    "test_gpc_pwm.py",
+    "run_cosim.py",
+    "tb_vectors.v",
+    "Makefile",
+)
 
 
 def template(name: str) -> str:
@@ -120,6 +125,27 @@ def generate(cfg: Config, periods: int, seed: int) -> dict[str, str]:
         + "\n",
     }
     files.update({name: template(name) for name in STATIC_FILES})
-    # the bundle's make test runs the co-simulation with the Python that has gpcemu
-    files["Makefile"] = string.Template(template("Makefile")).safe_substitute(python=sys.executable)
+    files.update(vector_files({**bp, "periods": periods, "seed": seed}))
     return files
+
+
+def vector_files(cosim_cfg: dict) -> dict[str, str]:
+    """The self-checking testbench's vectors (``tb_vectors.v``): the stimulus of the
+    co-simulation (``tick rst wr code`` per event, after a first line with the ticks to
+    run) and what the emulator's block model does with it (``tick value`` per change of
+    the gate word ``{a_hi a_lo b_hi b_lo}`` and of the loaded compare value)."""
+    from host_tools.fpga.cosim import expected, gate_word, stimulus
+
+    stim = stimulus(cosim_cfg)
+    model = expected(cosim_cfg, stim)
+    writes = dict(zip(stim["write_ticks"].tolist(), stim["write_codes"].tolist()))
+    resets = set(stim["reset_ticks"].tolist()) | {0}
+    lines = [str(int(stim["n_ticks"]))]
+    for t in sorted(set(writes) | resets):
+        lines.append(f"{t} {int(t in resets)} {int(t in writes)} {writes.get(t, 0)}")
+    gates = gate_word(model.gates)
+    return {
+        "stimulus.txt": "\n".join(lines) + "\n",
+        "expected_gates.txt": "".join(f"{int(t)} {int(v)}\n" for t, v in gates),
+        "expected_loads.txt": "".join(f"{int(t)} {int(v)}\n" for t, v in model.loads),
+    }

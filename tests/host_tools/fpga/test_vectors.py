@@ -1,0 +1,95 @@
+"""The HDL bundle in the FPGA team's own flow: ``make test-vectors`` runs the self-checking
+Verilog testbench in Icarus Verilog and in Verilator with a PATH and PYTHONPATH that do
+not reach gpcemu's environment, agrees with the cocotb co-simulation's counts, and fails
+in both simulators on a planted one-tick error in the RTL. No bundle file (HDL or C)
+carries a path of the machine that generated it."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from host_tools.config import resolve
+from host_tools.fpga import cosim
+from host_tools.fpga.bundle import write_bundle
+from tests.conftest import ROOT
+
+needs_sims = pytest.mark.skipif(
+    shutil.which("iverilog") is None or shutil.which("verilator") is None,
+    reason="needs iverilog and verilator (make setup-tools)",
+)
+CONFIGS = {
+    "bipolar-zero": ["pwm.carrier_hz=1e6"],
+    "unipolar-zero_period-db3": [
+        "pwm.carrier_hz=1e6",
+        "pwm.modulation='unipolar'",
+        "pwm.load='zero_period'",
+        "pwm.dead_band_ticks=3",
+    ],
+}
+CLEAN_ENV = {
+    "PATH": "/usr/local/bin:/usr/bin:/bin",  # the simulators, not gpcemu's .venv
+    "HOME": os.environ.get("HOME", "/tmp"),
+}
+
+
+def _make(d, target: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        ["make", "-C", str(d), target],
+        env=CLEAN_ENV,
+        cwd="/",
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+
+
+def _bundle(tmp_path, sets, periods=2000):
+    d = tmp_path / "hdl"
+    write_bundle(resolve(overrides=sets), str(d), periods, 3)
+    return d
+
+
+@needs_sims
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_the_vectors_pass_in_both_simulators_without_gpcemu(tmp_path, name):
+    d = _bundle(tmp_path, CONFIGS[name])
+    r = _make(d, "test-vectors")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    passes = [x for x in r.stdout.splitlines() if x.startswith("PASS: ")]
+    assert len(passes) == 2 and passes[0] == passes[1], r.stdout  # Icarus, then Verilator
+    res = cosim.run(d)  # the cocotb co-simulation compares the same events
+    want = (
+        f"PASS: {res['gate_edges'] + res['compare_loads']} events ({res['gate_edges']} gate "
+        f"edges, {res['compare_loads']} compare loads)"
+    )
+    assert passes[0].startswith(want) and res["mismatches"] == 0, (passes, res)
+
+
+@needs_sims
+@pytest.mark.parametrize("target", ["test-icarus", "test-verilator"])
+def test_a_one_tick_error_in_the_rtl_fails_the_vectors(tmp_path, target):
+    d = _bundle(tmp_path, CONFIGS["bipolar-zero"], 300)
+    v = d / "gpc_pwm.v"
+    good = "leg = (t >= rise && t < fall) ? HIGH : LOW;"
+    assert good in v.read_text()
+    v.write_text(v.read_text().replace(good, "leg = (t >= rise && t <= fall) ? HIGH : LOW;"))
+    r = _make(d, target)
+    assert r.returncode != 0 and "FAIL: gates" in r.stdout, r.stdout[-2000:]
+
+
+def test_no_bundle_file_names_the_generating_machine(tmp_path):
+    from host_tools.handoff.bundle import write_bundle as write_c
+
+    cfg = resolve()
+    write_bundle(cfg, str(tmp_path / "hdl"), 50, 1)
+    write_c(cfg, str(tmp_path / "c"))
+    here = {str(ROOT), str(tmp_path), sys.executable, str(os.path.dirname(sys.executable))}
+    for f in [*(tmp_path / "hdl").iterdir(), *(tmp_path / "c").iterdir()]:
+        text = f.read_text(errors="replace")
+        found = [p for p in here if p in text]
+        assert not found, (f.name, found)
