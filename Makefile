@@ -9,7 +9,7 @@ STAMP   := $(VENV)/.installed
 
 # The external toolchains the target and HDL tests run (Debian packages).
 TOOLS_DEB := iverilog verilator yosys gcc-avr avr-libc simavr libsimavr-dev \
-             gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm frama-c-base
+             gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm frama-c-base cppcheck
 
 help:           ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/' | expand -t 16

@@ -134,16 +134,45 @@ def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) ->
 
 
 def codegen(cfg: Config, out: str) -> dict:
-    """Write the C bundle for the DSP into the folder ``out`` (``gpcemu codegen``); the
-    folder rules of :mod:`host_tools.outputs` hold (gpcemu's or new, whole or not at
-    all)."""
+    """Write the C bundle for the DSP into the folder ``out`` (``gpcemu codegen``).
+
+    Parameters
+    ----------
+    cfg : Config
+        The tuning to generate.
+    out : str
+        The bundle's folder: new, empty, or one gpcemu wrote (:mod:`host_tools.outputs`:
+        whole or not at all).
+
+    Returns
+    -------
+    dict
+        ``folder``, ``files`` and the number of test ``vectors``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> info = codegen(config(), os.path.join(tempfile.mkdtemp(), "c"))
+    >>> "gpc_ctrl.c" in info["files"] and info["vectors"] > 1000
+    True
+    """
     from host_tools.handoff.bundle import write_bundle
 
     return write_bundle(cfg, out)
 
 
-def hdl(cfg: Config, out: str, periods: int = 20_000, seed: int = 1) -> dict:
-    """Write the Verilog bundle of the PWM block into ``out`` (``gpcemu hdl``)."""
+def hdl(cfg: Config, out: str, periods: int = 10_000, seed: int = 1) -> dict:
+    """Write the Verilog bundle of the PWM block into ``out`` (``gpcemu hdl``): the
+    module, its co-simulation (``periods`` carrier periods of random writes, ``seed``) and
+    the self-checking testbench's vectors.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> info = hdl(config(), os.path.join(tempfile.mkdtemp(), "hdl"), periods=20)
+    >>> "tb_vectors.v" in info["files"] and "stimulus.txt" in info["files"]
+    True
+    """
     from host_tools.fpga.bundle import write_bundle
 
     return write_bundle(cfg, out, periods, seed)
@@ -151,8 +180,34 @@ def hdl(cfg: Config, out: str, periods: int = 20_000, seed: int = 1) -> dict:
 
 def sweep(cfg: Config, grid: dict[str, list], out: str, seeds: int = 0, workers: int | None = 0):
     """Run the product of the ``grid`` axes (``{"plant.inertia_factor": [0.5, 1, 2]}``)
-    into ``out`` (``gpcemu sweep``; ``workers=0``: in this process, ``None``: a local
-    cluster, one worker a core) and return the table (Arrow, one row per run)."""
+    into ``out`` (``gpcemu sweep``) and return its table.
+
+    Parameters
+    ----------
+    cfg : Config
+        The base configuration every run starts from.
+    grid : dict
+        Each key's values; the runs are their product.
+    out : str
+        The campaign's folder (``results.parquet``, ``summary.md``, plots).
+    seeds : int
+        Gyro-noise seeds per point (0: the base's seed).
+    workers : int or None
+        0: in this process; ``None``: a local cluster, one worker a core.
+
+    Returns
+    -------
+    pyarrow.Table
+        One row per run: the swept values, every metric, ``status``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> base = config(values={"scenario.duration_s": 0.05})
+    >>> t = sweep(base, {"controller.p": [4, 6]}, os.path.join(tempfile.mkdtemp(), "s"))
+    >>> t.column("controller.p").to_pylist(), t.column("status").to_pylist()
+    ([4, 6], ['ok', 'ok'])
+    """
     from host_tools.campaigns.axes import SweepSpec, grid_axis
     from host_tools.campaigns.sweep import run_sweep
     from host_tools.campaigns.table import read_table

@@ -50,8 +50,16 @@ MAKE_ARGS = {
 }
 NEEDS = {
     "--prove": ["frama-c"],
-    "make targets": ["avr-gcc", "simavr", "arm-none-eabi-gcc", "qemu-system-arm", "frama-c"],
+    "make targets": [
+        "avr-gcc",
+        "simavr",
+        "arm-none-eabi-gcc",
+        "qemu-system-arm",
+        "frama-c",
+        "cppcheck",
+    ],
     "make -C DIR test": ["gcc"],
+    "make -C DIR misra": ["cppcheck"],
     "make -C out/hdl test-vectors": ["iverilog", "verilator"],
     "make -C out/hdl": ["iverilog"],
 }
@@ -98,6 +106,9 @@ def test_the_readme_shows_the_commands_this_test_runs():
 def _skip_reason(cmd: str) -> str | None:
     if cmd in NOT_HERE:
         return NOT_HERE[cmd]
+    words = cmd.split()
+    if words[0] == "make" and "-C" not in words and f"make {words[-1]}" in NOT_HERE:
+        return NOT_HERE[f"make {words[-1]}"]  # the same target with variables set
     for pattern, tools in NEEDS.items():
         if pattern in cmd:
             gone = [t for t in tools if shutil.which(t) is None]

@@ -20,6 +20,7 @@ from importlib import resources
 from emulator.pwm import LOAD_MODES, MODULATIONS, UNIPOLAR, PwmSetup
 from host_tools import build
 from host_tools.config import Config
+from host_tools.fpga.cosim import expected, gate_word, stimulus
 
 STATIC_FILES = (
     "gpc_pwm.v",
@@ -134,8 +135,6 @@ def vector_files(cosim_cfg: dict) -> dict[str, str]:
     co-simulation (``tick rst wr code`` per event, after a first line with the ticks to
     run) and what the emulator's block model does with it (``tick value`` per change of
     the gate word ``{a_hi a_lo b_hi b_lo}`` and of the loaded compare value)."""
-    from host_tools.fpga.cosim import expected, gate_word, stimulus
-
     stim = stimulus(cosim_cfg)
     model = expected(cosim_cfg, stim)
     writes = dict(zip(stim["write_ticks"].tolist(), stim["write_codes"].tolist()))

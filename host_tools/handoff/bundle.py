@@ -16,6 +16,7 @@ import numpy as np
 from firmware import layout as L
 from host_tools.config import Config, resolve
 from host_tools.design.quantize import Quantized, quantize
+from host_tools.handoff import misra
 from host_tools.handoff.codegen import generate, template
 from host_tools.handoff.digest import state_digests
 from host_tools.handoff.sil import run_with_states
@@ -118,6 +119,7 @@ def readme(cfg: Config, qz: Quantized, n_vectors: int) -> str:
         u_max_v=f"{c.u_max_v:g}",
         volts_per_code=f"{c.volts_per_code:g}",
         n_vectors=n_vectors,
+        misra=misra.markdown(),
     )
 
 
@@ -130,6 +132,7 @@ def write_bundle(cfg: Config, folder: str) -> dict:
     n = sum(s[0].size for s in segs)
     files["vectors.txt"] = vector_text(segs)
     files["README.md"] = readme(cfg, qz, n)
+    files["misra_deviations.txt"] = misra.suppressions(files)
     with output_folder(folder, SCRATCH) as tmp:
         for name, text in files.items():
             with open(os.path.join(tmp, name), "w") as fh:

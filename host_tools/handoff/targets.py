@@ -31,6 +31,7 @@ import numpy as np
 from host_tools.config import resolve
 from host_tools.design.quantize import quantize
 from host_tools.errors import ToolError
+from host_tools.handoff import misra
 from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import count_ops
 from host_tools.handoff.prove import prove
@@ -272,7 +273,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--bundle", action="append", choices=list(BUNDLES), default=[])
     args = parser.parse_args(argv)
     chosen = {k: v for k, v in BUNDLES.items() if not args.bundle or k in args.bundle}
-    gaps = missing(AVR_TOOLS) + missing(ARM_TOOLS)
+    gaps = missing(AVR_TOOLS) + missing(ARM_TOOLS) + missing(("cppcheck",))
     if gaps:
         print(f"make targets: missing {', '.join(gaps)} (make setup-tools installs them)")
         return 2
@@ -313,7 +314,18 @@ def main(argv: list[str] | None = None) -> int:
                     f"({pr['verdict']}, {pr['seconds']:.0f} s)",
                     flush=True,
                 )
-    print("make targets: " + ("all bit-exact, no alarm" if bad == 0 else f"{bad} failures"))
+            found, beyond = misra.findings(d), misra.findings(d, suppress=True)
+            bad += 0 if not beyond else 1
+            print(
+                f"{'misra c:2012 cppcheck':<22} {name:<14} {len(beyond)} findings beyond "
+                f"the {len(found)} documented deviation lines "
+                f"(rules {', '.join(sorted({r for r, _, _ in found}))})",
+                flush=True,
+            )
+    print(
+        "make targets: "
+        + ("all bit-exact, no alarm, MISRA as documented" if bad == 0 else f"{bad} failures")
+    )
     return 0 if bad == 0 else 1
 
 

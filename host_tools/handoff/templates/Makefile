@@ -2,7 +2,7 @@
 CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 
-.PHONY: test clean
+.PHONY: test misra clean
 test: gpc_test
 	./gpc_test vectors.txt
 
@@ -11,3 +11,8 @@ gpc_test: gpc_ctrl.c gpc_ctrl.h gpc_params.h gpc_digest.h gpc_test_driver.c
 
 clean:
 	rm -f gpc_test
+
+misra:
+	cppcheck --addon=misra --std=c99 --quiet --error-exitcode=1 \
+		--suppressions-list=misra_deviations.txt gpc_ctrl.c
+	@echo "MISRA C:2012 (cppcheck): no finding beyond the deviations of misra_deviations.txt"

@@ -65,7 +65,7 @@ def test_generated_c_keeps_the_rules(name):
             r"[^/*]/[^/*]",
             r"%",
             r"<<\s*-",
-            r"#include\s*<(?!stdint\.h|stddef\.h)",
+            r"#include\s*<(?!stdint\.h|stddef\.h|stdbool\.h)",  # freestanding headers only
         ):
             assert not re.search(banned, code), (fname, banned)
     c = strip_comments(files["gpc_ctrl.c"])

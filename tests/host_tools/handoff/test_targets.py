@@ -99,6 +99,6 @@ def test_eva_proves_no_run_time_error(bundles, name, machdep):
 @needs_frama_c
 def test_eva_catches_a_multiply_done_in_32_bits(bundles):
     src = (bundles["proposed-p1"] / "gpc_ctrl.c").read_text()
-    planted = src.replace("return acc + a * b;", "return acc + (int32_t)a * (int32_t)b;")
+    planted = src.replace("return acc + (a * b);", "return acc + ((int32_t)a * (int32_t)b);")
     assert planted != src
     assert prove(bundles["proposed-p1"], "x86_16", source=planted)["alarms"] > 0
