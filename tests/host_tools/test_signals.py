@@ -37,7 +37,7 @@ def _interpreter_start_s() -> float:
 
 def _try(sig: int, after_s: float) -> tuple[int, str, str]:
     p = subprocess.Popen(
-        [str(EXE), "simulate", "--duration", "120"],
+        [str(EXE), "simulate", "--duration", "86400"],  # a simulated day: about a minute
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
