@@ -17,20 +17,13 @@ from host_tools.config import resolve
 from host_tools.fpga import cosim
 from host_tools.fpga.bundle import write_bundle
 from tests.conftest import ROOT
+from tests.host_tools.fpga.test_hdl import CONFIGS as HDL_CONFIGS
 
 needs_sims = pytest.mark.skipif(
     shutil.which("iverilog") is None or shutil.which("verilator") is None,
     reason="needs iverilog and verilator (make setup-tools)",
 )
-CONFIGS = {
-    "bipolar-zero": ["pwm.carrier_hz=1e6"],
-    "unipolar-zero_period-db3": [
-        "pwm.carrier_hz=1e6",
-        "pwm.modulation='unipolar'",
-        "pwm.load='zero_period'",
-        "pwm.dead_band_ticks=3",
-    ],
-}
+CONFIGS = {k: HDL_CONFIGS[k] for k in ("bipolar-zero", "unipolar-zero_period-db3")}
 CLEAN_ENV = {
     "PATH": "/usr/local/bin:/usr/bin:/bin",  # the simulators, not gpcemu's .venv
     "HOME": os.environ.get("HOME", "/tmp"),
