@@ -176,7 +176,9 @@ def _check_owned(target, t: Path, scratch: Iterable[str]) -> None:
             f"--out '{target}': {_why(exc)} (allowed: a folder you can read)"
         ) from None
     if foreign:
-        shown = ", ".join(foreign[:FOREIGN_SHOWN]) + (", ..." if len(foreign) > 5 else "")
+        shown = ", ".join(foreign[:FOREIGN_SHOWN]) + (
+            ", ..." if len(foreign) > FOREIGN_SHOWN else ""
+        )
         raise OutputError(
             f"--out '{target}' ({t}) holds {len(foreign)} entries gpcemu did not write "
             f"({shown}; allowed: a new or empty folder, or one gpcemu wrote; "

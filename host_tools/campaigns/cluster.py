@@ -40,9 +40,10 @@ run 15 % slower here (3.9 ms against 3.4 ms for a 1 s run: its arrays are freed 
 faulted in again)."""
 
 
-WORKER_MIB = 490
-"""A local worker's footprint: 245 MiB for the worker process after a warm run and 243 MiB
-for its nanny (resident sizes measured on the paper's configuration)."""
+WORKER_MIB = 520
+"""A local worker's footprint: the resident size of the worker process after a warm run
+and of its nanny, together (:func:`footprint_mib`; ``gpcemu bench`` prints it: 520 MiB
+on the paper's configuration here)."""
 CONNECT_TIMEOUT = "3s"
 """How long ``--scheduler`` is tried before the command gives up (one line, exit 1)."""
 
@@ -81,6 +82,16 @@ def available_mib() -> float:
     except OSError:
         pass
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES") / 2**20
+
+
+def footprint_mib() -> float:
+    """Run on a local worker: its resident size and its nanny's (the parent), in MiB."""
+    import psutil  # a dependency of distributed
+
+    me = psutil.Process()
+    parent = me.parent()
+    rss = me.memory_info().rss + (parent.memory_info().rss if parent is not None else 0)
+    return rss / 2**20
 
 
 def check_workers(workers: int | None) -> None:

@@ -153,7 +153,8 @@ def _read(path: str) -> tuple[dict, list]:
         try:
             objs.append(json.loads(line, parse_constant=lambda c: c))  # NaN: a string
         except json.JSONDecodeError:
-            objs.append(None) if line else None  # a torn line: counted as discarded
+            if line:  # a torn line (or garbage): counted as discarded
+                objs.append(None)
     if not objs or not isinstance(objs[0], dict) or "campaign" not in objs[0]:
         raise ConfigError(f"'{path}' is not a campaign journal (allowed: --fresh to discard it)")
     return objs[0], objs[1:]

@@ -201,8 +201,10 @@ def run_tune(
                     client, evaluate, problem, base_params
                 )
                 t0 = time.perf_counter()
+                spread = max(timing["workers"], 1)
                 while (done := len(study.trials)) < trials:
-                    _round(study, journal, client, problem, space, min(batch, trials - done), bar)
+                    n = min(batch, trials - done)
+                    _round(study, journal, client, problem, space, n, bar, spread)
                 timing["trials_s"] = time.perf_counter() - t0
         finally:
             bar.close()
@@ -218,8 +220,11 @@ def run_tune(
     return info
 
 
-def _round(study, journal: Journal, client, problem: Problem, space, n: int, bar) -> None:
-    """Ask ``n`` trials, run those the journal does not hold, tell all in trial order."""
+def _round(
+    study, journal: Journal, client, problem: Problem, space, n: int, bar, workers: int
+) -> None:
+    """Ask ``n`` trials, run those the journal does not hold (spread over ``workers``),
+    tell all in trial order."""
     asked = [study.ask() for _ in range(n)]
     work = [(t.number, {p.key: _suggest(t, p) for p in space}) for t in asked]
     results: dict[int, dict] = {}
@@ -232,7 +237,6 @@ def _round(study, journal: Journal, client, problem: Problem, space, n: int, bar
             journal.rows.pop(number, None)
             todo.append((number, params))
     if todo:
-        workers = 1 if isinstance(client, cluster.Serial) else cluster.n_workers(client)
         per_task = max(1, -(-len(todo) // (2 * workers)))
         chunks = [todo[i : i + per_task] for i in range(0, len(todo), per_task)]
 

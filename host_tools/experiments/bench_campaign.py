@@ -64,6 +64,7 @@ def sweep_throughput(n_runs: int = 400, repeats: int = 3) -> dict:
         with cluster.open_executor(workers, None, tls=tls) as client:
             start_s = time.perf_counter() - t0
             warm_s = cluster.warm_workers(client, warm, base)
+            footprint = sorted(client.run(cluster.footprint_mib).values())
             size = cluster.batch_size(n_runs, workers, min(bare))
             batches = [runs[i : i + size] for i in range(0, n_runs, size)]
             walls = []
@@ -82,6 +83,7 @@ def sweep_throughput(n_runs: int = 400, repeats: int = 3) -> dict:
             "batch_runs": size,
             "cluster_start_s": start_s,
             "worker_warm_s": warm_s,
+            "worker_footprint_mib": footprint[len(footprint) // 2],
         }
     w1, w2 = out["workers_1"]["s_per_run"], out["workers_2"]["s_per_run"]
     out["speedup_2_over_1"] = {
@@ -139,5 +141,8 @@ def markdown(r: dict) -> list[str]:
             f"{100 * r['overhead_1_worker_over_bare']['median_of_walls']:.1f} % (median).",
             f"- cluster start {w2['cluster_start_s']:.2f} s (2 workers), worker warm-up from the "
             f"Numba cache {w2['worker_warm_s']:.2f} s (all workers at once).",
+            f"- a warm worker's footprint (worker and nanny, resident): "
+            f"{w2['worker_footprint_mib']:.0f} MiB (the --workers cap assumes "
+            f"{cluster.WORKER_MIB} MiB).",
         ]
     )

@@ -43,6 +43,7 @@ def test_bench_reports_every_figure():
     c = res["campaign"]
     assert c["runs"] == 16 and c["workers_2"]["s_per_run"]["min"] > 0
     assert c["tls_over_plain_tcp_2_workers"]["median_of_walls"] > 0
+    assert 50 < c["workers_2"]["worker_footprint_mib"] < 4 * 1024
     assert c["speedup_2_over_1"]["min_of_walls"] > 0
     md = markdown(res)
     assert "## Campaign throughput" in md and "- validation of each run's configuration" in md
