@@ -7,7 +7,8 @@ rate format) or :data:`OPEN_LOOP` (no controller: the set-point array holds the 
 The host builds it in one place (``host_tools.build.controller``).
 
 >>> c = Controller(FIXED, np.zeros(L.ST_SIZE), np.zeros(L.PRM_SIZE),
-...                np.zeros(L.ST_SIZE, np.int32), np.zeros(L.PRM_SIZE, np.int32), 17)
+...                np.zeros(L.ST_SIZE, np.int32), np.zeros(L.PRM_SIZE, np.int32), 17,
+...                *no_qp())
 >>> c.kind == FIXED, int(to_rate_word(1.0, 2.0**17))
 (True, 131072)
 """
@@ -20,8 +21,8 @@ import numpy as np
 from numba import njit
 
 from firmware import layout as L
-from firmware.gpc_step import gpc_step
-from firmware.gpc_step_f64 import gpc_step_f64
+from firmware.gpc_step import gpc_qp_step, gpc_step
+from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 
 ControllerName = Literal["float", "fixed"]
 """The controller implementations a configuration can choose (``sim.controller``)."""
@@ -40,6 +41,16 @@ class Controller(NamedTuple):
     qst: np.ndarray  # int32[ST_SIZE]: the firmware's state
     qprm: np.ndarray  # int32[PRM_SIZE]: the firmware's parameters
     rate_frac: int  # QY, the fraction length of the firmware's rate words
+    # the constrained problem's arrays (firmware.qp_layout), empty for the clamp step
+    fqs: np.ndarray  # float64[QS_SIZE]: the reference's problem state
+    fqp: np.ndarray  # float64[QP_PRM_SIZE]: the reference's problem parameters
+    qqs: np.ndarray  # int32[QS_SIZE]: the firmware's
+    qqp: np.ndarray  # int32[QP_PRM_SIZE]
+
+
+def no_qp() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The constrained problem's four arrays of a clamp controller: empty."""
+    return np.zeros(0), np.zeros(0), np.zeros(0, np.int32), np.zeros(0, np.int32)
 
 
 @njit("int32(float64, float64)", cache=True, nogil=True)
@@ -50,7 +61,7 @@ def to_rate_word(x_dps, scale):
 
 
 @njit(inline="always", cache=True, nogil=True)
-def control(kind, fst, fprm, qst, qprm, rate_frac, y_dps, sp_dps, sil, n):
+def control(kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, y_dps, sp_dps, sil, n):
     """Controller call ``n`` on the fields of a :class:`Controller`: ``(code, one-step
     prediction deg/s, correction deg/s)``. A loop unpacks the bundle once before it
     starts: a field read from the tuple inside the loop costs a reference count.
@@ -59,12 +70,18 @@ def control(kind, fst, fprm, qst, qprm, rate_frac, y_dps, sp_dps, sil, n):
     computes the code, the Numba step beside it. Both steps are inlined (a call would
     take a reference count of each array per period)."""
     if kind == FLOAT:
-        code = gpc_step_f64(fst, fprm, y_dps, sp_dps)
+        if fqp.size > 0:
+            code = gpc_qp_step_f64(fst, fprm, fqs, fqp, y_dps, sp_dps)
+        else:
+            code = gpc_step_f64(fst, fprm, y_dps, sp_dps)
         return code, fst[L.ST_PRED], fst[L.ST_CORR]
     if kind == FIXED:
         scale = float(1 << rate_frac)
         yq, sq = to_rate_word(y_dps, scale), to_rate_word(sp_dps, scale)
-        code = int(gpc_step(qst, qprm, yq, sq))
+        if qqp.size > 0:
+            code = int(gpc_qp_step(qst, qprm, qqs, qqp, yq, sq))
+        else:
+            code = int(gpc_step(qst, qprm, yq, sq))
         if sil is not None:
             code = sil_step(sil, yq, sq, code, qst, n)
         return float(code), qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale

@@ -37,8 +37,8 @@ from emulator.controller import FIXED, FLOAT, sil_step, to_rate_word
 from emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
 from emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
 from firmware import layout as L
-from firmware.gpc_step import gpc_step
-from firmware.gpc_step_f64 import gpc_step_f64
+from firmware.gpc_step import gpc_qp_step, gpc_step
+from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
 WINDOW_ROWS_PER_PERIOD = 12  # at most 10 segments a period: unipolar, dead band, a sample split
@@ -147,7 +147,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
     gyro_mode, gyro_value, skip_write, bus_v = faults
     with_faults = gyro_mode.size > 0
     seg_n, seg_m, seg_legs, vtab = tabs
-    kind, fst, fprm, qst, qprm, rate_frac = ctrl
+    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp = ctrl
     scale = float(1 << rate_frac)
     meas_dps, inertial_dps, plant_dps, current_a, code_out, pred_dps, corr_dps = out
     moving_base = base_carrier.size > 0
@@ -225,12 +225,18 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                 # the controller (as emulator.controller.control, for the same reason)
                 if kind == FIXED:
                     yq, sq = to_rate_word(y, scale), to_rate_word(sp[n], scale)
-                    code = int(gpc_step(qst, qprm, yq, sq))
+                    if qqp.size > 0:
+                        code = int(gpc_qp_step(qst, qprm, qqs, qqp, yq, sq))
+                    else:
+                        code = int(gpc_step(qst, qprm, yq, sq))
                     if sil is not None:
                         code = sil_step(sil, yq, sq, code, qst, n0 + n)
                     pred, corr = qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
                 elif kind == FLOAT:
-                    code = int(gpc_step_f64(fst, fprm, y, sp[n]))
+                    if fqp.size > 0:
+                        code = int(gpc_qp_step_f64(fst, fprm, fqs, fqp, y, sp[n]))
+                    else:
+                        code = int(gpc_step_f64(fst, fprm, y, sp[n]))
                     pred, corr = fst[L.ST_PRED], fst[L.ST_CORR]
                 else:
                     code, pred, corr = int(sp[n]), 0.0, 0.0

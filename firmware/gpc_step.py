@@ -22,9 +22,12 @@ import numpy as np
 from numba import njit
 
 from firmware import layout as L
+from firmware import qp_layout as Q
 from firmware.qmath import mac, round_to_int, rshift_round, sat, sat32
+from firmware.qp_solve import qp_first_move
 
 STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32, int32)"
+QP_STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32[::1], int32[::1], int32, int32)"
 
 
 @njit(inline="always", cache=True, nogil=True)
@@ -35,9 +38,8 @@ def _narrow(x, n):
 
 
 @njit(inline="always", cache=True, nogil=True)
-def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
-    """The step itself, inlined where it is called: by :func:`gpc_step` with the shape
-    read from ``prm``, by a shaped step with the shape as constants, by the loops."""
+def measure(st, prm, rate_meas, rate_ref, na1, mode):
+    """Steps 1-2 (``firmware.gpc_step_f64``): ``(y, SP, s, ovf)``, QY."""
     y_max = np.int64(prm[L.PRM_RATE_MAX])
     e_max = np.int64(prm[L.PRM_E_MAX])
     y = sat(np.int64(rate_meas), y_max, -y_max)
@@ -57,35 +59,24 @@ def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
     elif mode == L.MODE_INTEGRAL:
         s = big_e
     st[L.ST_CORR] = s
-    sh_f = prm[L.PRM_SH_F]
-    sh_h = prm[L.PRM_SH_H]
-    sh_a = prm[L.PRM_SH_ALPHA]
-    sh_e = prm[L.PRM_SH_ERR]
-    alpha = np.int64(prm[L.PRM_ALPHA])
-    oma = np.int64(prm[L.PRM_OMA])
-    acc = np.int64(0)  # k . (W - Y^t), Q(K + QE)
-    w = y  # w_0 = y(t), QY
-    free1 = np.int64(0)
-    for j in range(p):
-        acc_f = np.int64(0)  # F_j . yhist, Q(F + QY)
-        for i in range(na1):
-            acc_f = mac(
-                acc_f, np.int64(prm[L.PRM_F + j * L.NA1_MAX + i]), np.int64(st[L.ST_YH + i])
-            )
-        acc_h = np.int64(0)  # H_j . duhist, Q(H + QU)
-        for i in range(nb):
-            acc_h = mac(
-                acc_h, np.int64(prm[L.PRM_H + j * L.NB_MAX + i]), np.int64(st[L.ST_DUH + i])
-            )
-        f = rshift_round(acc_f, sh_f) + rshift_round(acc_h, sh_h)  # QY, 64-bit
-        if j == 0:
-            free1, ovf = _narrow(f, ovf)
-        w = rshift_round(mac(alpha * w, oma, sp), sh_a)
-        err, ovf = _narrow(rshift_round(w - f, sh_e), ovf)  # QE
-        acc = mac(acc, np.int64(prm[L.PRM_K + j]), err)
-    du = rshift_round(acc, prm[L.PRM_SH_K]) - rshift_round(
-        np.int64(prm[L.PRM_KC]) * s, prm[L.PRM_SH_KC]
-    )
+    return y, sp, s, ovf
+
+
+@njit(inline="always", cache=True, nogil=True)
+def free(st, prm, j, na1, nb):
+    """Row ``j`` of the free response, ``F_j yhist + H_j duhist``: QY, 64-bit."""
+    acc_f = np.int64(0)  # F_j . yhist, Q(F + QY)
+    for i in range(na1):
+        acc_f = mac(acc_f, np.int64(prm[L.PRM_F + j * L.NA1_MAX + i]), np.int64(st[L.ST_YH + i]))
+    acc_h = np.int64(0)  # H_j . duhist, Q(H + QU)
+    for i in range(nb):
+        acc_h = mac(acc_h, np.int64(prm[L.PRM_H + j * L.NB_MAX + i]), np.int64(st[L.ST_DUH + i]))
+    return rshift_round(acc_f, prm[L.PRM_SH_F]) + rshift_round(acc_h, prm[L.PRM_SH_H])
+
+
+@njit(inline="always", cache=True, nogil=True)
+def apply(st, prm, du, s, free1, nb, ovf):
+    """Steps 4 (the clamp), 5 and 6 for the increment ``du`` (QU): returns the code."""
     du_max = np.int64(prm[L.PRM_DU_MAX])
     u_max = np.int64(prm[L.PRM_U_MAX])
     u_prev = np.int64(st[L.ST_U])
@@ -111,6 +102,89 @@ def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
     st[L.ST_PRED] = pred
     st[L.ST_OVF] += ovf
     return np.int32(round_to_int(u, prm[L.PRM_SH_CODE]))
+
+
+@njit(inline="always", cache=True, nogil=True)
+def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
+    """The step itself, inlined where it is called: by :func:`gpc_step` with the shape
+    read from ``prm``, by a shaped step with the shape as constants, by the loops."""
+    y, sp, s, ovf = measure(st, prm, rate_meas, rate_ref, na1, mode)
+    sh_a = prm[L.PRM_SH_ALPHA]
+    sh_e = prm[L.PRM_SH_ERR]
+    alpha = np.int64(prm[L.PRM_ALPHA])
+    oma = np.int64(prm[L.PRM_OMA])
+    acc = np.int64(0)  # k . (W - Y^t), Q(K + QE)
+    w = y  # w_0 = y(t), QY
+    free1 = np.int64(0)
+    for j in range(p):
+        f = free(st, prm, j, na1, nb)  # QY, 64-bit
+        if j == 0:
+            free1, ovf = _narrow(f, ovf)
+        w = rshift_round(mac(alpha * w, oma, sp), sh_a)
+        err, ovf = _narrow(rshift_round(w - f, sh_e), ovf)  # QE
+        acc = mac(acc, np.int64(prm[L.PRM_K + j]), err)
+    du = rshift_round(acc, prm[L.PRM_SH_K]) - rshift_round(
+        np.int64(prm[L.PRM_KC]) * s, prm[L.PRM_SH_KC]
+    )
+    return apply(st, prm, du, s, free1, nb, ovf)
+
+
+@njit(inline="always", cache=True, nogil=True)
+def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode):
+    """The constrained step (``firmware.gpc_step_f64.qp_step_body_f64``): steps 1-3 as
+    :func:`step_body`, the row errors kept for the problem, its first move as the
+    increment, steps 4-6 as :func:`step_body`."""
+    y, sp, s, ovf = measure(st, prm, rate_meas, rate_ref, na1, mode)
+    if sp != qs[Q.QS_SP]:  # a new set-point: the envelope follows this step
+        step, ovf = _narrow(sp - y, ovf)
+        qs[Q.QS_STEP] = step
+        qs[Q.QS_SP] = sp
+    sh_a = prm[L.PRM_SH_ALPHA]
+    sh_e = prm[L.PRM_SH_ERR]
+    sh_eps = qp[Q.QP_SH_EPS]
+    alpha = np.int64(prm[L.PRM_ALPHA])
+    oma = np.int64(prm[L.PRM_OMA])
+    w = y  # w_0 = y(t), QY
+    free1 = np.int64(0)
+    for j in range(p):
+        f = free(st, prm, j, na1, nb)  # QY, 64-bit
+        if j == 0:
+            free1, ovf = _narrow(f, ovf)
+        w = rshift_round(mac(alpha * w, oma, sp), sh_a)
+        corr = rshift_round(np.int64(qp[Q.QP_EPS + j]) * s, sh_eps)  # QE
+        rc, ovf = _narrow(rshift_round(w - f, sh_e) - corr, ovf)
+        fc, ovf = _narrow(rshift_round(f, sh_e) + corr, ovf)
+        qs[Q.QS_RC + j] = rc
+        qs[Q.QS_FC + j] = fc
+    du, ovf = qp_first_move(
+        qs,
+        qp,
+        p,
+        np.int64(st[L.ST_U]),
+        np.int64(prm[L.PRM_DU_MAX]),
+        np.int64(prm[L.PRM_U_MAX]),
+        sp,
+        ovf,
+    )
+    return apply(st, prm, du, s, free1, nb, ovf)
+
+
+@njit(QP_STEP_SIGNATURE, cache=True, nogil=True)
+def gpc_qp_step(st, prm, qs, qp, rate_meas, rate_ref):
+    """One control period of the constrained controller: the clamp step's arrays and the
+    problem's (:mod:`firmware.qp_layout`); the shape is read from ``prm``."""
+    return qp_step_body(
+        st,
+        prm,
+        qs,
+        qp,
+        rate_meas,
+        rate_ref,
+        prm[L.PRM_P],
+        prm[L.PRM_NA1],
+        prm[L.PRM_NB],
+        prm[L.PRM_MODE],
+    )
 
 
 @njit(STEP_SIGNATURE, cache=True, nogil=True)

@@ -16,6 +16,10 @@ that both plug into the same loop. The parameter array is packed on the host
    increment enters the increment history;
 5. next one-step prediction ``y'(t+1|t) = f_1 + g_1 du + c1 s``;
 6. the code written to the FPGA is ``floor(u + 1/2)``.
+
+The constrained step (:func:`gpc_qp_step_f64`) replaces step 4's ``du`` by the first
+move of the constrained problem (:mod:`firmware.qp_solve_f64`); steps 1-3, 5 and 6 are
+the same functions.
 """
 
 from __future__ import annotations
@@ -24,15 +28,13 @@ import numpy as np
 from numba import njit
 
 from firmware import layout as L
+from firmware import qp_layout as Q
+from firmware.qp_solve_f64 import qp_first_move_f64
 
 
 @njit(inline="always", cache=True, nogil=True)
-def step_body_f64(st, prm, rate_meas_dps, rate_ref_dps):
-    """The step itself, inlined where it is called (:func:`gpc_step_f64`, the loops)."""
-    p = int(prm[L.PRM_P])
-    na1 = int(prm[L.PRM_NA1])
-    nb = int(prm[L.PRM_NB])
-    mode = int(prm[L.PRM_MODE])
+def measure_f64(st, prm, rate_meas_dps, rate_ref_dps, na1, mode):
+    """Steps 1-2: ``(y, SP, s)``."""
     y_max = prm[L.PRM_RATE_MAX]
     e_max = prm[L.PRM_E_MAX]
     y = min(max(rate_meas_dps, -y_max), y_max)
@@ -50,20 +52,23 @@ def step_body_f64(st, prm, rate_meas_dps, rate_ref_dps):
     elif mode == L.MODE_INTEGRAL:
         s = big_e
     st[L.ST_CORR] = s
-    acc = 0.0
-    w = y
-    free1 = 0.0
-    for j in range(p):
-        f = 0.0
-        for i in range(na1):
-            f += prm[L.PRM_F + j * L.NA1_MAX + i] * st[L.ST_YH + i]
-        for i in range(nb):
-            f += prm[L.PRM_H + j * L.NB_MAX + i] * st[L.ST_DUH + i]
-        if j == 0:
-            free1 = f
-        w = prm[L.PRM_ALPHA] * w + prm[L.PRM_OMA] * sp
-        acc += prm[L.PRM_K + j] * (w - f)
-    du = acc - prm[L.PRM_KC] * s
+    return y, sp, s
+
+
+@njit(inline="always", cache=True, nogil=True)
+def free_f64(st, prm, j, na1, nb):
+    """Row ``j`` of the free response, ``F_j yhist + H_j duhist``."""
+    f = 0.0
+    for i in range(na1):
+        f += prm[L.PRM_F + j * L.NA1_MAX + i] * st[L.ST_YH + i]
+    for i in range(nb):
+        f += prm[L.PRM_H + j * L.NB_MAX + i] * st[L.ST_DUH + i]
+    return f
+
+
+@njit(inline="always", cache=True, nogil=True)
+def apply_f64(st, prm, du, s, free1, nb):
+    """Steps 4 (the clamp), 5 and 6 for the increment ``du``: returns the code."""
     du_max = prm[L.PRM_DU_MAX]
     u_max = prm[L.PRM_U_MAX]
     u_prev = st[L.ST_U]
@@ -84,10 +89,68 @@ def step_body_f64(st, prm, rate_meas_dps, rate_ref_dps):
     return np.floor(u + 0.5)
 
 
+@njit(inline="always", cache=True, nogil=True)
+def step_body_f64(st, prm, rate_meas_dps, rate_ref_dps):
+    """The step itself, inlined where it is called (:func:`gpc_step_f64`, the loops)."""
+    p = int(prm[L.PRM_P])
+    na1 = int(prm[L.PRM_NA1])
+    nb = int(prm[L.PRM_NB])
+    mode = int(prm[L.PRM_MODE])
+    y, sp, s = measure_f64(st, prm, rate_meas_dps, rate_ref_dps, na1, mode)
+    acc = 0.0
+    w = y
+    free1 = 0.0
+    for j in range(p):
+        f = free_f64(st, prm, j, na1, nb)
+        if j == 0:
+            free1 = f
+        w = prm[L.PRM_ALPHA] * w + prm[L.PRM_OMA] * sp
+        acc += prm[L.PRM_K + j] * (w - f)
+    du = acc - prm[L.PRM_KC] * s
+    return apply_f64(st, prm, du, s, free1, nb)
+
+
 @njit("float64(float64[::1], float64[::1], float64, float64)", cache=True, nogil=True)
 def gpc_step_f64(st, prm, rate_meas_dps, rate_ref_dps):
     """One control period in float64; returns the code (an integer value)."""
     return step_body_f64(st, prm, rate_meas_dps, rate_ref_dps)
+
+
+@njit(inline="always", cache=True, nogil=True)
+def qp_step_body_f64(st, prm, qs, qp, rate_meas_dps, rate_ref_dps):
+    """The constrained step: steps 1-3 as above, the row errors kept for the problem,
+    its first move as the increment, steps 4-6 as above."""
+    p = int(prm[L.PRM_P])
+    na1 = int(prm[L.PRM_NA1])
+    nb = int(prm[L.PRM_NB])
+    mode = int(prm[L.PRM_MODE])
+    y, sp, s = measure_f64(st, prm, rate_meas_dps, rate_ref_dps, na1, mode)
+    if sp != qs[Q.QS_SP]:  # a new set-point: the envelope follows this step
+        qs[Q.QS_STEP] = sp - y
+        qs[Q.QS_SP] = sp
+    w = y
+    free1 = 0.0
+    for j in range(p):
+        f = free_f64(st, prm, j, na1, nb)
+        if j == 0:
+            free1 = f
+        w = prm[L.PRM_ALPHA] * w + prm[L.PRM_OMA] * sp
+        corr = qp[Q.QP_EPS + j] * s
+        qs[Q.QS_RC + j] = (w - f) - corr
+        qs[Q.QS_FC + j] = f + corr
+    du = qp_first_move_f64(qs, qp, p, st[L.ST_U], prm[L.PRM_DU_MAX], prm[L.PRM_U_MAX], sp)
+    return apply_f64(st, prm, du, s, free1, nb)
+
+
+@njit(
+    "float64(float64[::1], float64[::1], float64[::1], float64[::1], float64, float64)",
+    cache=True,
+    nogil=True,
+)
+def gpc_qp_step_f64(st, prm, qs, qp, rate_meas_dps, rate_ref_dps):
+    """One control period of the constrained controller in float64: the clamp step's
+    arrays ``st``, ``prm`` and the problem's ``qs``, ``qp`` (:mod:`firmware.qp_layout`)."""
+    return qp_step_body_f64(st, prm, qs, qp, rate_meas_dps, rate_ref_dps)
 
 
 def new_state() -> np.ndarray:

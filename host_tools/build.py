@@ -10,17 +10,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from emulator.controller import FIXED, FLOAT, Controller
+from emulator.controller import FIXED, FLOAT, Controller, no_qp
 from emulator.gyro import GyroParams
 from emulator.hardware import Hardware
 from emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
 from emulator.pwm import PwmSetup, pwm_setup
 from emulator.scenarios import base_rate_dps, signals
 from firmware import layout as L
+from firmware import qp_layout as Q
 from firmware.gpc_step_f64 import new_state
 from host_tools import derived
 from host_tools.design.model import reference_params
+from host_tools.design.qp import design_qp, pack_qp
 from host_tools.design.quantize import quantize
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.schema import Config, duration_s
 
 motor = derived.motor_params
@@ -83,13 +86,26 @@ def hardware(cfg: Config) -> Hardware:
 
 def controller(cfg: Config) -> Controller:
     """The controller bundle of ``cfg``, fresh states: the float64 reference's arrays
-    always, the firmware's quantised parameters when ``sim.controller = "fixed"``."""
+    always, the firmware's quantised parameters when ``sim.controller = "fixed"``, the
+    constrained problem's arrays when ``controller.constraints = "qp"``."""
     qst = np.zeros(L.ST_SIZE, dtype=np.int32)
+    qp = no_qp()
+    if cfg.controller.constraints == "qp":
+        qp = (np.zeros(Q.QS_SIZE), pack_qp(design_qp(cfg)), *qp[2:])
     if cfg.sim.controller == "fixed":
         qz = quantize(cfg)
-        return Controller(FIXED, new_state(), reference_params(cfg), qst, qz.prm, qz.qy)
+        if cfg.controller.constraints == "qp":
+            qq = quantize_qp(cfg, qz)
+            qp = (*qp[:2], np.zeros(Q.QS_SIZE, dtype=np.int32), qq.prm)
+        return Controller(FIXED, new_state(), reference_params(cfg), qst, qz.prm, qz.qy, *qp)
     return Controller(
-        FLOAT, new_state(), reference_params(cfg), qst, np.zeros(L.PRM_SIZE, dtype=np.int32), 0
+        FLOAT,
+        new_state(),
+        reference_params(cfg),
+        qst,
+        np.zeros(L.PRM_SIZE, dtype=np.int32),
+        0,
+        *qp,
     )
 
 

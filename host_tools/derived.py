@@ -378,3 +378,11 @@ def _design(cfg: Config) -> None:
             f"a bound of 1 to {CODE_MAX} codes of controller.volts_per_code = "
             f"{c.volts_per_code:g} V (the firmware's 16-bit code): {codes:.6g} codes",
         )
+    fs = cfg.firmware.rate_fullscale_dps
+    _ok(
+        c.rate_limit_dps <= fs,
+        "controller.rate_limit_dps",
+        c.rate_limit_dps,
+        f"0 (none) or a bound within the gyro's full scale, firmware.rate_fullscale_dps "
+        f"= {fs:g} deg/s",
+    )

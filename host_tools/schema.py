@@ -28,6 +28,12 @@ from emulator.scenarios import ScenarioName
 from host_tools.design.gpc import ORDER_MAX, P_MAX, Correction, Discretization, weights
 from host_tools.design.pack import ErrorReference
 
+Constraints = Literal["clamp", "qp"]
+"""The increment the controller applies: the unconstrained one clamped (the paper's soft
+constraints) or the first move of the constrained problem (``firmware.qp_layout``)."""
+Envelope = Literal["none", "step"]
+"""The constrained problem's soft output envelope: none, or the set-point plus
+``controller.envelope_pct`` % of the step on the overshoot side of each step."""
 PlantName = Literal["emulated", "ideal"]
 """The emulated hardware (PWM, motor, gyro) or the continuous plant advanced exactly."""
 MotorSource = Literal["derived", "given"]
@@ -122,6 +128,20 @@ class ControllerConfig:
     volts_per_code: float = key(0.00375, ge=1e-6, le=1.0)
     # |e(t)|, |E(t)| clamped here (anti-windup), up to the largest gyro full scale
     error_limit_dps: float = key(100.0, ge=1e-6, le=1e5)
+    constraints: Constraints = key("clamp")
+    envelope: Envelope = key("none")
+    envelope_pct: float = key(1.0, ge=0.0, le=100.0)  # 0 (no overshoot) to a whole step
+    # an absolute bound on every predicted rate, soft; 0 = none (up to the gyro full
+    # scale, host_tools.derived)
+    rate_limit_dps: float = key(0.0, ge=0.0, le=1e5)
+    # the exact penalty: objective cost per deg/s of violation per row, 1e-3 to 1e9
+    # (the objective weighs (deg/s)^2; a penalty above every multiplier is exact)
+    envelope_penalty: float = key(1000.0, ge=1e-3, le=1e9)
+    # iterations of the solver: its time is a constant (firmware.qp_layout.N_MAX)
+    qp_iterations: int = key(20, ge=1, le=64)
+    # the operating range of the constrained step's range analysis and certificate:
+    # |row errors|, |set-point - rate| and |step| up to this, deg/s
+    qp_range_dps: float = key(100.0, ge=1e-3, le=1e5)
 
 
 @dataclass

@@ -25,6 +25,8 @@ from firmware import layout as L
 from host_tools import build
 from host_tools.config import Config, ConfigError, duration_s
 from host_tools.design.model import plant_tf
+from host_tools.design.qp import certificate, design_qp
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.errors import InvariantError
 from host_tools.metrics import all_metrics
 from host_tools.stream_metrics import RecoveryAccumulator, StreamMetrics
@@ -120,12 +122,21 @@ def _finish(cfg: Config, ctrl, metrics: dict) -> dict:
     state = ctrl.qst if ctrl.kind == FIXED else ctrl.fst
     metrics["saturations"] = int(state[L.ST_SAT])
     metrics["overflows"] = int(ctrl.qst[L.ST_OVF]) if ctrl.kind == FIXED else None
+    if cfg.controller.constraints == "qp":  # the solver's a priori certificate
+        cert = _qp_certificate(cfg, ctrl.kind == FIXED)
+        metrics["qp_iterations"] = cert["iterations"]
+        metrics["qp_dual_gap_bound"] = cert["dual_gap"]
+        metrics["qp_first_move_bound_code"] = cert["first_move_code"]
     f = cfg.faults
     if build.fault_window(cfg) is not None:  # what the DSP would count of its overruns
         n_miss = build.fault_arrays(cfg, 0, build.n_samples(cfg))
         metrics["missed_writes"] = int(n_miss.skip_write.sum()) if n_miss is not None else 0
         metrics["fault"] = {"gyro": f.gyro, "window_s": list(build.fault_window(cfg) or ())}
     return metrics
+
+
+def _qp_certificate(cfg: Config, fixed: bool) -> dict:
+    return quantize_qp(cfg).certificate if fixed else certificate(design_qp(cfg))
 
 
 def simulate(cfg: Config, trace_dir: str | None = None, chunk: int | None = None) -> Run:

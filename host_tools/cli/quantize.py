@@ -23,6 +23,8 @@ def run(args) -> int:
         from host_tools.design.bound_check import observed_error
 
         tab["observed_error"] = observed_error(cfg, qz, args.check_steps)
+    if cfg.controller.constraints == "qp":
+        tab["constrained"] = _constrained(cfg, qz)
     if args.json:
         print(strict_json.dumps({"config": cfg.to_dict(), "quantization": tab}))
         return 0
@@ -73,4 +75,62 @@ def run(args) -> int:
             f"  observed over {o['steps']} steps: {o['u_code']:.4g} code internal "
             f"({o['u_code'] / b['u_code']:.2f} of the bound), {o['code']:.0f} code at the output"
         )
+    if "constrained" in tab:
+        _print_constrained(tab["constrained"])
     return 0
+
+
+def _constrained(cfg, qz) -> dict:
+    """The constrained step's formats, solver and certificates, and the a posteriori
+    certificate measured over the configured run (fixed point, as configured's plant)."""
+    from host_tools.config import with_values
+    from host_tools.design.qp import certificate
+    from host_tools.design.qp_check import observed
+    from host_tools.design.quantize_qp import quantize_qp
+    from host_tools.simulate import simulate
+
+    qq = quantize_qp(cfg, qz)
+    q = qq.design
+    run = simulate(with_values(cfg, {"sim.controller": "fixed"}))
+    meas = observed(qz, qq, qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps))
+    return {
+        "iterations": q.n_iter,
+        "lipschitz": q.lipschitz,
+        "step": qq.certificate["step"],
+        "formats": {k: f"Q{v}" for k, v in qq.formats.items()},
+        "constants": {k: f"Q{v}" for k, v in qq.fracs.items()},
+        "shifts": qq.shifts,
+        "multiplier_bound_hard": q.ub_hard,
+        "multiplier_bound_soft": float(q.ub_soft.max()),
+        "gradient_error": qq.grad_err,
+        "a_priori_exact": certificate(q),
+        "a_priori_fixed": qq.certificate,
+        "observed": {"scenario": cfg.scenario.name, "plant": cfg.sim.plant, **meas},
+    }
+
+
+def _print_constrained(c: dict) -> None:
+    ex, fx, ob = c["a_priori_exact"], c["a_priori_fixed"], c["observed"]
+    print(
+        f"  constrained step: GPAD, N = {c['iterations']} iterations, L = {c['lipschitz']:.6g}, "
+        f"step {c['step']:.6g} (at most 1/L: {'yes' if fx['valid'] else 'NO'})"
+    )
+    print("  formats: " + ", ".join(f"{k} {v}" for k, v in c["formats"].items()))
+    print("  constants: " + ", ".join(f"{k} {v}" for k, v in c["constants"].items()))
+    print("  shifts: " + ", ".join(f"{k} {v}" for k, v in c["shifts"].items()))
+    print(
+        f"  multipliers within [0, {c['multiplier_bound_hard']:.6g}] (hard rows), "
+        f"[0, {c['multiplier_bound_soft']:.6g}] (rate rows); fixed-point gradient error "
+        f"<= {c['gradient_error']:.3g}"
+    )
+    for name, b in (("exact arithmetic", ex), ("fixed point", fx)):
+        print(
+            f"  a priori after N, {name}, rows within +-{b['range_dps']:g} deg/s: dual gap "
+            f"<= {b['dual_gap']:.3g}, first move within {b['first_move_code']:.3g} code, "
+            f"predicted rates within {b['rate_dps']:.3g} deg/s of the optimum"
+        )
+    print(
+        f"  a posteriori over the {ob['scenario']} run ({ob['steps']} periods, {ob['plant']} "
+        f"plant): worst gap {ob['gap']:.3g}, first move within {ob['first_move_code']:.3g} "
+        f"code, predicted rates within {ob['rate_dps']:.3g} deg/s; {ob['overflows']} overflows"
+    )

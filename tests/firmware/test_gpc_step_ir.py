@@ -7,7 +7,7 @@ import re
 import pytest
 from numba import njit
 
-from firmware.gpc_step import STEP_SIGNATURE, gpc_step, shaped_step
+from firmware.gpc_step import QP_STEP_SIGNATURE, STEP_SIGNATURE, gpc_qp_step, gpc_step, shaped_step
 
 FORBIDDEN_FLOAT = re.compile(
     r"\b(fadd|fsub|fmul|fdiv|frem|fneg|fcmp|fptosi|fptoui|sitofp|uitofp|"
@@ -23,12 +23,12 @@ SHAPES = [(6, 3, 2, 2), (6, 3, 2, 0), (6, 3, 2, 1), (1, 3, 2, 2), (16, 3, 2, 2),
 """The shapes of the presets and of the horizons and orders the bench and tests use."""
 
 
-def function_ir(dispatcher, mangled_start: str) -> str:
+def function_ir(dispatcher, mangled_start: str, signature: str = STEP_SIGNATURE) -> str:
     """The IR of a step's own function (not the CPython wrapper Numba adds).
 
     The cached dispatcher cannot be inspected, so the same Python function is compiled
     once more with the same signature and options, without the cache."""
-    fresh = njit(STEP_SIGNATURE, nogil=True)(dispatcher.py_func)
+    fresh = njit(signature, nogil=True)(dispatcher.py_func)
     module = fresh.inspect_llvm(fresh.signatures[0])
     funcs = re.split(r"\n(?=define )", module)
     named = [
@@ -41,11 +41,13 @@ def function_ir(dispatcher, mangled_start: str) -> str:
     return body[0]
 
 
-@pytest.fixture(scope="module", params=["generic", *SHAPES], ids=str)
+@pytest.fixture(scope="module", params=["generic", "constrained", *SHAPES], ids=str)
 def step_ir(request) -> str:
-    """The generic step's IR, and each shaped step's."""
+    """The generic step's IR, the constrained step's, and each shaped step's."""
     if request.param == "generic":
         return function_ir(gpc_step, "_ZN8firmware8gpc_step8gpc_step")
+    if request.param == "constrained":
+        return function_ir(gpc_qp_step, "_ZN8firmware8gpc_step11gpc_qp_step", QP_STEP_SIGNATURE)
     ir = function_ir(shaped_step(*request.param), "_ZN8firmware8gpc_step11shaped_step")
     assert "gpc_step_shaped" in ir.split("\n")[0]
     return ir
@@ -63,7 +65,10 @@ def test_no_allocation_or_refcount(step_ir):
 
 def test_only_integer_intrinsics_are_called(step_ir):
     called = set(re.findall(r"call [^@]*@([\w.$]+)", step_ir))
-    assert all(re.fullmatch(r"llvm\.(smin|smax|umin|umax|abs)\.i\d+", c) for c in called), called
+    integer = (
+        r"llvm\.(smin|smax|umin|umax|abs)\.(v\d+)?i\d+|llvm\.masked\.(load|store)\.v\d+i\d+\.p0"
+    )
+    assert all(re.fullmatch(integer, c) for c in called), called
 
 
 def test_the_checks_catch_a_float_and_an_allocation():

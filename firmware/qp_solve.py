@@ -1,0 +1,167 @@
+"""The constrained step's solver in fixed point: :mod:`firmware.qp_solve_f64` line for
+line, on int32 words with int64 products, no division, no float.
+
+Formats (chosen by ``host_tools.design.quantize_qp``, carried in ``qp`` as shifts):
+row errors, the corrected free response and the rate bounds in the clamp step's QE;
+moves in QZ; multipliers and the extrapolated point in QD; ``A' y`` in QV; scaled
+residuals in QR. Every narrowing to 32 bits saturates and is counted (``ovf``, added to
+the clamp step's ``ST_OVF``); the quantiser's range analysis sizes the formats so that
+none saturates inside the operating range ``controller.qp_range_dps``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from firmware import qp_layout as Q
+from firmware.layout import P_MAX
+from firmware.qmath import mac, rshift_round, sat, sat32
+
+
+@njit(inline="always", cache=True, nogil=True)
+def _narrow(x, n):
+    y = sat32(x)
+    return y, n + (y != x)
+
+
+@njit(inline="always", cache=True, nogil=True)
+def bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
+    """Each row's multiplier bound (QD) and scaled right-hand side (QR) for this period;
+    ``u_prev``, ``du_max``, ``u_max`` in QU, ``sp`` in QY."""
+    step = np.int64(qs[Q.QS_STEP])  # QY
+    env = qp[Q.QP_ENV] != 0
+    rlim = np.int64(qp[Q.QP_RLIM])  # QE
+    sp_e = rshift_round(sp, qp[Q.QP_SH_YE])  # QE
+    edge = sp_e + rshift_round(np.int64(qp[Q.QP_PCT]) * step, qp[Q.QP_SH_PCT])
+    hi_on = (env and step > 0) or rlim > 0
+    lo_on = (env and step < 0) or rlim > 0
+    hi = edge if env and step > 0 else rlim
+    lo = edge if env and step < 0 else -rlim
+    if rlim > 0:
+        hi = min(hi, rlim)
+        lo = max(lo, -rlim)
+    sh_uz = qp[Q.QP_SH_UZ]
+    du_z = rshift_round(du_max, sh_uz)  # QZ
+    up_z = rshift_round(u_max - u_prev, sh_uz)
+    lo_z = rshift_round(u_max + u_prev, sh_uz)
+    sh_sz = qp[Q.QP_SH_SZ]
+    sh_sm = qp[Q.QP_SH_SM]
+    ub_hard = qp[Q.QP_UB_HARD]
+    for i in range(p):
+        sa = np.int64(qp[Q.QP_SA + i])
+        sc = np.int64(qp[Q.QP_SC + i])
+        sm = np.int64(qp[Q.QP_SM + i])
+        fc = np.int64(qs[Q.QS_FC + i])
+        b, ovf = _narrow(rshift_round(sa * du_z, sh_sz), ovf)
+        qs[Q.QS_B + Q.G_DU_HI * P_MAX + i] = b
+        qs[Q.QS_B + Q.G_DU_LO * P_MAX + i] = b
+        b, ovf = _narrow(rshift_round(sc * up_z, sh_sz), ovf)
+        qs[Q.QS_B + Q.G_U_HI * P_MAX + i] = b
+        b, ovf = _narrow(rshift_round(sc * lo_z, sh_sz), ovf)
+        qs[Q.QS_B + Q.G_U_LO * P_MAX + i] = b
+        b, ovf = _narrow(rshift_round(sm * (hi - fc), sh_sm) if hi_on else np.int64(0), ovf)
+        qs[Q.QS_B + Q.G_Y_HI * P_MAX + i] = b
+        b, ovf = _narrow(rshift_round(sm * (fc - lo), sh_sm) if lo_on else np.int64(0), ovf)
+        qs[Q.QS_B + Q.G_Y_LO * P_MAX + i] = b
+        for g in range(Q.G_Y_HI):
+            qs[Q.QS_UB + g * P_MAX + i] = ub_hard
+        soft = qp[Q.QP_UB_SOFT + i]
+        qs[Q.QS_UB + Q.G_Y_HI * P_MAX + i] = soft if hi_on else 0
+        qs[Q.QS_UB + Q.G_Y_LO * P_MAX + i] = soft if lo_on else 0
+    return ovf
+
+
+@njit(inline="always", cache=True, nogil=True)
+def moves(qs, qp, p, at, rows, ovf):
+    """``z = z_u - H^-1 A' y`` (QZ) for the multipliers at ``qs[at:]`` (QD), into
+    ``qs[QS_Z:]`` (the first ``rows`` moves); ``A' y`` into ``qs[QS_V:]`` (QV)."""
+    sh_sy = qp[Q.QP_SH_SY]
+    sh_gsy = qp[Q.QP_SH_GSY]
+    tail = np.int64(0)  # sum over k >= i of S_u,k (y_u+ - y_u-), Q(S + QD)
+    for i in range(p - 1, -1, -1):
+        tail = mac(
+            tail,
+            np.int64(qp[Q.QP_SC + i]),
+            np.int64(qs[at + Q.G_U_HI * P_MAX + i]) - qs[at + Q.G_U_LO * P_MAX + i],
+        )
+        acc_s = mac(
+            tail,
+            np.int64(qp[Q.QP_SA + i]),
+            np.int64(qs[at + Q.G_DU_HI * P_MAX + i]) - qs[at + Q.G_DU_LO * P_MAX + i],
+        )
+        acc_g = np.int64(0)  # Q(GS + QD)
+        for j in range(i, p):
+            acc_g = mac(
+                acc_g,
+                np.int64(qp[Q.QP_GS + j * P_MAX + i]),
+                np.int64(qs[at + Q.G_Y_HI * P_MAX + j]) - qs[at + Q.G_Y_LO * P_MAX + j],
+            )
+        v, ovf = _narrow(rshift_round(acc_s, sh_sy) + rshift_round(acc_g, sh_gsy), ovf)
+        qs[Q.QS_V + i] = v
+    sh_hi = qp[Q.QP_SH_HI]
+    for i in range(rows):
+        acc = np.int64(0)  # Q(HINV + QV)
+        for j in range(p):
+            acc = mac(acc, np.int64(qp[Q.QP_HINV + i * P_MAX + j]), np.int64(qs[Q.QS_V + j]))
+        z, ovf = _narrow(np.int64(qs[Q.QS_ZU + i]) - rshift_round(acc, sh_hi), ovf)
+        qs[Q.QS_Z + i] = z
+    return ovf
+
+
+@njit(inline="always", cache=True, nogil=True)
+def qp_first_move(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
+    """The first move of the constrained problem after ``N`` iterations, QU:
+    ``(du, ovf)``."""
+    sh_kf = qp[Q.QP_SH_KF]
+    for i in range(p):
+        acc = np.int64(0)  # Q(KF + QE)
+        for j in range(p):
+            acc = mac(acc, np.int64(qp[Q.QP_KF + i * P_MAX + j]), np.int64(qs[Q.QS_RC + j]))
+        zu, ovf = _narrow(rshift_round(acc, sh_kf), ovf)
+        qs[Q.QS_ZU + i] = zu
+    ovf = bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf)
+    for r in range(Q.GROUPS):  # warm start: the last plan's multipliers, one move on
+        for i in range(p):
+            y = qs[Q.QS_Y + r * P_MAX + i + 1] if i < p - 1 else 0
+            qs[Q.QS_Y + r * P_MAX + i] = y
+            qs[Q.QS_YP + r * P_MAX + i] = y
+            qs[Q.QS_W + r * P_MAX + i] = y
+    n_iter = qp[Q.QP_N]
+    step = np.int64(qp[Q.QP_STEP])
+    sh_sz = qp[Q.QP_SH_SZ]
+    sh_gsz = qp[Q.QP_SH_GSZ]
+    sh_step = qp[Q.QP_SH_STEP]
+    sh_beta = qp[Q.QP_SH_BETA]
+    for k in range(n_iter):
+        ovf = moves(qs, qp, p, Q.QS_W, p, ovf)
+        cum = np.int64(0)  # QZ
+        for i in range(p):
+            z = np.int64(qs[Q.QS_Z + i])
+            cum, ovf = _narrow(cum + z, ovf)
+            acc_g = np.int64(0)  # Q(GS + QZ)
+            for j in range(i + 1):
+                acc_g = mac(acc_g, np.int64(qp[Q.QP_GS + i * P_MAX + j]), np.int64(qs[Q.QS_Z + j]))
+            gz = rshift_round(acc_g, sh_gsz)  # QR
+            sa = rshift_round(np.int64(qp[Q.QP_SA + i]) * z, sh_sz)
+            sc = rshift_round(np.int64(qp[Q.QP_SC + i]) * cum, sh_sz)
+            for g in range(Q.GROUPS):
+                a = sa if g == Q.G_DU_HI else -sa if g == Q.G_DU_LO else np.int64(0)
+                a = sc if g == Q.G_U_HI else -sc if g == Q.G_U_LO else a
+                a = gz if g == Q.G_Y_HI else -gz if g == Q.G_Y_LO else a
+                r = g * P_MAX + i
+                res, ovf = _narrow(a - qs[Q.QS_B + r], ovf)  # QR
+                y = np.int64(qs[Q.QS_W + r]) + rshift_round(step * res, sh_step)
+                y = sat(y, np.int64(qs[Q.QS_UB + r]), np.int64(0))
+                qs[Q.QS_YP + r] = qs[Q.QS_Y + r]
+                qs[Q.QS_Y + r] = y
+        beta = np.int64(qp[Q.QP_BETA + k])
+        for r in range(Q.GROUPS):
+            for i in range(p):
+                y = np.int64(qs[Q.QS_Y + r * P_MAX + i])
+                w, ovf = _narrow(
+                    y + rshift_round(beta * (y - qs[Q.QS_YP + r * P_MAX + i]), sh_beta), ovf
+                )
+                qs[Q.QS_W + r * P_MAX + i] = w
+    ovf = moves(qs, qp, p, Q.QS_Y, 1, ovf)
+    return np.int64(qs[Q.QS_Z]) << qp[Q.QP_SH_ZU], ovf
