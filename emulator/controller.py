@@ -83,24 +83,29 @@ def control(kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, y_dps, sp
         else:
             code = int(gpc_step(qst, qprm, yq, sq))
         if sil is not None:
-            code = sil_step(sil, yq, sq, code, qst, n)
+            code = sil_step(sil, yq, sq, code, qst, qqs, n)
         return float(code), qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
     return sp_dps, 0.0, 0.0
 
 
 @njit(cache=True, nogil=True)
-def sil_step(sil, yq, sq, numba_code, qst, n):
+def sil_step(sil, yq, sq, numba_code, qst, qqs, n):
     """Software in the loop: the C step on the same inputs as the Numba step; counts a
     mismatch of the code or of any state word; the C code is the one the plant gets.
 
     ``sil`` is ``(c_step, c_state, state_map, mismatches)``: a ctypes function, the C
     state struct as int32 words, each word's index in the firmware layout (-1:
-    padding), and ``[count, first period]``."""
+    padding; from ``ST_SIZE`` on, in the constrained step's state ``qqs``), and
+    ``[count, first period]``."""
     c_step, cst, cmap, mism = sil
     c = int(c_step(cst.ctypes.data, yq, sq))
     same = c == numba_code
     for i in range(cmap.size):
-        if cmap[i] >= 0 and cst[i] != qst[cmap[i]]:
+        k = cmap[i]
+        if k >= L.ST_SIZE:
+            if cst[i] != qqs[k - L.ST_SIZE]:
+                same = False
+        elif k >= 0 and cst[i] != qst[k]:
             same = False
     if not same:
         mism[0] += 1

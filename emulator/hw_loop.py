@@ -230,7 +230,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                     else:
                         code = int(gpc_step(qst, qprm, yq, sq))
                     if sil is not None:
-                        code = sil_step(sil, yq, sq, code, qst, n0 + n)
+                        code = sil_step(sil, yq, sq, code, qst, qqs, n0 + n)
                     pred, corr = qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
                 elif kind == FLOAT:
                     if fqp.size > 0:

@@ -11,17 +11,18 @@ fixed-point firmware (int32 words). The problem it solves, over the moves
     softly      lo_j <= fc_j + (G z)_j <= hi_j                          (j < p)
 
 with ``rc`` the corrected row errors ``w_j - f_j - eps_j s``, ``fc`` the corrected free
-response ``f_j + eps_j s`` and ``H = G'QG + lambda I``. Its constraint rows, in groups of
-``P_MAX`` (row i of a group belongs to move or prediction row i): increment upper and
-lower, code upper and lower, rate upper and lower. Each row is scaled by ``S_i``
-(``1 / sqrt((A H^-1 A')_ii)``); the solver iterates on the scaled rows' multipliers.
+response ``f_j + eps_j s`` and ``H = G'QG + lambda I``. Its constraint rows are intervals
+``l <= a z <= u``, in groups of ``P_MAX`` (row i of a group belongs to move or prediction
+row i): the increments, the codes, the predicted rates. Each row is scaled by ``S_i``
+(``1 / sqrt((A H^-1 A')_ii)``); the solver iterates on the scaled rows' multipliers, one
+signed multiplier a row (positive: the upper bound acts, negative: the lower).
 """
 
 from firmware.layout import P_MAX
 
 N_MAX = 64  # solver iterations
-GROUPS = 6  # constraint row groups: du+, du-, u+, u-, rate+, rate-
-G_DU_HI, G_DU_LO, G_U_HI, G_U_LO, G_Y_HI, G_Y_LO = range(GROUPS)
+GROUPS = 3  # constraint row groups: the increments, the codes, the predicted rates
+G_DU, G_U, G_Y = range(GROUPS)
 ROWS_MAX = GROUPS * P_MAX
 
 # ---- parameters -------------------------------------------------------------
@@ -30,10 +31,10 @@ QP_ENV = 1  # 1: the soft envelope on the overshoot side of a step, 0: none
 QP_PCT = 2  # envelope width, a fraction of the step
 QP_RLIM = 3  # absolute bound of the predicted rate, deg/s (0: none)
 QP_STEP = 4  # step size of the multiplier update (at most 1/L)
-QP_UB_HARD = 5  # upper bound of a hard row's multiplier (scaled)
+QP_UB_HARD = 5  # bound of a hard row's multiplier's magnitude (scaled)
 # Right shifts of the fixed-point products (zero in the float64 reference). The
 # formats: QE (row errors, fc, the rate bounds), QZ (moves), QD (multipliers), QV
-# (A'y), QR (scaled residuals), QU (the clamp step's code format).
+# (A'y), QR (scaled rows: a z and the bounds), QU (the clamp step's code format).
 QP_SH_EPS = 6  # eps * s (QY)     -> QE
 QP_SH_KF = 7  # Kf * rc (QE)      -> QZ
 QP_SH_HI = 8  # Hinv * v (QV)     -> QZ
@@ -42,7 +43,7 @@ QP_SH_SY = 10  # S_du, S_u * y (QD) -> QV
 QP_SH_GSZ = 11  # GS * z (QZ)     -> QR
 QP_SH_GSY = 12  # GS' * y (QD)    -> QV
 QP_SH_SM = 13  # S_y * rate (QE)  -> QR
-QP_SH_STEP = 14  # step * res (QR) -> QD
+QP_SH_STEP = 14  # step * (a z), step * bound (QR) -> QD
 QP_SH_BETA = 15  # beta * dy (QD)  -> QD
 QP_SH_PCT = 16  # pct * step (QY)  -> QE
 QP_SH_ZU = 17  # QZ -> QU: left shift of the first move into the code format
@@ -52,7 +53,7 @@ QP_SA = 24  # S of the increment rows, per move
 QP_SC = QP_SA + P_MAX  # S of the code rows, per move
 QP_SM = QP_SC + P_MAX  # S of the rate rows, per prediction row
 QP_EPS = QP_SM + P_MAX  # correction weight of each row (1 for "current")
-QP_UB_SOFT = QP_EPS + P_MAX  # upper bound of each rate row's multiplier (rho / S)
+QP_UB_SOFT = QP_EPS + P_MAX  # bound of each rate row's multiplier's magnitude (rho / S)
 QP_BETA = QP_UB_SOFT + P_MAX  # momentum of iteration k (k = 0: none)
 QP_KF = QP_BETA + N_MAX  # Kf[i, j] = ((G'QG + lambda I)^-1 G'Q)[i, j] at QP_KF + i * P_MAX + j
 QP_HINV = QP_KF + P_MAX * P_MAX  # H^-1[i, j]
@@ -66,9 +67,11 @@ QS_Y = 2  # multipliers of the scaled rows, row r of group g at QS_Y + g * P_MAX
 QS_STATE = QS_Y + ROWS_MAX  # words up to here carry over; the rest is scratch
 QS_YP = QS_STATE  # the previous iterate
 QS_W = QS_YP + ROWS_MAX  # the extrapolated point
-QS_UB = QS_W + ROWS_MAX  # this period's bound of each row's multiplier
-QS_B = QS_UB + ROWS_MAX  # this period's scaled right-hand side of each row
-QS_RC = QS_B + ROWS_MAX  # corrected row errors
+QS_UBH = QS_W + ROWS_MAX  # this period's bound of each row's multiplier, upward
+QS_UBL = QS_UBH + ROWS_MAX  # and downward (a magnitude)
+QS_TH = QS_UBL + ROWS_MAX  # this period's step * upper bound of each scaled row
+QS_TL = QS_TH + ROWS_MAX  # and step * lower bound
+QS_RC = QS_TL + ROWS_MAX  # corrected row errors
 QS_FC = QS_RC + P_MAX  # corrected free response
 QS_ZU = QS_FC + P_MAX  # unconstrained moves
 QS_Z = QS_ZU + P_MAX  # moves at the extrapolated point

@@ -3,10 +3,11 @@ line, on int32 words with int64 products, no division, no float.
 
 Formats (chosen by ``host_tools.design.quantize_qp``, carried in ``qp`` as shifts):
 row errors, the corrected free response and the rate bounds in the clamp step's QE;
-moves in QZ; multipliers and the extrapolated point in QD; ``A' y`` in QV; scaled
-residuals in QR. Every narrowing to 32 bits saturates and is counted (``ovf``, added to
-the clamp step's ``ST_OVF``); the quantiser's range analysis sizes the formats so that
-none saturates inside the operating range ``controller.qp_range_dps``.
+moves in QZ; multipliers, the extrapolated point and the step-scaled bounds in QD;
+``A' y`` in QV; the scaled rows ``a z`` and bounds in QR. Every narrowing to 32 bits
+saturates and is counted (``ovf``, added to the clamp step's ``ST_OVF``); the quantiser
+sizes the formats so that none saturates inside the operating range
+``controller.qp_range_dps``, and bounds every 64-bit sum below 2^62 for any words.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ def _narrow(x, n):
 
 @njit(inline="always", cache=True, nogil=True)
 def bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
-    """Each row's multiplier bound (QD) and scaled right-hand side (QR) for this period;
+    """Each row's multiplier bounds (QD) and step-scaled bounds (QD) for this period;
     ``u_prev``, ``du_max``, ``u_max`` in QU, ``sp`` in QY."""
     step = np.int64(qs[Q.QS_STEP])  # QY
     env = qp[Q.QP_ENV] != 0
@@ -41,34 +42,49 @@ def bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
     if rlim > 0:
         hi = min(hi, rlim)
         lo = max(lo, -rlim)
+    hi, ovf = _narrow(hi, ovf)
+    lo, ovf = _narrow(lo, ovf)
     sh_uz = qp[Q.QP_SH_UZ]
     du_z = rshift_round(du_max, sh_uz)  # QZ
     up_z = rshift_round(u_max - u_prev, sh_uz)
-    lo_z = rshift_round(u_max + u_prev, sh_uz)
+    dn_z = rshift_round(-u_max - u_prev, sh_uz)
     sh_sz = qp[Q.QP_SH_SZ]
     sh_sm = qp[Q.QP_SH_SM]
+    s = np.int64(qp[Q.QP_STEP])
+    sh_st = qp[Q.QP_SH_STEP]
     ub_hard = qp[Q.QP_UB_HARD]
     for i in range(p):
         sa = np.int64(qp[Q.QP_SA + i])
         sc = np.int64(qp[Q.QP_SC + i])
         sm = np.int64(qp[Q.QP_SM + i])
         fc = np.int64(qs[Q.QS_FC + i])
-        b, ovf = _narrow(rshift_round(sa * du_z, sh_sz), ovf)
-        qs[Q.QS_B + Q.G_DU_HI * P_MAX + i] = b
-        qs[Q.QS_B + Q.G_DU_LO * P_MAX + i] = b
+        r = Q.G_DU * P_MAX + i
+        b, ovf = _narrow(rshift_round(sa * du_z, sh_sz), ovf)  # QR
+        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)  # QD
+        qs[Q.QS_TH + r] = t
+        b, ovf = _narrow(rshift_round(sa * -du_z, sh_sz), ovf)
+        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        qs[Q.QS_TL + r] = t
+        r = Q.G_U * P_MAX + i
         b, ovf = _narrow(rshift_round(sc * up_z, sh_sz), ovf)
-        qs[Q.QS_B + Q.G_U_HI * P_MAX + i] = b
-        b, ovf = _narrow(rshift_round(sc * lo_z, sh_sz), ovf)
-        qs[Q.QS_B + Q.G_U_LO * P_MAX + i] = b
+        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        qs[Q.QS_TH + r] = t
+        b, ovf = _narrow(rshift_round(sc * dn_z, sh_sz), ovf)
+        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        qs[Q.QS_TL + r] = t
+        r = Q.G_Y * P_MAX + i
         b, ovf = _narrow(rshift_round(sm * (hi - fc), sh_sm) if hi_on else np.int64(0), ovf)
-        qs[Q.QS_B + Q.G_Y_HI * P_MAX + i] = b
-        b, ovf = _narrow(rshift_round(sm * (fc - lo), sh_sm) if lo_on else np.int64(0), ovf)
-        qs[Q.QS_B + Q.G_Y_LO * P_MAX + i] = b
-        for g in range(Q.G_Y_HI):
-            qs[Q.QS_UB + g * P_MAX + i] = ub_hard
+        th, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        b, ovf = _narrow(rshift_round(sm * (lo - fc), sh_sm) if lo_on else np.int64(0), ovf)
+        tl, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        qs[Q.QS_TH + r] = th if hi_on else tl  # a side that is off: the other's
+        qs[Q.QS_TL + r] = tl if lo_on else th
+        for g in range(Q.G_Y):
+            qs[Q.QS_UBH + g * P_MAX + i] = ub_hard
+            qs[Q.QS_UBL + g * P_MAX + i] = ub_hard
         soft = qp[Q.QP_UB_SOFT + i]
-        qs[Q.QS_UB + Q.G_Y_HI * P_MAX + i] = soft if hi_on else 0
-        qs[Q.QS_UB + Q.G_Y_LO * P_MAX + i] = soft if lo_on else 0
+        qs[Q.QS_UBH + r] = soft if hi_on else 0
+        qs[Q.QS_UBL + r] = soft if lo_on else 0
     return ovf
 
 
@@ -78,24 +94,14 @@ def moves(qs, qp, p, at, rows, ovf):
     ``qs[QS_Z:]`` (the first ``rows`` moves); ``A' y`` into ``qs[QS_V:]`` (QV)."""
     sh_sy = qp[Q.QP_SH_SY]
     sh_gsy = qp[Q.QP_SH_GSY]
-    tail = np.int64(0)  # sum over k >= i of S_u,k (y_u+ - y_u-), Q(S + QD)
+    tail = np.int64(0)  # sum over k >= i of S_u,k y_u,k, Q(S + QD)
     for i in range(p - 1, -1, -1):
-        tail = mac(
-            tail,
-            np.int64(qp[Q.QP_SC + i]),
-            np.int64(qs[at + Q.G_U_HI * P_MAX + i]) - qs[at + Q.G_U_LO * P_MAX + i],
-        )
-        acc_s = mac(
-            tail,
-            np.int64(qp[Q.QP_SA + i]),
-            np.int64(qs[at + Q.G_DU_HI * P_MAX + i]) - qs[at + Q.G_DU_LO * P_MAX + i],
-        )
+        tail = mac(tail, np.int64(qp[Q.QP_SC + i]), np.int64(qs[at + Q.G_U * P_MAX + i]))
+        acc_s = mac(tail, np.int64(qp[Q.QP_SA + i]), np.int64(qs[at + Q.G_DU * P_MAX + i]))
         acc_g = np.int64(0)  # Q(GS + QD)
         for j in range(i, p):
             acc_g = mac(
-                acc_g,
-                np.int64(qp[Q.QP_GS + j * P_MAX + i]),
-                np.int64(qs[at + Q.G_Y_HI * P_MAX + j]) - qs[at + Q.G_Y_LO * P_MAX + j],
+                acc_g, np.int64(qp[Q.QP_GS + j * P_MAX + i]), np.int64(qs[at + Q.G_Y * P_MAX + j])
             )
         v, ovf = _narrow(rshift_round(acc_s, sh_sy) + rshift_round(acc_g, sh_gsy), ovf)
         qs[Q.QS_V + i] = v
@@ -142,17 +148,16 @@ def qp_first_move(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
             acc_g = np.int64(0)  # Q(GS + QZ)
             for j in range(i + 1):
                 acc_g = mac(acc_g, np.int64(qp[Q.QP_GS + i * P_MAX + j]), np.int64(qs[Q.QS_Z + j]))
-            gz = rshift_round(acc_g, sh_gsz)  # QR
-            sa = rshift_round(np.int64(qp[Q.QP_SA + i]) * z, sh_sz)
-            sc = rshift_round(np.int64(qp[Q.QP_SC + i]) * cum, sh_sz)
             for g in range(Q.GROUPS):
-                a = sa if g == Q.G_DU_HI else -sa if g == Q.G_DU_LO else np.int64(0)
-                a = sc if g == Q.G_U_HI else -sc if g == Q.G_U_LO else a
-                a = gz if g == Q.G_Y_HI else -gz if g == Q.G_Y_LO else a
+                a = np.int64(qp[Q.QP_SA + i]) * z if g == Q.G_DU else np.int64(0)
+                a = np.int64(qp[Q.QP_SC + i]) * cum if g == Q.G_U else a
+                a = rshift_round(a, sh_sz)
+                a = rshift_round(acc_g, sh_gsz) if g == Q.G_Y else a
+                a, ovf = _narrow(a, ovf)  # QR
                 r = g * P_MAX + i
-                res, ovf = _narrow(a - qs[Q.QS_B + r], ovf)  # QR
-                y = np.int64(qs[Q.QS_W + r]) + rshift_round(step * res, sh_step)
-                y = sat(y, np.int64(qs[Q.QS_UB + r]), np.int64(0))
+                v, ovf = _narrow(np.int64(qs[Q.QS_W + r]) + rshift_round(step * a, sh_step), ovf)
+                y = v - sat(v, np.int64(qs[Q.QS_TH + r]), np.int64(qs[Q.QS_TL + r]))
+                y = sat(y, np.int64(qs[Q.QS_UBH + r]), -np.int64(qs[Q.QS_UBL + r]))
                 qs[Q.QS_YP + r] = qs[Q.QS_Y + r]
                 qs[Q.QS_Y + r] = y
         beta = np.int64(qp[Q.QP_BETA + k])

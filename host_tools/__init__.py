@@ -11,3 +11,10 @@ import os as _os
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_var, "1")
+
+from pathlib import Path as _Path  # noqa: E402
+
+from firmware.kernel_cache import guard as _guard  # noqa: E402
+
+_HERE = _Path(__file__).parent
+_guard(_HERE, [_HERE.parent / "firmware", _HERE.parent / "emulator"])

@@ -137,8 +137,9 @@ class ControllerConfig:
     # the exact penalty: objective cost per deg/s of violation per row, 1e-3 to 1e9
     # (the objective weighs (deg/s)^2; a penalty above every multiplier is exact)
     envelope_penalty: float = key(1000.0, ge=1e-3, le=1e9)
-    # iterations of the solver: its time is a constant (firmware.qp_layout.N_MAX)
-    qp_iterations: int = key(20, ge=1, le=64)
+    # iterations of the solver: its time is a constant (up to firmware.qp_layout.N_MAX);
+    # 12 fits a quarter of the C28x budget at p = 6 (gpcemu bench)
+    qp_iterations: int = key(12, ge=1, le=64)
     # the operating range of the constrained step's range analysis and certificate:
     # |row errors|, |set-point - rate| and |step| up to this, deg/s
     qp_range_dps: float = key(100.0, ge=1e-3, le=1e5)

@@ -64,7 +64,7 @@ class QpDesign:
     @property
     def diameter(self) -> float:
         """``D``: the largest distance between two points of the multipliers' box."""
-        return math.sqrt(4 * self.p * self.ub_hard**2 + 2 * float(np.sum(self.ub_soft**2)))
+        return 2.0 * math.sqrt(2 * self.p * self.ub_hard**2 + float(np.sum(self.ub_soft**2)))
 
 
 def multiplier_bound(H, Kf, G, range_dps, du_max, penalty) -> np.ndarray:
@@ -93,10 +93,10 @@ def multiplier_bound(H, Kf, G, range_dps, du_max, penalty) -> np.ndarray:
 
 
 def rows(G: np.ndarray) -> np.ndarray:
-    """The constraint rows in the solver's group order (:mod:`firmware.qp_layout`)."""
+    """The constraint rows in the solver's group order (:mod:`firmware.qp_layout`): the
+    increments, the codes (``u(t-1)`` plus the moves' running sum), the predicted rates."""
     p = G.shape[0]
-    T = np.tril(np.ones((p, p)))
-    return np.vstack([np.eye(p), -np.eye(p), T, -T, G, -G])
+    return np.vstack([np.eye(p), np.tril(np.ones((p, p))), G])
 
 
 def momentum(n: int) -> np.ndarray:
@@ -135,7 +135,7 @@ def design_qp(cfg: Config) -> QpDesign:
     scale = 1.0 / np.sqrt(np.einsum("ij,jk,ik->i", A, Hinv, A))
     As = A * scale[:, None]
     lip = float(np.linalg.eigvalsh(As @ Hinv @ As.T).max())
-    s_du, s_u, s_y = scale[:p], scale[2 * p : 3 * p], scale[4 * p : 5 * p]
+    s_du, s_u, s_y = scale[:p], scale[p : 2 * p], scale[2 * p :]
     ub_soft = c.envelope_penalty / s_y
     R = c.qp_range_dps
     pct = c.envelope_pct / 100.0
@@ -234,30 +234,47 @@ def feasible_plan(z: np.ndarray, u_prev: float, du_max: float, u_max: float) -> 
 
 
 def posterior(
-    q: QpDesign, zu, b, ub, y, u_prev: float, du_max: float, u_max: float
+    q: QpDesign,
+    zu,
+    th,
+    tl,
+    ubh,
+    ubl,
+    y,
+    u_prev: float,
+    du_max: float,
+    u_max: float,
+    step: float | None = None,
 ) -> dict[str, float]:
     """The a posteriori certificate of one solve: the duality gap of the plan
     :func:`feasible_plan` makes of the multipliers ``y``, which bounds its suboptimality,
     and from it the distance of its first move (code) and of its predicted rates (deg/s)
-    from the optimal plan's. ``zu``, ``b``, ``ub``, ``y``: the solver's unconstrained
-    moves, scaled right-hand sides (the rate rows' are used), multiplier bounds and
-    multipliers (groups x p)."""
+    from the optimal plan's. ``zu``, ``th``, ``tl``, ``ubh``, ``ubl``, ``y``: the solver's
+    unconstrained moves, step-scaled upper and lower bounds (the rate rows' are used),
+    multiplier bounds and multipliers (groups x p); ``step``: the step they were scaled
+    by (the fixed point's, rounded down), 1/L if not given."""
     p = q.p
     As = q.A * q.scale[:, None]
     yv = np.asarray(y, dtype=float).reshape(-1)
-    bv = np.asarray(b, dtype=float).reshape(-1).copy()
-    # the hard rows' right-hand sides from the bounds themselves, so that the plan is
-    # feasible for them exactly (the soft rows' come from the solver)
-    bv[: 2 * p] = np.r_[q.s_du, q.s_du] * du_max
-    bv[2 * p : 4 * p] = np.r_[q.s_u * (u_max - u_prev), q.s_u * (u_max + u_prev)]
-    ubv = np.asarray(ub, dtype=float).reshape(-1)
+    s = q.step if step is None else step
+    up = np.asarray(th, dtype=float).reshape(-1) / s
+    lo = np.asarray(tl, dtype=float).reshape(-1) / s
+    # the hard rows' bounds from the bounds themselves, so that the plan is feasible for
+    # them exactly (the rate rows' come from the solver)
+    up[:p], lo[:p] = q.s_du * du_max, -q.s_du * du_max
+    up[p : 2 * p], lo[p : 2 * p] = q.s_u * (u_max - u_prev), q.s_u * (-u_max - u_prev)
+    hb = np.asarray(ubh, dtype=float).reshape(-1)
+    lb = np.asarray(ubl, dtype=float).reshape(-1)
     g = -q.H @ np.asarray(zu, dtype=float)
     t = g + As.T @ yv
-    dual = -0.5 * t @ q.Hinv @ t - bv @ yv
+    support = float(up @ np.maximum(yv, 0.0) + lo @ np.minimum(yv, 0.0))
+    dual = -0.5 * t @ q.Hinv @ t - support
     z = feasible_plan(-q.Hinv @ t, u_prev, du_max, u_max)
-    res = As @ z - bv
-    soft = slice(4 * p, 6 * p)
-    primal = 0.5 * z @ q.H @ z + g @ z + float(ubv[soft] @ np.maximum(res[soft], 0.0))
+    az = As @ z
+    soft = slice(2 * p, 3 * p)
+    penalty = hb[soft] @ np.maximum(az[soft] - up[soft], 0.0)
+    penalty += lb[soft] @ np.maximum(lo[soft] - az[soft], 0.0)
+    primal = 0.5 * z @ q.H @ z + g @ z + float(penalty)
     gap = max(float(primal - dual), 0.0)
     ghg = np.einsum("ij,jk,ik->i", q.G, q.Hinv, q.G)
     return {

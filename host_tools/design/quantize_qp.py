@@ -55,22 +55,30 @@ class QuantizedQp:
     certificate: dict
 
     def to_float(self, qs: np.ndarray) -> dict[str, np.ndarray]:
-        """The problem's words of a fixed-point state in real units."""
+        """The problem's words of a fixed-point state in real units (the multipliers and
+        their bounds scaled, as the float64 solver holds them)."""
         f = self.formats
         p = self.design.p
 
         def blk(at, q, n=P_MAX):
             return np.asarray(qs[at : at + n], dtype=float) / 2.0**q
 
-        rows = lambda at, q: blk(at, q, Q.ROWS_MAX).reshape(Q.GROUPS, P_MAX)[:, :p]
+        rows = lambda at: blk(at, f["QD"], Q.ROWS_MAX).reshape(Q.GROUPS, P_MAX)[:, :p]
         return {
             "rc": blk(Q.QS_RC, f["QE"])[:p],
             "fc": blk(Q.QS_FC, f["QE"])[:p],
             "zu": blk(Q.QS_ZU, f["QZ"])[:p],
-            "y": rows(Q.QS_Y, f["QD"]),
-            "ub": rows(Q.QS_UB, f["QD"]),
-            "b": rows(Q.QS_B, f["QR"]),
+            "y": rows(Q.QS_Y),
+            "ubh": rows(Q.QS_UBH),
+            "ubl": rows(Q.QS_UBL),
+            "th": rows(Q.QS_TH),
+            "tl": rows(Q.QS_TL),
         }
+
+    @property
+    def step(self) -> float:
+        """The step size the fixed point uses (rounded down from 1/L)."""
+        return self.certificate["step"]
 
 
 def _frac(name: str, values, offsets: tuple[int, ...], acc_terms: float = 1.0) -> int:
@@ -132,25 +140,25 @@ def quantize_qp(cfg: Config, qz: Quantized | None = None) -> QuantizedQp:
     )
     ranges = {
         "z": z_range,
-        "y": 3.0 * ub_max,
+        "y": 3.0 * ub_max + q.step * r_range,
         "v": v_range,
-        "res": r_range,
+        "az": r_range,
         "rc": 2.0 * R,
         "fc": fs + R,
     }
     qzf = min(_format("z", z_range, margin), qu)
     qd = _format("y", ranges["y"], margin)
     qv = _format("v", v_range, margin)
-    qr = _format("res", r_range, margin)
+    qr = _format("az", r_range, margin)
     fr = {
         "eps": _frac("eps", q.eps, (qy - qe,)),
         "Kf": _frac("Kf", q.Kf, (qe - qzf,), p),
         "Hinv": _frac("Hinv", q.Hinv, (qv - qzf,), p),
-        "S": _frac("S", s_in, (qzf - qr, qd - qv), p),
+        "S": _frac("S", s_in, (qzf - qr, qd - qv), p + 1),
         "GS": _frac("GS", gs, (qzf - qr, qd - qv), p),
-        "S_y": _frac("S_y", q.s_y, (qe - qr,)),
+        "S_y": _frac("S_y", q.s_y, (qe - qr,), 2),  # times a difference of two words
         "step": _frac("step", [q.step], (qr - qd,)),
-        "beta": _frac("beta", [1.0], (0,)),
+        "beta": _frac("beta", [1.0], (0,), 2),
         "pct": _frac("pct", [max(q.pct, 1e-9)], (qy - qe,)),
     }
     sh = {
@@ -168,7 +176,7 @@ def quantize_qp(cfg: Config, qz: Quantized | None = None) -> QuantizedQp:
         "z.u": qu - qzf,
         "y.e": qy - qe,
     }
-    bad = [k for k, v in sh.items() if not 0 <= v <= SHIFT_MAX]
+    bad = [k for k, v in sh.items() if not 0 <= v <= (31 if k == "z.u" else SHIFT_MAX)]
     if bad:
         raise QuantizeError(
             f"shift {bad[0]} = {sh[bad[0]]} of the constrained step (allowed: 0 to "
@@ -237,28 +245,24 @@ def quantize_qp(cfg: Config, qz: Quantized | None = None) -> QuantizedQp:
 def _gradient_error(q: QpDesign, f: dict, fr: dict, step: float, rng: dict) -> float:
     """A bound on the 2-norm of the error of each fixed-point gradient step against the
     exact one at the same point, scaled units: the constants' rounding times the ranges
-    they multiply, half an LSB per rounding shift, carried through ``H^-1`` and ``A_s``.
-    The rounding of the extrapolated point counts twice (its own and the gradient's
-    change there, ``L`` times it); the step's product rounding is divided by the step."""
+    they multiply, half an LSB per rounding shift, carried through ``H^-1`` and ``A_s``;
+    the rounding of the extrapolated point counts twice (its own and the gradient's
+    change there, ``L`` times it); the roundings in QD are divided by the step."""
     p = q.p
     lz, ld, lv, lr = (2.0 ** -f[k] for k in ("QZ", "QD", "QV", "QR"))
-    # A_s' y: its constants' error times the multipliers' box, plus its rounding
     ds = 2.0 ** -(fr["S"] + 1)
     dgs = 2.0 ** -(fr["GS"] + 1)
-    dv = (ds * (p + 1) + dgs * p) * 2.0 * rng["y"] / 3.0 + lv
-    # z = z_u - H^-1 v: the rounding of z_u (Kf, rc) and of H^-1 v
+    y_box = 2.0 * max(q.ub_hard, float(q.ub_soft.max()))  # the extrapolated point's range
+    dv = (ds * (p + 1) + dgs * p) * y_box + lv
     dhi = 2.0 ** -(fr["Hinv"] + 1)
     dkf = 2.0 ** -(fr["Kf"] + 1)
     hinv_row = float(np.abs(q.Hinv).sum(1).max())
     dz = dkf * p * rng["rc"] + 2.0 ** -(f["QE"] + 1) * float(np.abs(q.Kf).sum(1).max())
-    dz += lz + hinv_row * dv + dhi * p * rng["v"] + lz
-    # the residuals: A_s z's rounding, its constants' error, the rounded right-hand side
-    a_row = max(
-        float(np.abs(np.r_[q.s_du, q.s_u]).max()) * p,
-        float(np.abs(q.G * q.s_y[:, None]).sum(1).max()),
-    )
-    dres = a_row * p * dz + (ds + dgs) * p * rng["z"] + 2 * lr
-    dres += 2.0 ** -(fr["S_y"] + 1) * 2 * rng["fc"] + lr
+    dz += 2 * lz + hinv_row * dv + dhi * p * rng["v"]
+    gs_row = float(np.abs(q.G * q.s_y[:, None]).sum(1).max())
+    a_row = max(float(np.abs(np.r_[q.s_du, q.s_u]).max()) * p, gs_row)
+    daz = a_row * dz + (ds + dgs) * p * rng["z"] + lr
+    dbound = 2.0 ** -(fr["S_y"] + 1) * 2 * rng["fc"] + lr + ld / step  # thresholds
     rows = Q.GROUPS * p
-    per_row = dres + (ld / 2.0) / step + (ld / 2.0) * (q.lipschitz + 1.0 / step)
+    per_row = daz + dbound + (ld / 2.0) / step + (ld / 2.0) * (q.lipschitz + 1.0 / step)
     return math.sqrt(rows) * per_row

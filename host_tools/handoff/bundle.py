@@ -16,10 +16,11 @@ import numpy as np
 from firmware import layout as L
 from host_tools.config import Config, resolve
 from host_tools.design.quantize import Quantized, quantize
+from host_tools.design.quantize_qp import QuantizedQp, quantize_qp
 from host_tools.handoff import misra
 from host_tools.handoff.codegen import generate, template
 from host_tools.handoff.digest import state_digests
-from host_tools.handoff.sil import run_with_states
+from host_tools.handoff.sil import numba_states
 from host_tools.outputs import output_folder
 from host_tools.simulate import simulate
 
@@ -54,7 +55,9 @@ def limit_inputs(n: int, qz: Quantized, seed: int) -> tuple[np.ndarray, np.ndarr
     return out[0], out[1]
 
 
-def vectors(cfg: Config, qz: Quantized) -> list[tuple[np.ndarray, ...]]:
+def vectors(
+    cfg: Config, qz: Quantized, qq: QuantizedQp | None = None
+) -> list[tuple[np.ndarray, ...]]:
     """Segments of (rate_meas, rate_ref, expected code, digest of the state after the
     call), each from a reset state: the emulated closed loop of every scenario, then
     inputs at the range limits."""
@@ -73,12 +76,10 @@ def vectors(cfg: Config, qz: Quantized) -> list[tuple[np.ndarray, ...]]:
         segs.append((qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps)))
     segs.append(limit_inputs(LIMIT_VECTORS, qz, seed=7))
     out = []
+    qp_p = qq.design.p if qq is not None else 0
     for meas, ref in segs:
-        st = np.zeros(L.ST_SIZE, dtype=np.int32)
-        code = np.zeros(meas.size, np.int32)
-        states = np.zeros((meas.size, L.ST_SIZE), np.int32)
-        run_with_states(st, qz.prm, meas, ref, code, states)
-        out.append((meas, ref, code, state_digests(states, qz.prm)))
+        code, states = numba_states(qz, qq, meas, ref)
+        out.append((meas, ref, code, state_digests(states, qz.prm, qp_p)))
     return out
 
 
@@ -127,8 +128,9 @@ def write_bundle(cfg: Config, folder: str) -> dict:
     """Write the bundle as the folder ``folder`` (a previous one is replaced whole, or left
     as it was if this fails); returns a summary."""
     qz = quantize(cfg)
-    segs = vectors(cfg, qz)
-    files = generate(qz)
+    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
+    segs = vectors(cfg, qz, qq)
+    files = generate(qz, qq)
     n = sum(s[0].size for s in segs)
     files["vectors.txt"] = vector_text(segs)
     files["README.md"] = readme(cfg, qz, n)

@@ -18,7 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from firmware import layout as L
+from firmware import qp_layout as Q
+from firmware.layout import P_MAX
 from host_tools.design.quantize import Quantized
+from host_tools.design.quantize_qp import QuantizedQp
 from host_tools.errors import ToolError
 from host_tools.handoff.codegen import OPS, generate, template
 
@@ -29,9 +32,9 @@ class BuildError(ToolError):
     """The C compiler refused the generated code (message has its output)."""
 
 
-def write_sources(qz: Quantized, folder: str) -> None:
+def write_sources(qz: Quantized, folder: str, qq: QuantizedQp | None = None) -> None:
     """The bundle's C and the SIL harness, into ``folder``."""
-    files = {**generate(qz), "gpc_sil.c": template("gpc_sil.c")}
+    files = {**generate(qz, qq), "gpc_sil.c": template("gpc_sil.c")}
     for name, text in files.items():
         with open(os.path.join(folder, name), "w") as fh:
             fh.write(text)
@@ -59,18 +62,25 @@ def compile_library(folder: str, name: str = "libgpc.so", extra: tuple[str, ...]
     return out
 
 
-def state_map(na1: int, nb: int) -> np.ndarray:
-    """For each C state word, its index in the firmware layout (-1: padding)."""
+def state_map(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
+    """For each C state word, its index in the firmware layout (-1: padding); with the
+    constrained step (``qp_p`` its horizon), its problem state's words follow, at
+    ``L.ST_SIZE + `` their index in :mod:`firmware.qp_layout` (the firmware's state and
+    problem state side by side)."""
     m = [L.ST_YH + i for i in range(na1)]
     m += [L.ST_DUH + i for i in range(nb)] + ([-1] if nb == 0 else [])
     m += [L.ST_U, L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR, L.ST_SAT, L.ST_OVF]
+    if qp_p:
+        m += [L.ST_SIZE + Q.QS_SP, L.ST_SIZE + Q.QS_STEP]
+        m += [L.ST_SIZE + Q.QS_Y + g * P_MAX + i for g in range(Q.GROUPS) for i in range(qp_p)]
     return np.array(m, dtype=np.int64)
 
 
-def c_state_as_layout(cst: np.ndarray, na1: int, nb: int) -> np.ndarray:
-    """The C struct's words in the firmware layout (firmware.layout ST_*)."""
-    st = np.zeros(L.ST_SIZE, dtype=np.int32)
-    for word, idx in enumerate(state_map(na1, nb)):
+def c_state_as_layout(cst: np.ndarray, na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
+    """The C struct's words in the firmware layout (firmware.layout ST_*, then with the
+    constrained step firmware.qp_layout QS_*)."""
+    st = np.zeros(L.ST_SIZE + (Q.QS_SIZE if qp_p else 0), dtype=np.int32)
+    for word, idx in enumerate(state_map(na1, nb, qp_p)):
         if idx >= 0:
             st[idx] = cst[word]
     return st
@@ -83,6 +93,7 @@ class CStep:
     lib: ctypes.CDLL
     na1: int
     nb: int
+    qp_p: int = 0  # the constrained step's horizon, 0 for the clamp step
 
     @property
     def step(self):
@@ -93,17 +104,16 @@ class CStep:
 
     def sil_tuple(self, mismatches: np.ndarray) -> tuple:
         """``(c_step, fresh C state, state map, mismatches)`` for the SIL loops."""
-        return (self.step, self.new_state(), state_map(self.na1, self.nb), mismatches)
+        return (self.step, self.new_state(), state_map(self.na1, self.nb, self.qp_p), mismatches)
 
     def new_state(self) -> np.ndarray:
         """A zeroed C state struct, as int32 words (every field is 4 bytes)."""
         size = self.lib.gpc_state_size
         size.restype = ctypes.c_size_t
         words = size() // 4
-        if words != self.na1 + max(1, self.nb) + 7:
-            raise BuildError(
-                f"gpc_state_t has {words} words, not the layout's {self.na1 + max(1, self.nb) + 7}"
-            )
+        layout = state_map(self.na1, self.nb, self.qp_p).size
+        if words != layout:
+            raise BuildError(f"gpc_state_t has {words} words, not the layout's {layout}")
         return np.zeros(words, dtype=np.int32)
 
     def run(
@@ -132,9 +142,15 @@ class CStep:
         return dict(zip(OPS, (int(v) for v in out)))
 
 
-def build(qz: Quantized, folder: str | None = None, extra: tuple[str, ...] = ()) -> CStep:
-    """Generate, compile and load the C step of ``qz``."""
+def build(
+    qz: Quantized,
+    folder: str | None = None,
+    extra: tuple[str, ...] = (),
+    qq: QuantizedQp | None = None,
+) -> CStep:
+    """Generate, compile and load the C step of ``qz`` (constrained: ``qq``)."""
     folder = folder or tempfile.mkdtemp(prefix="gpcemu-sil-")
-    write_sources(qz, folder)
+    write_sources(qz, folder, qq)
     lib = ctypes.CDLL(compile_library(folder, extra=extra))
-    return CStep(lib, int(qz.prm[L.PRM_NA1]), int(qz.prm[L.PRM_NB]))
+    qp_p = qq.design.p if qq is not None else 0
+    return CStep(lib, int(qz.prm[L.PRM_NA1]), int(qz.prm[L.PRM_NB]), qp_p)

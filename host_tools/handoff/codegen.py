@@ -26,8 +26,11 @@ from importlib import resources
 import numpy as np
 
 from firmware import layout as L
+from firmware import qp_layout as Q
+from firmware.layout import P_MAX
 from host_tools.design import dsp_cost
 from host_tools.design.quantize import Quantized
+from host_tools.design.quantize_qp import QuantizedQp
 
 OPS = dsp_cost.OPS
 """Operation classes counted by the instrumented build (see host_tools.handoff.cycles)."""
@@ -70,8 +73,9 @@ def _array(
     return "\n".join(lines)
 
 
-def params_header(qz: Quantized) -> str:
-    """``gpc_params.h``: the quantised design as integer literals."""
+def params_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:
+    """``gpc_params.h``: the quantised design as integer literals (with the constrained
+    step's, ``qq``, when given)."""
     prm, c = qz.prm, qz.constants
     p, na1, nb = int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB])
     fs = np.array([prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + na1] for j in range(p)])
@@ -138,9 +142,11 @@ def params_header(qz: Quantized) -> str:
             "rate full scale, deg/s",
         ),
     ]
+    clamp_only = () if qq is None else ("GPC_KC", "GPC_SH_K", "GPC_SH_KC")  # k . (W - F)
     out.append("")
     for name, idx, real, q, what in scal:
-        out.append(f"#define {name} {_i32(prm[idx])}  /* {real:.9g} in {q}: {what} */")
+        if name not in clamp_only:
+            out.append(f"#define {name} {_i32(prm[idx])}  /* {real:.9g} in {q}: {what} */")
     out.append("")
     for name, idx, what in (
         ("GPC_SH_F", L.PRM_SH_F, "F y -> rate"),
@@ -153,8 +159,9 @@ def params_header(qz: Quantized) -> str:
         ("GPC_SH_CODE", L.PRM_SH_CODE, "code format -> integer code"),
         ("GPC_SH_ERR", L.PRM_SH_ERR, "rate -> row-error format"),
     ):
-        out.append(f"#define {name} {int(prm[idx])}  /* right shift: {what} */")
-    out += [
+        if name not in clamp_only:
+            out.append(f"#define {name} {int(prm[idx])}  /* right shift: {what} */")
+    gain = [
         "",
         _array(
             "gpc_k",
@@ -163,6 +170,9 @@ def params_header(qz: Quantized) -> str:
             c["k"].frac,
             "gain row k, code per deg/s",
         ),
+    ]
+    out += [
+        *(gain if qq is None else []),
         "",
         _array("gpc_F", fs, fr, c["F"].frac, "free response on y(t)..y(t-na)", True),
     ]
@@ -179,8 +189,70 @@ def params_header(qz: Quantized) -> str:
                 True,
             ),
         ]
-    out += ["", "#endif", ""]
+    out += ["", *qp_params(qq), "#endif", ""]
     return "\n".join(out)
+
+
+QP_SHIFTS = (
+    ("GPC_QP_SH_EPS", Q.QP_SH_EPS, "eps s -> row error"),
+    ("GPC_QP_SH_KF", Q.QP_SH_KF, "Kf rc -> QZ"),
+    ("GPC_QP_SH_HI", Q.QP_SH_HI, "H^-1 v -> QZ"),
+    ("GPC_QP_SH_SZ", Q.QP_SH_SZ, "S z -> QR"),
+    ("GPC_QP_SH_SY", Q.QP_SH_SY, "S y -> QV"),
+    ("GPC_QP_SH_GSZ", Q.QP_SH_GSZ, "GS z -> QR"),
+    ("GPC_QP_SH_GSY", Q.QP_SH_GSY, "GS' y -> QV"),
+    ("GPC_QP_SH_SM", Q.QP_SH_SM, "S_y rate -> QR"),
+    ("GPC_QP_SH_STEP", Q.QP_SH_STEP, "step res -> QD"),
+    ("GPC_QP_SH_BETA", Q.QP_SH_BETA, "beta dy -> QD"),
+    ("GPC_QP_SH_PCT", Q.QP_SH_PCT, "pct step -> row error"),
+    ("GPC_QP_SH_ZU", Q.QP_SH_ZU, "left: QZ -> code format (a product by 2^n)"),
+    ("GPC_QP_SH_UZ", Q.QP_SH_UZ, "code format -> QZ"),
+    ("GPC_QP_SH_YE", Q.QP_SH_YE, "rate -> row error"),
+)
+
+
+def qp_params(qq: QuantizedQp | None) -> list[str]:
+    """The constrained step's part of ``gpc_params.h`` (``GPC_QP 0`` without one)."""
+    if qq is None:
+        return ["#define GPC_QP 0  /* the clamp step */", ""]
+    prm, q, f, fr = qq.prm, qq.design, qq.formats, qq.fracs
+    p, n = q.p, q.n_iter
+    out = [
+        "#define GPC_QP 1  /* the constrained step (GPAD) */",
+        f"/* formats: moves Q{f['QZ']}, multipliers Q{f['QD']}, A'y Q{f['QV']}, "
+        f"residuals Q{f['QR']} */",
+        f"#define GPC_QP_N {n}  /* iterations */",
+        f"#define GPC_QP_ENV {int(prm[Q.QP_ENV])}  /* 1: the envelope, overshoot side */",
+        f"#define GPC_QP_PCT {_i32(prm[Q.QP_PCT])}  /* {q.pct:.9g} in Q{fr['pct']}: envelope */",
+        f"#define GPC_QP_RLIM {_i32(prm[Q.QP_RLIM])}  /* {q.rate_limit_dps:.9g} deg/s in "
+        f"Q{f['QE']}: rate bound (0: none) */",
+        f"#define GPC_QP_STEP {_i32(prm[Q.QP_STEP])}  /* {qq.certificate['step']:.9g} in "
+        f"Q{fr['step']}: step size, at most 1/L = {q.step:.9g} */",
+        f"#define GPC_QP_UB_HARD {_i32(prm[Q.QP_UB_HARD])}  /* {q.ub_hard:.9g} in Q{f['QD']}: "
+        "hard rows' multiplier bound */",
+    ]
+    out += [f"#define {name} {int(prm[idx])}  /* shift: {what} */" for name, idx, what in QP_SHIFTS]
+    rows = lambda at, m: np.array([prm[at + i * P_MAX : at + i * P_MAX + p] for i in range(m)])
+    gs = q.G * q.s_y[:, None]
+    for name, at, real, frac, what in (
+        ("gpc_qp_sa", Q.QP_SA, q.s_du, fr["S"], "scale of the increment rows"),
+        ("gpc_qp_sc", Q.QP_SC, q.s_u, fr["S"], "scale of the code rows"),
+        ("gpc_qp_sm", Q.QP_SM, q.s_y, fr["S_y"], "scale of the rate rows"),
+        ("gpc_qp_eps", Q.QP_EPS, q.eps, fr["eps"], "correction weight of each row"),
+        ("gpc_qp_ub_soft", Q.QP_UB_SOFT, q.ub_soft, f["QD"], "rate rows' multiplier bound"),
+    ):
+        out += ["", _array(name, prm[at : at + p], real, frac, what)]
+    out += [
+        "",
+        _array("gpc_qp_beta", prm[Q.QP_BETA : Q.QP_BETA + n], q.beta, fr["beta"], "momentum"),
+    ]
+    for name, at, real, frac, what in (
+        ("gpc_qp_kf", Q.QP_KF, q.Kf, fr["Kf"], "unconstrained moves per row error"),
+        ("gpc_qp_hinv", Q.QP_HINV, q.Hinv, fr["Hinv"], "H^-1"),
+        ("gpc_qp_gs", Q.QP_GS, gs, fr["GS"], "scaled rate rows S_j g_(j-i)"),
+    ):
+        out += ["", _array(name, rows(at, p), real, frac, what, True)]
+    return [*out, ""]
 
 
 def template(name: str) -> str:
@@ -188,9 +260,23 @@ def template(name: str) -> str:
     return resources.files("host_tools.handoff").joinpath("templates", name).read_text()
 
 
-def ctrl_header(qz: Quantized) -> str:
+def ctrl_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:
     """``gpc_ctrl.h``: the API, from its template."""
+    qp_defines = qp_fields = ""
+    if qq is not None:
+        qp_defines = (
+            f"#define GPC_QP_ROWS {Q.GROUPS * qq.design.p}  /* the constrained problem's "
+            f"rows: 6 groups of p */\n"
+        )
+        qp_fields = (
+            "    int32_t qp_sp;     /* the set-point of the previous period: rate */\n"
+            "    int32_t qp_step;   /* set-point minus rate at its last change: rate */\n"
+            f"    int32_t qp_y[GPC_QP_ROWS];  /* multipliers of the scaled rows: "
+            f"Q{qq.formats['QD']} */\n"
+        )
     return string.Template(template("gpc_ctrl.h")).substitute(
+        qp_defines=qp_defines,
+        qp_fields=qp_fields,
         rate_q=qz.qy,
         code_q=qz.qu,
         n_ops=len(OPS),
@@ -204,8 +290,9 @@ STATIC_FILES = ("gpc_ctrl.c", "gpc_digest.h", "gpc_test_driver.c", "Makefile")
 """Bundle files that are the templates as they are (the design is in the headers)."""
 
 
-def generate(qz: Quantized) -> dict[str, str]:
-    """The C sources of the handoff bundle, by file name (vectors and README apart)."""
-    files = {"gpc_params.h": params_header(qz), "gpc_ctrl.h": ctrl_header(qz)}
+def generate(qz: Quantized, qq: QuantizedQp | None = None) -> dict[str, str]:
+    """The C sources of the handoff bundle, by file name (vectors and README apart);
+    ``qq``: the constrained step's quantisation, for a ``constraints = "qp"`` design."""
+    files = {"gpc_params.h": params_header(qz, qq), "gpc_ctrl.h": ctrl_header(qz, qq)}
     files.update({name: template(name) for name in STATIC_FILES})
     return files

@@ -19,13 +19,17 @@ from host_tools.design.dsp_cost import (  # noqa: F401  (re-exported)
     CostModel,
 )
 from host_tools.design.quantize import Quantized
+from host_tools.design.quantize_qp import QuantizedQp
 from host_tools.handoff import cbuild
 
 
-def count_ops(qz: Quantized, meas: np.ndarray, ref: np.ndarray) -> dict[str, float]:
-    """Operation counts per call of the instrumented generated C over the inputs;
-    raises if any call's counts differ from the first's (no data-dependent path)."""
-    cs = cbuild.build(qz, extra=("-DGPC_COUNT_OPS",))
+def count_ops(
+    qz: Quantized, meas: np.ndarray, ref: np.ndarray, qq: QuantizedQp | None = None
+) -> dict[str, float]:
+    """Operation counts per call of the instrumented generated C (constrained: ``qq``)
+    over the inputs; raises if any call's counts differ from the first's (no
+    data-dependent path)."""
+    cs = cbuild.build(qz, extra=("-DGPC_COUNT_OPS",), qq=qq)
     cst = cs.new_state()
     per_call = None
     for i in range(min(meas.size, 200)):
@@ -41,11 +45,15 @@ def count_ops(qz: Quantized, meas: np.ndarray, ref: np.ndarray) -> dict[str, flo
 
 
 def budget(
-    qz: Quantized, meas: np.ndarray, ref: np.ndarray, model: CostModel | None = None
+    qz: Quantized,
+    meas: np.ndarray,
+    ref: np.ndarray,
+    model: CostModel | None = None,
+    qq: QuantizedQp | None = None,
 ) -> dict:
     """Cycles, microseconds and share of the 1 ms budget of one ISR running the step."""
     model = model or CostModel()
-    counts = count_ops(qz, meas, ref)
+    counts = count_ops(qz, meas, ref, qq)
     step = model.step_cycles(counts)
     total = step + model.isr_cycles()
     return {

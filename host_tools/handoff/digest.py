@@ -2,7 +2,8 @@
 
 FNV-1a (offset basis 2166136261, prime 16777619, arithmetic mod 2^32) over the state's
 words in the order of ``gpc_state_t``'s fields (``yh[]``, ``duh[]``, ``u``, ``e_int``,
-``err``, ``pred``, ``corr``, ``sat_count``, ``ovf_count``), each word as four bytes, least
+``err``, ``pred``, ``corr``, ``sat_count``, ``ovf_count``; with the constrained step then
+``qp_sp``, ``qp_step``, ``qp_y[]``), each word as four bytes, least
 significant first. It is defined on the values, not the memory, so it is the same on a
 16-bit-int AVR, a Cortex-M4 and the host. ``templates/gpc_digest.h`` is the C of it.
 
@@ -32,10 +33,11 @@ def digest_words(words: np.ndarray) -> np.ndarray:
     return h.astype(np.int64)
 
 
-def state_words(states: np.ndarray, na1: int, nb: int) -> np.ndarray:
-    """Firmware-layout states (rows of ``ST_SIZE``) as ``gpc_state_t``'s words (the unused
-    increment word when ``nb = 0`` is 0, as ``gpc_init`` leaves it)."""
-    m = state_map(na1, nb)
+def state_words(states: np.ndarray, na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
+    """Firmware-layout states (rows of ``ST_SIZE``, then ``QS_SIZE`` with the constrained
+    step) as ``gpc_state_t``'s words (the unused increment word when ``nb = 0`` is 0, as
+    ``gpc_init`` leaves it)."""
+    m = state_map(na1, nb, qp_p)
     out = np.zeros((states.shape[0], m.size), dtype=np.int64)
     for word, idx in enumerate(m):
         if idx >= 0:
@@ -43,6 +45,6 @@ def state_words(states: np.ndarray, na1: int, nb: int) -> np.ndarray:
     return out
 
 
-def state_digests(states: np.ndarray, prm: np.ndarray) -> np.ndarray:
+def state_digests(states: np.ndarray, prm: np.ndarray, qp_p: int = 0) -> np.ndarray:
     """The digest of each firmware state row for the design ``prm``."""
-    return digest_words(state_words(states, int(prm[L.PRM_NA1]), int(prm[L.PRM_NB])))
+    return digest_words(state_words(states, int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]), qp_p))

@@ -17,12 +17,14 @@ from emulator.hardware import run as run_hw
 from emulator.ideal_loop import IdealTraces, run_ideal
 from emulator.ideal_plant import zoh_matrices
 from firmware import layout as L
-from firmware.gpc_step import gpc_step, step_body
+from firmware import qp_layout as Q
+from firmware.gpc_step import gpc_qp_step, gpc_step, step_body
 from host_tools import build
 from host_tools.config import Config
 from host_tools.design.model import plant_tf
 from host_tools.design.quantize import Quantized
-from host_tools.handoff.cbuild import CStep, c_state_as_layout
+from host_tools.design.quantize_qp import QuantizedQp
+from host_tools.handoff.cbuild import CStep, c_state_as_layout, state_map
 
 
 def _mismatches() -> np.ndarray:
@@ -88,14 +90,46 @@ def run_with_states(qst, qprm, meas, ref, code, states):
         states[i, :] = qst
 
 
-def open_loop(cs: CStep, qz: Quantized, meas: np.ndarray, ref: np.ndarray) -> tuple[int, int]:
+@njit(cache=True, nogil=True)
+def run_qp_with_states(qst, qprm, qs, qp, meas, ref, code, states):
+    """The constrained Numba step over arrays, keeping the state and the problem state
+    after every call, side by side (``ST_SIZE`` words, then ``QS_SIZE``)."""
+    for i in range(meas.size):
+        code[i] = gpc_qp_step(qst, qprm, qs, qp, meas[i], ref[i])
+        states[i, : L.ST_SIZE] = qst
+        states[i, L.ST_SIZE :] = qs
+
+
+def numba_states(
+    qz: Quantized, qq: QuantizedQp | None, meas: np.ndarray, ref: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The Numba step (constrained with ``qq``) from reset over the input words:
+    ``(codes, the state after every call)`` (with ``qq``, the problem state beside it)."""
+    code = np.zeros(meas.size, np.int32)
+    st = np.zeros(L.ST_SIZE, dtype=np.int32)
+    if qq is None:
+        states = np.zeros((meas.size, L.ST_SIZE), np.int32)
+        run_with_states(st, qz.prm, meas, ref, code, states)
+    else:
+        states = np.zeros((meas.size, L.ST_SIZE + Q.QS_SIZE), np.int32)
+        qs = np.zeros(Q.QS_SIZE, dtype=np.int32)
+        run_qp_with_states(st, qz.prm, qs, qq.prm, meas, ref, code, states)
+    return code, states
+
+
+def open_loop(
+    cs: CStep, qz: Quantized, meas: np.ndarray, ref: np.ndarray, qq: QuantizedQp | None = None
+) -> tuple[int, int]:
     """Both steps over the same input words from reset; ``(first mismatching call,
     mismatches)``: calls whose code or prediction differ, plus one if the final states do."""
     cst = cs.new_state()
     code_c, pred_c = cs.run(cst, meas, ref)
-    qst = np.zeros(L.ST_SIZE, dtype=np.int32)
-    code_n, pred_n = np.zeros(meas.size, np.int32), np.zeros(meas.size, np.int32)
-    numba_run(qst, qz.prm, meas, ref, code_n, pred_n)
+    code_n, states = numba_states(qz, qq, meas, ref)
+    pred_n = states[:, L.ST_PRED] if meas.size else np.zeros(0, np.int32)
     diff = np.nonzero((code_c != code_n) | (pred_c != pred_n))[0]
-    bad = int(diff.size) + int(np.any(c_state_as_layout(cst, cs.na1, cs.nb) != qst))
+    words = state_map(cs.na1, cs.nb, cs.qp_p)
+    words = words[words >= 0]  # the state's words (the problem's scratch is not state)
+    final = c_state_as_layout(cst, cs.na1, cs.nb, cs.qp_p)[words]
+    last = states[-1][words] if meas.size else np.zeros_like(final)
+    bad = int(diff.size) + int(np.any(final != last))
     return (int(diff[0]) if diff.size else -1), bad

@@ -1,15 +1,23 @@
-"""``gpcemu sil``: the generated C of every preset in the closed loop of every scenario,
-on the emulated hardware and on the ideal plant, and on inputs at the range limits,
-against the Numba firmware; tolerance 0."""
+"""``gpcemu sil``: the generated C of every preset (and of the constrained step) in the
+closed loop of every scenario, on the emulated hardware and on the ideal plant, and on
+inputs at the range limits, against the Numba firmware; tolerance 0."""
 
 from __future__ import annotations
 
 from host_tools.config import resolve
 from host_tools.design.quantize import quantize
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.handoff import cbuild, sil
 from host_tools.handoff.bundle import limit_inputs
 
-PRESETS = ("conventional", "eps1.7", "proposed")
+DESIGNS = {
+    "conventional": ("conventional", []),
+    "eps1.7": ("eps1.7", []),
+    "proposed": ("proposed", []),
+    "proposed-qp": ("proposed", ["controller.constraints=qp", "controller.envelope=step"]),
+}
+"""The designs checked: every preset, and the constrained step with its envelope."""
+PRESETS = tuple(DESIGNS)
 SCENARIOS = ("step", "square", "rocking")
 PLANTS = ("emulated", "ideal")
 
@@ -20,13 +28,17 @@ def run_sil(steps: int) -> dict:
     per_loop = max(10, int(0.9 * steps) // n_loops)
     left = max(10 * len(PRESETS), steps - per_loop * n_loops)
     parts = []
-    for k, preset in enumerate(PRESETS):
-        qz = quantize(resolve(preset))
-        cs = cbuild.build(qz)
+    for k, name in enumerate(PRESETS):
+        preset, sets = DESIGNS[name]
+        base = resolve(preset, overrides=sets)
+        qz = quantize(base)
+        qq = quantize_qp(base, qz) if base.controller.constraints == "qp" else None
+        cs = cbuild.build(qz, qq=qq)
         for plant in PLANTS:
             for scenario in SCENARIOS:
                 cfg = resolve(
                     preset,
+                    overrides=sets,
                     flags={
                         "scenario.name": scenario,
                         "sim.plant": plant,
@@ -38,7 +50,7 @@ def run_sil(steps: int) -> dict:
                 first, bad, codes = loop(cs, cfg)
                 parts.append(
                     {
-                        "preset": preset,
+                        "preset": name,
                         "what": f"{scenario}/{plant}",
                         "steps": int(codes.size),
                         "mismatches": bad,
@@ -47,10 +59,10 @@ def run_sil(steps: int) -> dict:
                 )
         n_lim = left // len(PRESETS) + (left % len(PRESETS) if k == len(PRESETS) - 1 else 0)
         meas, ref = limit_inputs(n_lim, qz, seed=100 + k)
-        first, bad = sil.open_loop(cs, qz, meas, ref)
+        first, bad = sil.open_loop(cs, qz, meas, ref, qq)
         parts.append(
             {
-                "preset": preset,
+                "preset": name,
                 "what": "limits",
                 "steps": int(meas.size),
                 "mismatches": bad,

@@ -30,6 +30,7 @@ import numpy as np
 
 from host_tools.config import resolve
 from host_tools.design.quantize import quantize
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.errors import ToolError
 from host_tools.handoff import misra
 from host_tools.handoff.bundle import write_bundle
@@ -39,6 +40,10 @@ from host_tools.handoff.prove import prove
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion"]
 AVR_TOOLS = ("avr-gcc", "simavr")
 ARM_TOOLS = ("arm-none-eabi-gcc", "qemu-system-arm")
+NO_LIBRARY_CALLS = ["-fno-tree-loop-distribute-patterns"]
+"""GCC turns a loop that only zeroes an array (``gpc_init``'s of the constrained step's
+multipliers) into a call of ``memset`` unless told not to; the step's own code calls
+nothing, and the targets are built so that the object shows it."""
 AVR_MCU_HEADER_DIR = "/usr/include/simavr/avr"  # avr_mcu_section.h (Debian libsimavr-dev)
 VECTORS_PER_CHUNK = 2000  # 32000 bytes: under AVR's object size limit
 
@@ -137,7 +142,7 @@ def run_avr(bundle: str | Path, work: str | Path | None = None, vectors: str | N
     (w / "vectors_avr.c").write_text(c)
     for name in ("harness.c", "avr_console.h"):
         shutil.copy(_files("avr") / name, w / name)
-    mcu = ["-mmcu=atmega2560", "-DF_CPU=16000000UL", "-Os"]
+    mcu = ["-mmcu=atmega2560", "-DF_CPU=16000000UL", "-Os", *NO_LIBRARY_CALLS]
     inc = [f"-I{b.resolve()}", f"-I{AVR_MCU_HEADER_DIR}"]
     for src, std in (
         (b.resolve() / "gpc_ctrl.c", "-std=c99"),
@@ -189,7 +194,7 @@ def run_cortex_m4(
     )
     for name in ("startup.c", "mps2.ld"):
         shutil.copy(_files("cortex_m4") / name, w / name)
-    cpu = ["-mcpu=cortex-m4", "-mthumb", "-O2"]
+    cpu = ["-mcpu=cortex-m4", "-mthumb", "-O2", *NO_LIBRARY_CALLS]
     _run(
         [
             "arm-none-eabi-gcc",
@@ -262,8 +267,10 @@ BUNDLES = {
     "proposed": ("proposed", []),
     "proposed-p1": ("proposed", ["controller.p=1"]),
     "proposed-p16": ("proposed", ["controller.p=16"]),
+    "proposed-qp": ("proposed", ["controller.constraints=qp", "controller.envelope=step"]),
 }
-"""The bundles ``make targets`` runs: every preset, and horizons 1 and 16."""
+"""The bundles ``make targets`` runs: every preset, horizons 1 and 16, and the
+constrained step with the envelope."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -299,7 +306,9 @@ def main(argv: list[str] | None = None) -> int:
                 )
                 if cyc:
                     z = np.zeros(4, np.int32)
-                    chk = avr_cycle_check(d, count_ops(quantize(cfg), z, z), cyc)
+                    qz = quantize(cfg)
+                    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
+                    chk = avr_cycle_check(d, count_ops(qz, z, z, qq), cyc)
                     print(
                         f"{'avr cycle model':<22} {name:<14} predicted "
                         f"{chk['predicted']:.0f}, measured {chk['measured_mean']:.0f} "

@@ -17,7 +17,7 @@ from host_tools.config import resolve
 from host_tools.design import model
 from host_tools.design.qp import certificate, design_qp, feasible_plan, pack_qp, posterior
 from host_tools.design.quantize_qp import quantize_qp
-from tests.slow_qp import Problem, exact, fista
+from tests.slow_qp import Problem, exact, fista, rhs
 
 
 def cfg_for(p: int, envelope: str = "step", **flags):
@@ -73,21 +73,22 @@ def test_the_dual_iteration_converges_to_the_exact_optimum(p):
 def test_the_exact_solution_meets_the_kkt_conditions(p):
     cfg = cfg_for(p)
     q = design_qp(cfg)
-    from tests.slow_qp import rhs
-
     for pb in problems(cfg, 8, seed=10 + p):
-        z, _, y = exact(q, pb)  # y: multipliers of the scaled rows
-        b, ub = rhs(q, pb)
+        z, _, y = exact(q, pb)  # y: signed multipliers of the scaled rows
+        up, dn, ubh, ubl, _, _ = rhs(q, pb)
         zu = q.Kf @ pb.rc
-        res = q.A @ z - b
-        hard = slice(0, 4 * p)
+        az = q.A @ z
+        hard = slice(0, 2 * p)
         scale = float(np.abs(q.H @ zu).max()) + 1e-12
-        assert np.all(res[hard] <= 1e-6 * (1 + np.abs(b[hard])))  # feasible
-        assert np.all(y >= -1e-9 * scale) and np.all(y <= ub * (1 + 1e-5) + 1e-9)
+        tol = 1e-6 * (1 + np.abs(up[hard]) + np.abs(dn[hard]))
+        assert np.all(az[hard] <= up[hard] + tol) and np.all(az[hard] >= dn[hard] - tol)
+        assert np.all(y <= ubh * (1 + 1e-5) + 1e-9) and np.all(y >= -ubl * (1 + 1e-5) - 1e-9)
         station = q.H @ z - q.H @ zu + (q.A * q.scale[:, None]).T @ y
         assert np.abs(station).max() <= 1e-6 * scale
-        slack = np.abs(y[hard] * res[hard] * q.scale[hard])  # complementarity
-        assert slack.max() <= 1e-6 * (1 + scale * float(np.abs(z).max()))
+        # complementarity: a multiplier acts only where its bound is reached
+        gap_up = np.abs(np.maximum(y[hard], 0) * (up[hard] - az[hard]) * q.scale[hard])
+        gap_dn = np.abs(np.minimum(y[hard], 0) * (az[hard] - dn[hard]) * q.scale[hard])
+        assert max(gap_up.max(), gap_dn.max()) <= 1e-6 * (1 + scale * float(np.abs(z).max()))
 
 
 def _qs_float(q, pb: Problem, y_last):
@@ -144,6 +145,9 @@ def _solve_fixed(qq, pb: Problem):
     return du / 2.0 ** f["QU"], int(ovf), qq.to_float(qs)
 
 
+_ROWS = {"th": Q.QS_TH, "tl": Q.QS_TL, "ubh": Q.QS_UBH, "ubl": Q.QS_UBL}
+
+
 @pytest.mark.parametrize("p", [1, 6])
 def test_the_a_posteriori_certificate_bounds_the_true_error(p):
     """For the fixed-point and the float64 results: the duality gap bounds the plan's
@@ -158,12 +162,26 @@ def test_the_a_posteriori_certificate_bounds_the_true_error(p):
         _, y_f, qs = _solve_float(q, pb, np.zeros(Q.GROUPS * p))
         float_words = {
             "zu": qs[Q.QS_ZU : Q.QS_ZU + p],
-            "b": qs[Q.QS_B : Q.QS_B + Q.ROWS_MAX].reshape(Q.GROUPS, P_MAX)[:, :p],
-            "ub": qs[Q.QS_UB : Q.QS_UB + Q.ROWS_MAX].reshape(Q.GROUPS, P_MAX)[:, :p],
+            **{
+                k: qs[at : at + Q.ROWS_MAX].reshape(Q.GROUPS, P_MAX)[:, :p]
+                for k, at in _ROWS.items()
+            },
             "y": y_f,
         }
-        for w in (words, float_words):
-            post = posterior(q, w["zu"], w["b"], w["ub"], w["y"], pb.u_prev, pb.du_max, pb.u_max)
+        for w, step in ((words, qq.step), (float_words, q.step)):
+            post = posterior(
+                q,
+                w["zu"],
+                w["th"],
+                w["tl"],
+                w["ubh"],
+                w["ubl"],
+                w["y"],
+                pb.u_prev,
+                pb.du_max,
+                pb.u_max,
+                step,
+            )
             plan = feasible_plan(
                 w["zu"] - q.Hinv @ ((q.A * q.scale[:, None]).T @ np.ravel(w["y"])),
                 pb.u_prev,

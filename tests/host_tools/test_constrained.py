@@ -46,9 +46,11 @@ def test_no_code_or_increment_leaves_its_bound(controller, envelope):
 
 @pytest.mark.parametrize("envelope", ["none", "step"])
 def test_the_fixed_point_follows_its_float64_twin(envelope):
-    _, fx = run("fixed", envelope, 3.0)
+    """Their iterates differ by the fixed point's rounding, which the unfinished solve
+    carries into the move: within 0.1 % of the code range, and the same overshoot."""
+    cfg, fx = run("fixed", envelope, 3.0)
     _, fl = run("float", envelope, 3.0)
-    assert np.abs(fx.code - fl.code).max() <= 2
+    assert np.abs(fx.code - fl.code).max() <= 1e-3 * model.limits(cfg)[0]
     assert fx.metrics["overshoot_pct"] == pytest.approx(fl.metrics["overshoot_pct"], abs=0.05)
 
 

@@ -76,7 +76,226 @@ void gpc_init(gpc_state_t *s)
     s->corr = 0;
     s->sat_count = 0;
     s->ovf_count = 0;
+#if GPC_QP
+    s->qp_sp = 0;
+    s->qp_step = 0;
+    for (i = 0; i < GPC_QP_ROWS; ++i) {
+        s->qp_y[i] = 0;
+    }
+#endif
 }
+
+#if GPC_QP
+/* The constrained step's solver (firmware/qp_solve.py, operation for operation): the
+ * accelerated dual gradient projection on the signed multipliers of the scaled rows
+ * l <= a z <= u, row r of group g at [g * GPC_P + r]; groups: the increments, the codes,
+ * the predicted rates. Formats: row errors, the free response and rate bounds in the
+ * row-error format, moves in QZ, multipliers and step-scaled bounds in QD, A'y in QV,
+ * scaled rows in QR (gpc_params.h). */
+static int32_t gpc_qp_ubh[GPC_QP_ROWS];  /* this period's multiplier bounds, upward */
+static int32_t gpc_qp_ubl[GPC_QP_ROWS];  /* and downward (magnitudes) */
+static int32_t gpc_qp_th[GPC_QP_ROWS];   /* step * upper bound of each scaled row */
+static int32_t gpc_qp_tl[GPC_QP_ROWS];   /* step * lower bound */
+static int32_t gpc_qp_rc[GPC_P];         /* corrected row errors */
+static int32_t gpc_qp_fc[GPC_P];         /* corrected free response */
+static int32_t gpc_qp_zu[GPC_P];         /* unconstrained moves */
+static int32_t gpc_qp_z[GPC_P];          /* moves at the extrapolated point */
+
+/* step * round(S x >> sh) in QD, both narrowed: a scaled bound made a threshold */
+static int32_t gpc_qp_threshold(int64_t scale, int64_t x, int32_t sh, uint32_t *ovf)
+{
+    int32_t b = gpc_narrow(gpc_rshift_round(gpc_mul(scale, x), sh), ovf);
+    return gpc_narrow(gpc_rshift_round(gpc_mul(GPC_QP_STEP, b), GPC_QP_SH_STEP), ovf);
+}
+
+/* each row's multiplier bounds and step-scaled bounds for this period */
+static void gpc_qp_bounds(const gpc_state_t *s, int64_t u_prev, int64_t sp, uint32_t *ovf)
+{
+    int32_t i;
+    int32_t r;
+    int64_t step = s->qp_step;
+    bool env = (GPC_QP_ENV != 0);
+    int64_t rlim = GPC_QP_RLIM;
+    int64_t sp_e = gpc_rshift_round(sp, GPC_QP_SH_YE);
+    int64_t edge = sp_e + gpc_rshift_round(gpc_mul(GPC_QP_PCT, step), GPC_QP_SH_PCT);
+    bool hi_on = (env && (step > 0)) || (rlim > 0);
+    bool lo_on = (env && (step < 0)) || (rlim > 0);
+    int64_t hi = (env && (step > 0)) ? edge : rlim;
+    int64_t lo = (env && (step < 0)) ? edge : -rlim;
+    int64_t du_z;
+    int64_t up_z;
+    int64_t dn_z;
+    int32_t th;
+    int32_t tl;
+    if (rlim > 0) {
+        hi = (hi < rlim) ? hi : rlim;
+        lo = (lo > -rlim) ? lo : -rlim;
+    }
+    hi = gpc_narrow(hi, ovf);
+    lo = gpc_narrow(lo, ovf);
+    du_z = gpc_rshift_round(GPC_DU_MAX, GPC_QP_SH_UZ);
+    up_z = gpc_rshift_round(GPC_U_MAX - u_prev, GPC_QP_SH_UZ);
+    dn_z = gpc_rshift_round(-(int64_t)GPC_U_MAX - u_prev, GPC_QP_SH_UZ);
+    for (i = 0; i < GPC_P; ++i) {
+        GPC_COUNT(GPC_OP_branch);
+        gpc_qp_th[i] = gpc_qp_threshold(gpc_qp_sa[i], du_z, GPC_QP_SH_SZ, ovf);
+        gpc_qp_tl[i] = gpc_qp_threshold(gpc_qp_sa[i], -du_z, GPC_QP_SH_SZ, ovf);
+        r = GPC_P + i;
+        gpc_qp_th[r] = gpc_qp_threshold(gpc_qp_sc[i], up_z, GPC_QP_SH_SZ, ovf);
+        gpc_qp_tl[r] = gpc_qp_threshold(gpc_qp_sc[i], dn_z, GPC_QP_SH_SZ, ovf);
+        r = (2 * GPC_P) + i;
+        /* a side that is off: S 0, then the other side's threshold (the same operations
+         * either way) */
+        th = gpc_qp_threshold(gpc_qp_sm[i], hi_on ? (hi - gpc_qp_fc[i]) : 0, GPC_QP_SH_SM, ovf);
+        tl = gpc_qp_threshold(gpc_qp_sm[i], lo_on ? (lo - gpc_qp_fc[i]) : 0, GPC_QP_SH_SM, ovf);
+        gpc_qp_th[r] = hi_on ? th : tl;
+        gpc_qp_tl[r] = lo_on ? tl : th;
+        gpc_qp_ubh[i] = GPC_QP_UB_HARD;
+        gpc_qp_ubl[i] = GPC_QP_UB_HARD;
+        gpc_qp_ubh[GPC_P + i] = GPC_QP_UB_HARD;
+        gpc_qp_ubl[GPC_P + i] = GPC_QP_UB_HARD;
+        gpc_qp_ubh[r] = hi_on ? gpc_qp_ub_soft[i] : 0;
+        gpc_qp_ubl[r] = lo_on ? gpc_qp_ub_soft[i] : 0;
+        GPC_COUNT(GPC_OP_store);
+        GPC_COUNT(GPC_OP_store);
+        GPC_COUNT(GPC_OP_store);
+        GPC_COUNT(GPC_OP_store);
+        GPC_COUNT(GPC_OP_store);
+        GPC_COUNT(GPC_OP_store);
+    }
+}
+
+/* z = z_u - H^-1 A' y for the multipliers at, into gpc_qp_z (the first rows moves) */
+static void gpc_qp_moves(const int32_t at[GPC_QP_ROWS], int32_t rows, uint32_t *ovf)
+{
+    int32_t i;
+    int32_t j;
+    int64_t tail = 0;
+    int64_t acc_s;
+    int64_t acc_g;
+    int64_t acc;
+    int32_t v[GPC_P];  /* A' y */
+    for (i = GPC_P - 1; i >= 0; --i) {
+        GPC_COUNT(GPC_OP_branch);
+        tail = gpc_mac(tail, gpc_qp_sc[i], at[GPC_P + i]);
+        acc_s = gpc_mac(tail, gpc_qp_sa[i], at[i]);
+        acc_g = 0;
+        for (j = i; j < GPC_P; ++j) {
+            GPC_COUNT(GPC_OP_branch);
+            acc_g = gpc_mac(acc_g, gpc_qp_gs[j][i], at[(2 * GPC_P) + j]);
+        }
+        GPC_COUNT(GPC_OP_add);
+        GPC_COUNT(GPC_OP_store);
+        v[i] = gpc_narrow(gpc_rshift_round(acc_s, GPC_QP_SH_SY)
+                          + gpc_rshift_round(acc_g, GPC_QP_SH_GSY), ovf);
+    }
+    for (i = 0; i < rows; ++i) {
+        GPC_COUNT(GPC_OP_branch);
+        acc = 0;
+        for (j = 0; j < GPC_P; ++j) {
+            GPC_COUNT(GPC_OP_branch);
+            acc = gpc_mac(acc, gpc_qp_hinv[i][j], v[j]);
+        }
+        GPC_COUNT(GPC_OP_add);
+        GPC_COUNT(GPC_OP_store);
+        gpc_qp_z[i] = gpc_narrow((int64_t)gpc_qp_zu[i] - gpc_rshift_round(acc, GPC_QP_SH_HI),
+                                 ovf);
+    }
+}
+
+/* one row's proximal ascent step: v = w + step a, y = clip(v - clip(v, tl, th), box) */
+static int32_t gpc_qp_prox(int32_t w, int64_t a, int32_t r, uint32_t *ovf)
+{
+    int32_t ar = gpc_narrow(a, ovf);
+    int64_t v;
+    GPC_COUNT(GPC_OP_add);
+    v = gpc_narrow((int64_t)w + gpc_rshift_round(gpc_mul(GPC_QP_STEP, ar), GPC_QP_SH_STEP),
+                   ovf);
+    GPC_COUNT(GPC_OP_add);
+    v = v - gpc_clamp(v, gpc_qp_tl[r], gpc_qp_th[r]);
+    return (int32_t)gpc_clamp(v, -(int64_t)gpc_qp_ubl[r], gpc_qp_ubh[r]);
+}
+
+/* the first move of the constrained problem after GPC_QP_N iterations, code format */
+static int64_t gpc_qp_first_move(gpc_state_t *s, int64_t u_prev, int64_t sp, uint32_t *ovf)
+{
+    int32_t i;
+    int32_t j;
+    int32_t k;
+    int32_t r;
+    int64_t acc;
+    int64_t cum;
+    int64_t z;
+    int64_t y;
+    int32_t yp[GPC_QP_ROWS];  /* the previous iterate */
+    int32_t w[GPC_QP_ROWS];   /* the extrapolated point */
+    for (i = 0; i < GPC_P; ++i) {
+        GPC_COUNT(GPC_OP_branch);
+        acc = 0;
+        for (j = 0; j < GPC_P; ++j) {
+            GPC_COUNT(GPC_OP_branch);
+            acc = gpc_mac(acc, gpc_qp_kf[i][j], gpc_qp_rc[j]);
+        }
+        GPC_COUNT(GPC_OP_store);
+        gpc_qp_zu[i] = gpc_narrow(gpc_rshift_round(acc, GPC_QP_SH_KF), ovf);
+    }
+    gpc_qp_bounds(s, u_prev, sp, ovf);
+    for (k = 0; k < 3; ++k) {  /* warm start: the last plan's multipliers, one move on */
+        for (i = 0; i < GPC_P; ++i) {
+            GPC_COUNT(GPC_OP_branch);
+            r = (k * GPC_P) + i;
+            y = (i < (GPC_P - 1)) ? s->qp_y[r + 1] : 0;
+            GPC_COUNT(GPC_OP_store);
+            GPC_COUNT(GPC_OP_store);
+            GPC_COUNT(GPC_OP_store);
+            s->qp_y[r] = (int32_t)y;
+            yp[r] = (int32_t)y;
+            w[r] = (int32_t)y;
+        }
+    }
+    for (k = 0; k < GPC_QP_N; ++k) {
+        GPC_COUNT(GPC_OP_branch);
+        gpc_qp_moves(w, GPC_P, ovf);
+        cum = 0;
+        for (i = 0; i < GPC_P; ++i) {
+            GPC_COUNT(GPC_OP_branch);
+            z = gpc_qp_z[i];
+            GPC_COUNT(GPC_OP_add);
+            cum = gpc_narrow(cum + z, ovf);
+            acc = 0;
+            for (j = 0; j <= i; ++j) {
+                GPC_COUNT(GPC_OP_branch);
+                acc = gpc_mac(acc, gpc_qp_gs[i][j], gpc_qp_z[j]);
+            }
+            GPC_COUNT(GPC_OP_store);
+            GPC_COUNT(GPC_OP_store);
+            GPC_COUNT(GPC_OP_store);
+            yp[i] = s->qp_y[i];
+            s->qp_y[i] = gpc_qp_prox(w[i], gpc_rshift_round(gpc_mul(gpc_qp_sa[i], z),
+                                                            GPC_QP_SH_SZ), i, ovf);
+            r = GPC_P + i;
+            yp[r] = s->qp_y[r];
+            s->qp_y[r] = gpc_qp_prox(w[r], gpc_rshift_round(gpc_mul(gpc_qp_sc[i], cum),
+                                                            GPC_QP_SH_SZ), r, ovf);
+            r = (2 * GPC_P) + i;
+            yp[r] = s->qp_y[r];
+            s->qp_y[r] = gpc_qp_prox(w[r], gpc_rshift_round(acc, GPC_QP_SH_GSZ), r, ovf);
+        }
+        for (r = 0; r < GPC_QP_ROWS; ++r) {
+            GPC_COUNT(GPC_OP_branch);
+            y = s->qp_y[r];
+            GPC_COUNT(GPC_OP_add);
+            GPC_COUNT(GPC_OP_add);
+            GPC_COUNT(GPC_OP_store);
+            w[r] = gpc_narrow(
+                y + gpc_rshift_round(gpc_mul(gpc_qp_beta[k], y - yp[r]), GPC_QP_SH_BETA),
+                ovf);
+        }
+    }
+    gpc_qp_moves(s->qp_y, 1, ovf);
+    return gpc_mul(gpc_qp_z[0], INT64_C(1) << GPC_QP_SH_ZU);
+}
+#endif
 
 int32_t gpc_step(gpc_state_t *s, int32_t rate_meas, int32_t rate_ref)
 {
@@ -88,12 +307,14 @@ int32_t gpc_step(gpc_state_t *s, int32_t rate_meas, int32_t rate_ref)
     int64_t e;
     int64_t big_e;
     int64_t corr;
+#if !GPC_QP
     int64_t acc;
+    int64_t err;
+#endif
     int64_t w;
     int64_t free1;
     int64_t acc_f;
     int64_t f;
-    int64_t err;
     int64_t du;
     int64_t u;
     int64_t u_prev;
@@ -125,7 +346,23 @@ int32_t gpc_step(gpc_state_t *s, int32_t rate_meas, int32_t rate_ref)
 #endif
     GPC_COUNT(GPC_OP_store);
     s->corr = (int32_t)corr;
+#if GPC_QP
+    {
+        uint32_t ovf_step = 0;
+        int32_t step;
+        GPC_COUNT(GPC_OP_add);
+        step = gpc_narrow(sp - y, &ovf_step);  /* computed every call: a constant time */
+        GPC_COUNT(GPC_OP_branch);
+        if (sp != s->qp_sp) {  /* a new set-point: the envelope follows this step */
+            s->qp_step = step;
+            s->qp_sp = (int32_t)sp;
+            ovf += ovf_step;
+        }
+    }
+#endif
+#if !GPC_QP
     acc = 0;
+#endif
     w = y;
     free1 = 0;
     for (j = 0; j < GPC_P; ++j) {
@@ -154,12 +391,28 @@ int32_t gpc_step(gpc_state_t *s, int32_t rate_meas, int32_t rate_ref)
         }
         GPC_COUNT(GPC_OP_branch);
         w = gpc_rshift_round(gpc_mac(gpc_mul(GPC_ALPHA, w), GPC_OMA, sp), GPC_SH_ALPHA);
+#if GPC_QP
+        {
+            int64_t c = gpc_rshift_round(gpc_mul(gpc_qp_eps[j], corr), GPC_QP_SH_EPS);
+            GPC_COUNT(GPC_OP_add);
+            GPC_COUNT(GPC_OP_add);
+            GPC_COUNT(GPC_OP_add);
+            GPC_COUNT(GPC_OP_store);
+            GPC_COUNT(GPC_OP_store);
+            gpc_qp_rc[j] = gpc_narrow(gpc_rshift_round(w - f, GPC_SH_ERR) - c, &ovf);
+            gpc_qp_fc[j] = gpc_narrow(gpc_rshift_round(f, GPC_SH_ERR) + c, &ovf);
+        }
+    }
+    GPC_COUNT(GPC_OP_load);
+    du = gpc_qp_first_move(s, s->u, sp, &ovf);
+#else
         GPC_COUNT(GPC_OP_add);
         err = gpc_narrow(gpc_rshift_round(w - f, GPC_SH_ERR), &ovf);
         acc = gpc_mac(acc, gpc_k[j], err);
     }
     GPC_COUNT(GPC_OP_add);
     du = gpc_rshift_round(acc, GPC_SH_K) - gpc_rshift_round(gpc_mul(GPC_KC, corr), GPC_SH_KC);
+#endif
     GPC_COUNT(GPC_OP_load);
     u_prev = s->u;
     clamped = (du > GPC_DU_MAX) || (du < -(int64_t)GPC_DU_MAX);

@@ -10,7 +10,7 @@
 #define GPC_OP_N ${n_ops}
 #define GPC_NA1_WORDS ${na1}   /* words of the measured-rate history */
 #define GPC_NB_WORDS ${nb_words}    /* words of the increment history (at least one) */
-
+${qp_defines}
 typedef struct {
     int32_t yh[GPC_NA1_WORDS];     /* y(t), y(t-1), ...: rate */
     int32_t duh[GPC_NB_WORDS];    /* du(t-1), du(t-2), ...: code format */
@@ -21,7 +21,7 @@ typedef struct {
     int32_t corr;      /* correction scalar s(t): rate */
     uint32_t sat_count;  /* steps whose increment or code was clamped */
     uint32_t ovf_count;  /* 32-bit saturations (zero by the range analysis) */
-} gpc_state_t;
+${qp_fields}} gpc_state_t;
 
 void gpc_init(gpc_state_t *s);
 int32_t gpc_step(gpc_state_t *s, int32_t rate_meas, int32_t rate_ref);

@@ -33,7 +33,15 @@ static uint32_t gpc_state_digest(const gpc_state_t *s)
     h = gpc_digest_word(h, (uint32_t)s->pred);
     h = gpc_digest_word(h, (uint32_t)s->corr);
     h = gpc_digest_word(h, s->sat_count);
-    return gpc_digest_word(h, s->ovf_count);
+    h = gpc_digest_word(h, s->ovf_count);
+#ifdef GPC_QP_ROWS
+    h = gpc_digest_word(h, (uint32_t)s->qp_sp);
+    h = gpc_digest_word(h, (uint32_t)s->qp_step);
+    for (i = 0; i < (uint8_t)GPC_QP_ROWS; ++i) {
+        h = gpc_digest_word(h, (uint32_t)s->qp_y[i]);
+    }
+#endif
+    return h;
 }
 
 #endif

@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from firmware import layout as L
 from host_tools.config import resolve
 from host_tools.design.quantize import quantize
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.handoff import cbuild, sil
 from host_tools.handoff.bundle import limit_inputs, vector_text, write_bundle
 from host_tools.handoff.codegen import OPS, generate
@@ -32,6 +33,12 @@ DESIGNS = {
     "p16": ("proposed", ["controller.p=16"]),
     "current": ("proposed", ["controller.correction='current'"]),
     "zoh": ("proposed", ["model.discretization='zoh'"]),
+    "qp": ("proposed", ["controller.constraints='qp'", "controller.envelope='step'"]),
+    "qp-p1-limit": (
+        "proposed",
+        ["controller.constraints='qp'", "controller.p=1", "controller.rate_limit_dps=20"],
+    ),
+    "qp-p16": ("proposed", ["controller.constraints='qp'", "controller.p=16"]),
 }
 
 
@@ -42,8 +49,16 @@ def qz_of(name):
 
 
 @cache
+def qq_of(name):
+    """The constrained step's quantisation of a design, None for the clamp step."""
+    preset, sets = DESIGNS[name]
+    cfg = resolve(preset, overrides=sets)
+    return quantize_qp(cfg, qz_of(name)) if cfg.controller.constraints == "qp" else None
+
+
+@cache
 def lib_of(name):
-    return cbuild.build(qz_of(name))
+    return cbuild.build(qz_of(name), qq=qq_of(name))
 
 
 def strip_comments(c: str) -> str:
@@ -52,7 +67,7 @@ def strip_comments(c: str) -> str:
 
 @pytest.mark.parametrize("name", list(DESIGNS))
 def test_generated_c_keeps_the_rules(name):
-    files = generate(qz_of(name))
+    files = generate(qz_of(name), qq_of(name))
     for fname in ("gpc_ctrl.c", "gpc_ctrl.h", "gpc_params.h"):
         code = strip_comments(files[fname])
         for banned in (
@@ -133,12 +148,14 @@ def test_c_equals_numba_on_random_sequences_at_the_limits(name, seq):
     ref = np.array([b for _, b in seq], dtype=np.int32)
     cst = cs.new_state()
     code_c, pred_c = cs.run(cst, meas, ref)
-    qst = np.zeros(L.ST_SIZE, dtype=np.int32)
-    code_n, pred_n = np.zeros(meas.size, np.int32), np.zeros(meas.size, np.int32)
-    sil.numba_run(qst, qz.prm, meas, ref, code_n, pred_n)
+    code_n, states = sil.numba_states(qz, qq_of(name), meas, ref)
     np.testing.assert_array_equal(code_c, code_n)
-    np.testing.assert_array_equal(pred_c, pred_n)
-    np.testing.assert_array_equal(cbuild.c_state_as_layout(cst, cs.na1, cs.nb), qst)
+    np.testing.assert_array_equal(pred_c, states[:, L.ST_PRED])
+    words = cbuild.state_map(cs.na1, cs.nb, cs.qp_p)
+    words = words[words >= 0]
+    np.testing.assert_array_equal(
+        cbuild.c_state_as_layout(cst, cs.na1, cs.nb, cs.qp_p)[words], states[-1][words]
+    )
 
 
 @pytest.mark.slow

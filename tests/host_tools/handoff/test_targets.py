@@ -8,6 +8,7 @@ import pytest
 
 from host_tools.config import resolve
 from host_tools.design.quantize import quantize
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.handoff import targets
 from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import count_ops
@@ -39,6 +40,18 @@ def bundles(tmp_path_factory):
     return out
 
 
+def head(text: str, n: int) -> str:
+    """The vectors up to the n-th (with their resets)."""
+    out, seen = [], 0
+    for line in text.splitlines():
+        if line.startswith("V"):
+            if seen == n:
+                break
+            seen += 1
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
 def corrupt(text: str, k: int) -> str:
     """The vectors with the state digest of the k-th vector changed."""
     lines = text.splitlines()
@@ -52,12 +65,19 @@ def corrupt(text: str, k: int) -> str:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(targets.BUNDLES))
 def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
-    res = targets.run_avr(bundles[name], tmp_path)
-    assert res["passed"] and res["vectors"] == 9300 and res["mismatches"] == 0
+    """Every vector; the constrained step's first 1500 (its 9300 take simavr minutes:
+    ``make targets`` runs them all)."""
+    text = (bundles[name] / "vectors.txt").read_text()
+    n = 1500 if name == "proposed-qp" else 9300
+    res = targets.run_avr(bundles[name], tmp_path, vectors=head(text, n))
+    assert res["passed"] and res["vectors"] == n and res["mismatches"] == 0
     assert 0 < res["cycles"]["min"] <= res["cycles"]["mean"] <= res["cycles"]["max"]
     preset, sets = targets.BUNDLES[name]
     z = np.zeros(4, np.int32)
-    counts = count_ops(quantize(resolve(preset, overrides=sets)), z, z)
+    cfg = resolve(preset, overrides=sets)
+    qz = quantize(cfg)
+    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
+    counts = count_ops(qz, z, z, qq)
     chk = targets.avr_cycle_check(bundles[name], counts, res["cycles"])
     assert 0.75 <= chk["ratio"] <= 1.25, chk  # the issue's floor: within 25 %
 
