@@ -130,7 +130,7 @@ def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
 
 
 @njit(inline="always", cache=True, nogil=True)
-def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode):
+def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter):
     """The constrained step (``firmware.gpc_step_f64.qp_step_body_f64``): steps 1-3 as
     :func:`step_body`, the row errors kept for the problem, its first move as the
     increment, steps 4-6 as :func:`step_body`."""
@@ -160,6 +160,7 @@ def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode):
         qs,
         qp,
         p,
+        n_iter,
         np.int64(st[L.ST_U]),
         np.int64(prm[L.PRM_DU_MAX]),
         np.int64(prm[L.PRM_U_MAX]),
@@ -184,6 +185,7 @@ def gpc_qp_step(st, prm, qs, qp, rate_meas, rate_ref):
         prm[L.PRM_NA1],
         prm[L.PRM_NB],
         prm[L.PRM_MODE],
+        qp[Q.QP_N],
     )
 
 

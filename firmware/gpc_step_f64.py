@@ -138,7 +138,8 @@ def qp_step_body_f64(st, prm, qs, qp, rate_meas_dps, rate_ref_dps):
         corr = qp[Q.QP_EPS + j] * s
         qs[Q.QS_RC + j] = (w - f) - corr
         qs[Q.QS_FC + j] = f + corr
-    du = qp_first_move_f64(qs, qp, p, st[L.ST_U], prm[L.PRM_DU_MAX], prm[L.PRM_U_MAX], sp)
+    n_iter = int(qp[Q.QP_N])
+    du = qp_first_move_f64(qs, qp, p, n_iter, st[L.ST_U], prm[L.PRM_DU_MAX], prm[L.PRM_U_MAX], sp)
     return apply_f64(st, prm, du, s, free1, nb)
 
 

@@ -116,9 +116,22 @@ def moves(qs, qp, p, at, rows, ovf):
 
 
 @njit(inline="always", cache=True, nogil=True)
-def qp_first_move(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
-    """The first move of the constrained problem after ``N`` iterations, QU:
-    ``(du, ovf)``."""
+def prox(qs, r, a, step, sh_step, ovf):
+    """Row ``r``'s proximal ascent step from the extrapolated point, ``a`` its scaled
+    row times the moves (QR): ``v = w + step a``, ``y = clip(v - clip(v, tl, th), box)``."""
+    a, ovf = _narrow(a, ovf)
+    v, ovf = _narrow(np.int64(qs[Q.QS_W + r]) + rshift_round(step * a, sh_step), ovf)
+    y = v - sat(v, np.int64(qs[Q.QS_TH + r]), np.int64(qs[Q.QS_TL + r]))
+    y = sat(y, np.int64(qs[Q.QS_UBH + r]), -np.int64(qs[Q.QS_UBL + r]))
+    qs[Q.QS_YP + r] = qs[Q.QS_Y + r]
+    qs[Q.QS_Y + r] = y
+    return ovf
+
+
+@njit(inline="always", cache=True, nogil=True)
+def qp_first_move(qs, qp, p, n_iter, u_prev, du_max, u_max, sp, ovf):
+    """The first move of the constrained problem after ``n_iter`` iterations (``N``, a
+    compile-time constant where the caller knows it), QU: ``(du, ovf)``."""
     sh_kf = qp[Q.QP_SH_KF]
     for i in range(p):
         acc = np.int64(0)  # Q(KF + QE)
@@ -133,7 +146,6 @@ def qp_first_move(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
             qs[Q.QS_Y + r * P_MAX + i] = y
             qs[Q.QS_YP + r * P_MAX + i] = y
             qs[Q.QS_W + r * P_MAX + i] = y
-    n_iter = qp[Q.QP_N]
     step = np.int64(qp[Q.QP_STEP])
     sh_sz = qp[Q.QP_SH_SZ]
     sh_gsz = qp[Q.QP_SH_GSZ]
@@ -148,18 +160,14 @@ def qp_first_move(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
             acc_g = np.int64(0)  # Q(GS + QZ)
             for j in range(i + 1):
                 acc_g = mac(acc_g, np.int64(qp[Q.QP_GS + i * P_MAX + j]), np.int64(qs[Q.QS_Z + j]))
-            for g in range(Q.GROUPS):
-                a = np.int64(qp[Q.QP_SA + i]) * z if g == Q.G_DU else np.int64(0)
-                a = np.int64(qp[Q.QP_SC + i]) * cum if g == Q.G_U else a
-                a = rshift_round(a, sh_sz)
-                a = rshift_round(acc_g, sh_gsz) if g == Q.G_Y else a
-                a, ovf = _narrow(a, ovf)  # QR
-                r = g * P_MAX + i
-                v, ovf = _narrow(np.int64(qs[Q.QS_W + r]) + rshift_round(step * a, sh_step), ovf)
-                y = v - sat(v, np.int64(qs[Q.QS_TH + r]), np.int64(qs[Q.QS_TL + r]))
-                y = sat(y, np.int64(qs[Q.QS_UBH + r]), -np.int64(qs[Q.QS_UBL + r]))
-                qs[Q.QS_YP + r] = qs[Q.QS_Y + r]
-                qs[Q.QS_Y + r] = y
+            r = Q.G_DU * P_MAX + i
+            a = rshift_round(np.int64(qp[Q.QP_SA + i]) * z, sh_sz)
+            ovf = prox(qs, r, a, step, sh_step, ovf)
+            r = Q.G_U * P_MAX + i
+            a = rshift_round(np.int64(qp[Q.QP_SC + i]) * cum, sh_sz)
+            ovf = prox(qs, r, a, step, sh_step, ovf)
+            r = Q.G_Y * P_MAX + i
+            ovf = prox(qs, r, rshift_round(acc_g, sh_gsz), step, sh_step, ovf)
         beta = np.int64(qp[Q.QP_BETA + k])
         for r in range(Q.GROUPS):
             for i in range(p):

@@ -83,8 +83,19 @@ def moves_f64(qs, qp, p, at, rows):
 
 
 @njit(inline="always", cache=True, nogil=True)
-def qp_first_move_f64(qs, qp, p, u_prev, du_max, u_max, sp):
-    """The first move of the constrained problem after ``N`` iterations (code)."""
+def prox_f64(qs, r, a, step):
+    """Row ``r``'s proximal ascent step from the extrapolated point, ``a`` its scaled
+    row times the moves: ``v = w + step a``, ``y = clip(v - clip(v, tl, th), box)``."""
+    v = qs[Q.QS_W + r] + step * a
+    y = v - min(max(v, qs[Q.QS_TL + r]), qs[Q.QS_TH + r])
+    y = min(max(y, -qs[Q.QS_UBL + r]), qs[Q.QS_UBH + r])
+    qs[Q.QS_YP + r] = qs[Q.QS_Y + r]
+    qs[Q.QS_Y + r] = y
+
+
+@njit(inline="always", cache=True, nogil=True)
+def qp_first_move_f64(qs, qp, p, n_iter, u_prev, du_max, u_max, sp):
+    """The first move of the constrained problem after ``n_iter`` iterations (code)."""
     for i in range(p):
         zu = 0.0
         for j in range(p):
@@ -97,7 +108,6 @@ def qp_first_move_f64(qs, qp, p, u_prev, du_max, u_max, sp):
             qs[Q.QS_Y + r * P_MAX + i] = y
             qs[Q.QS_YP + r * P_MAX + i] = y
             qs[Q.QS_W + r * P_MAX + i] = y
-    n_iter = int(qp[Q.QP_N])
     step = qp[Q.QP_STEP]
     for k in range(n_iter):
         moves_f64(qs, qp, p, Q.QS_W, p)
@@ -108,16 +118,14 @@ def qp_first_move_f64(qs, qp, p, u_prev, du_max, u_max, sp):
             gz = 0.0
             for j in range(i + 1):
                 gz += qp[Q.QP_GS + i * P_MAX + j] * qs[Q.QS_Z + j]
-            for g in range(Q.GROUPS):
-                a = qp[Q.QP_SA + i] * z if g == Q.G_DU else 0.0
-                a = qp[Q.QP_SC + i] * cum if g == Q.G_U else a
-                a = gz if g == Q.G_Y else a
-                r = g * P_MAX + i
-                v = qs[Q.QS_W + r] + step * a
-                y = v - min(max(v, qs[Q.QS_TL + r]), qs[Q.QS_TH + r])
-                y = min(max(y, -qs[Q.QS_UBL + r]), qs[Q.QS_UBH + r])
-                qs[Q.QS_YP + r] = qs[Q.QS_Y + r]
-                qs[Q.QS_Y + r] = y
+            r = Q.G_DU * P_MAX + i
+            a = qp[Q.QP_SA + i] * z
+            prox_f64(qs, r, a, step)
+            r = Q.G_U * P_MAX + i
+            a = qp[Q.QP_SC + i] * cum
+            prox_f64(qs, r, a, step)
+            r = Q.G_Y * P_MAX + i
+            prox_f64(qs, r, gz, step)
         beta = qp[Q.QP_BETA + k]
         for r in range(Q.GROUPS):
             for i in range(p):

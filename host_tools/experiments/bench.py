@@ -17,9 +17,11 @@ import numpy as np
 
 from emulator.hardware import run as run_hw
 from firmware import layout as L
+from firmware import qp_layout as Q
 from host_tools import build
 from host_tools.config import Config, resolve
 from host_tools.design.quantize import quantize
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.experiments.bench_campaign import markdown as campaign_markdown
 from host_tools.experiments.bench_campaign import sweep_throughput
 from host_tools.experiments.bench_loop import markdown as loop_markdown
@@ -72,26 +74,41 @@ def bench_loops(seconds: float = 20.0, repeats: int = 5) -> list[dict]:
     return out
 
 
-def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5) -> dict:
+def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=None) -> dict:
     """Host time per step, measured side by side on the same inputs, alternating: the
     Numba step compiled for its shape and inlined in its loop, the generic Numba step
     (shape read at run time) called from its loop, and the generated C (-O2; its shape
     compiled in). Min and median of ``repeats`` each, after a warm-up round; every
-    variant's codes are checked equal."""
-    cs = cbuild.build(qz)
+    variant's codes are checked equal. ``qq``: the constrained step's quantisation; its
+    "shaped" Numba step is compiled for the design (parameters as constants), as its C
+    is."""
+    cs = cbuild.build(qz, qq=qq)
     prm = qz.prm
-    shaped = sil.shaped_run(
-        int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]), int(prm[L.PRM_MODE])
-    )
+    shape = (int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]), int(prm[L.PRM_MODE]))
     n = meas.size
     codes = {k: np.zeros(n, np.int32) for k in ("shaped", "generic")}
     pred = np.zeros(n, np.int32)
+    if qq is None:
+        shaped_loop = sil.shaped_run(*shape)
+        shaped = lambda: shaped_loop(
+            np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["shaped"], pred
+        )
+        generic = lambda: sil.numba_run(
+            np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["generic"], pred
+        )
+    else:  # the C is compiled for its design: so is its Numba partner
+        qp_loop = sil.design_qp_run(prm, qq.prm)
+        fresh = lambda: (np.zeros(L.ST_SIZE, np.int32), np.zeros(Q.QS_SIZE, np.int32))
+        shaped = lambda: qp_loop(*fresh(), meas, ref, codes["shaped"], pred)
+        generic = lambda: sil.numba_qp_run(
+            *_mix(fresh(), prm, qq.prm), meas, ref, codes["generic"], pred
+        )
     t: dict[str, list[float]] = {"shaped": [], "generic": [], "c": []}
     for i in range(repeats + 1):
         t0 = time.perf_counter()
-        shaped(np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["shaped"], pred)
+        shaped()
         t1 = time.perf_counter()
-        sil.numba_run(np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["generic"], pred)
+        generic()
         t2 = time.perf_counter()
         code_c, _ = cs.run(cs.new_state(), meas, ref)
         t3 = time.perf_counter()
@@ -114,6 +131,13 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5) -> 
         "numba_over_c_median": statistics.median(ns["shaped"]) / statistics.median(ns["c"]),
         "numba_generic_over_c": min(ns["generic"]) / min(ns["c"]),
     }
+
+
+def _mix(states, prm, qp_prm):
+    """The constrained loops' array arguments: state, parameters, problem state, its
+    parameters."""
+    st, qs = states
+    return st, prm, qs, qp_prm
 
 
 def bench_inputs(qz, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -149,6 +173,12 @@ def _with_library_multiply(row: dict, lib: CostModel) -> dict:
     }
 
 
+AVR_QP_VECTORS = 1500
+"""Vectors of the constrained bundle the AVR benchmark runs (a call takes ~0.1 M cycles)."""
+QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
+"""The constrained controller the benchmarks time: the proposed design with its envelope."""
+
+
 def avr_cycles() -> dict:
     """The cycle method checked where cycles can be measured: each bundle of ``make
     targets`` on the ATmega2560 in simavr, predicted (counts x AVR cost model) against
@@ -162,9 +192,15 @@ def avr_cycles() -> dict:
             cfg = resolve(preset, overrides=sets)
             d = Path(tmp) / name
             write_bundle(cfg, str(d))
-            run = targets.run_avr(d, Path(tmp) / f"{name}-run")
+            qp = cfg.controller.constraints == "qp"
+            text = (d / "vectors.txt").read_text()
+            # the constrained step's first 1500 vectors (all of them take simavr minutes)
+            vec = targets.head_vectors(text, AVR_QP_VECTORS) if qp else None
+            run = targets.run_avr(d, Path(tmp) / f"{name}-run", vectors=vec)
             z = np.zeros(4, np.int32)
-            chk = targets.avr_cycle_check(d, count_ops(quantize(cfg), z, z), run["cycles"])
+            qz = quantize(cfg)
+            qq = quantize_qp(cfg, qz) if qp else None
+            chk = targets.avr_cycle_check(d, count_ops(qz, z, z, qq), run["cycles"])
             rows.append(
                 {
                     "bundle": name,
@@ -207,6 +243,19 @@ def bench_all(
         cycles.append(
             _with_library_multiply(
                 {"preset": "proposed", "p": p, **budget(qz, meas, ref, model)}, lib
+            )
+        )
+    for p in (1, 6, 16):  # the constrained step
+        cfg = resolve("proposed", overrides=[*QP_SETS, f"controller.p={p}"])
+        qz = quantize(cfg)
+        qq = quantize_qp(cfg, qz)
+        meas, ref = bench_inputs(qz, min(steps, 20_000) if p == 6 else 200)
+        if p == 6:
+            host.append({"preset": "proposed-qp", **host_step_times(qz, meas, ref, repeats, qq)})
+        row = budget(qz, meas[:200], ref[:200], model, qq)
+        cycles.append(
+            _with_library_multiply(
+                {"preset": "proposed-qp", "p": p, "iterations": qq.design.n_iter, **row}, lib
             )
         )
     cycles.sort(key=lambda r: (r["preset"] != "proposed", r["preset"], r["p"]))

@@ -49,6 +49,11 @@ HARDWARE = [
     "pwm.dead_band_ticks=100",
 ]  # = configs/hardware.toml
 FIG3_EPS = ["controller.eps_slope=1.7"]  # [29] and the integral: eps = 1 + 1.7 (j - 1)
+QP_INPUTS = ["controller.constraints='qp'"]
+QP_ENVELOPE = [*QP_INPUTS, "controller.envelope='step'"]
+CONSTRAINED = (("qp inputs", QP_INPUTS), ("qp envelope", QP_ENVELOPE))
+"""The constrained controller (the paper's future work) beside `proposed`: the code and
+increment bounds on every move, then with the soft output envelope at +1 % of the step."""
 
 
 @dataclass
@@ -106,7 +111,8 @@ def experiments() -> list[Experiment]:
                 "rise_time_10_90_ms",
                 "overshoot_pct",
             ),
-            [Case(p, p, [], step) for p in PRESETS],
+            [Case(p, p, [], step) for p in PRESETS]
+            + [Case(f"proposed {lab}", "proposed", sets, step) for lab, sets in CONSTRAINED],
         ),
     ]
     for key, deg, hz in (
@@ -126,7 +132,8 @@ def experiments() -> list[Experiment]:
                 key,
                 f"Fig. {n}: rocking {deg:g} deg at {hz:g} Hz, set-point 0",
                 ("rate_amplitude_dps", "rate_rms_dps", "jitter_rms_mil", "jitter_rms_urad"),
-                [Case(p, p, [], fl) for p in PRESETS],
+                [Case(p, p, [], fl) for p in PRESETS]
+                + [Case(f"proposed {lab}", "proposed", sets, fl) for lab, sets in CONSTRAINED],
             )
         )
     exps.append(
@@ -137,6 +144,16 @@ def experiments() -> list[Experiment]:
             [
                 Case(f"{p} J x{f:g}", p, [f"plant.inertia_factor={f}"], step)
                 for p in PRESETS
+                for f in INERTIAS
+            ]
+            + [
+                Case(
+                    f"proposed {lab} J x{f:g}",
+                    "proposed",
+                    [*sets, f"plant.inertia_factor={f}"],
+                    step,
+                )
+                for lab, sets in CONSTRAINED
                 for f in INERTIAS
             ],
         )
@@ -311,14 +328,18 @@ def claims(exps: dict) -> list[str]:
         f"by {os_:.2f} %{inside}."
     )
     for key in ("rock_2deg_1hz", "rock_5deg_1hz", "rock_2deg_2hz"):
-        amps = {c.label: c.fixed.metrics["rate_amplitude_dps"] for c in exps[key].cases}
+        amps = {
+            c.label: c.fixed.metrics["rate_amplitude_dps"]
+            for c in exps[key].cases
+            if c.label in PRESETS
+        }
         lowest = min(amps, key=lambda k: amps[k])
         out.append(
             f"- {exps[key].title.split(':')[0]}: the rate fluctuation is lowest for "
             f"`proposed`: {'confirmed' if lowest == 'proposed' else 'NOT confirmed'} "
             f"({', '.join(f'{k} {v:.4g}' for k, v in amps.items())} deg/s)."
         )
-    f8 = [c for c in exps["fig8"].cases]
+    f8 = [c for c in exps["fig8"].cases if "qp" not in c.label]
     settle = all(c.fixed.metrics["settling_time_2pct_ms"] is not None for c in f8)
     peak = max(c.fixed.metrics["code_peak"] for c in f8)
     out.append(
@@ -327,6 +348,53 @@ def claims(exps: dict) -> list[str]:
         f"(peak {peak:.0f}); from 3x the inertia the code saturates and overshoot grows "
         f"(see the table)."
     )
+    return out + constrained_claims(exps)
+
+
+def constrained_claims(exps: dict) -> list[str]:
+    """What the constrained controller (the paper's future work) changes, prices
+    included, against the floors it was built for (fixed point, emulated loop)."""
+    f4 = {c.label: c.fixed.metrics for c in exps["fig4"].cases}
+    base, inp, env = f4["proposed"], f4["proposed qp inputs"], f4["proposed qp envelope"]
+    out = [
+        f"- Constrained GPC (Section V's future work: the plan optimised under the code and "
+        f"increment bounds of every move; then a soft envelope on every predicted rate at "
+        f"+1 % of the step), Fig. 4: overshoot {base['overshoot_pct']:.2f} % (`proposed`), "
+        f"{inp['overshoot_pct']:.2f} % (input bounds alone), {env['overshoot_pct']:.2f} % "
+        f"(with the envelope); 2 % settling {base['settling_time_2pct_ms']:.1f}, "
+        f"{inp['settling_time_2pct_ms']:.1f}, {env['settling_time_2pct_ms']:.1f} ms."
+    ]
+    by = {c.label: c.fixed.metrics for c in exps["fig8"].cases}
+    worst = max(by[f"proposed qp envelope J x{f:g}"]["overshoot_pct"] for f in INERTIAS)
+    clamp3, env3 = by["proposed J x3"], by["proposed qp envelope J x3"]
+    ratio = env3["settling_time_2pct_ms"] / clamp3["settling_time_2pct_ms"]
+    low = [
+        f"{f:g}x {by[f'proposed qp envelope J x{f:g}']['settling_time_2pct_ms']:.0f} ms "
+        f"against {by[f'proposed J x{f:g}']['settling_time_2pct_ms']:.0f}"
+        for f in INERTIAS
+        if by[f"proposed qp envelope J x{f:g}"]["settling_time_2pct_ms"]
+        > by[f"proposed J x{f:g}"]["settling_time_2pct_ms"]
+    ]
+    met = lambda ok: "met" if ok else "NOT met"
+    s3, c3 = env3["settling_time_2pct_ms"], clamp3["settling_time_2pct_ms"]
+    below = "below" if env3["itse"] < clamp3["itse"] else "NOT below"
+    out.append(
+        f"- Constrained, Fig. 8 with the envelope: the largest overshoot over 0.5x to 4x "
+        f"the inertia is {worst:.2f} % (floor 2 %: {met(worst <= 2.0)}); at 3x the 2 % "
+        f"settling is {s3:.1f} ms, {ratio:.2f} of the clamp's {c3:.1f} ms (floor 0.6: "
+        f"{met(ratio <= 0.6)}), ITSE {env3['itse']:.4g} against {clamp3['itse']:.4g} "
+        f"({below}). The price: slower where the clamp did not overshoot"
+        + (f" ({', '.join(low)})" if low else " (none here)")
+        + "; the step's C28x cycles are in `gpcemu bench`."
+    )
+    for key in ("rock_2deg_1hz", "rock_5deg_1hz", "rock_2deg_2hz"):
+        amps = {c.label: c.fixed.metrics["rate_amplitude_dps"] for c in exps[key].cases}
+        out.append(
+            f"- Constrained, {exps[key].title.split(':')[0]}: rate amplitude "
+            f"{amps['proposed qp inputs']:.4g} (input bounds), "
+            f"{amps['proposed qp envelope']:.4g} deg/s (envelope; no set-point step, so it "
+            f"is not active) against {amps['proposed']:.4g} (`proposed`)."
+        )
     return out
 
 

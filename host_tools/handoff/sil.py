@@ -18,7 +18,7 @@ from emulator.ideal_loop import IdealTraces, run_ideal
 from emulator.ideal_plant import zoh_matrices
 from firmware import layout as L
 from firmware import qp_layout as Q
-from firmware.gpc_step import gpc_qp_step, gpc_step, step_body
+from firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
 from host_tools import build
 from host_tools.config import Config
 from host_tools.design.model import plant_tf
@@ -82,12 +82,52 @@ def shaped_run(p: int, na1: int, nb: int, mode: int):
     return run
 
 
+@cache
+def shaped_qp_run(p: int, na1: int, nb: int, mode: int, n_iter: int):
+    """:func:`shaped_run` for the constrained step, its iteration count compiled in as
+    well (as the generated C has it)."""
+    P, NA1, NB, MODE, N = p, na1, nb, mode, n_iter
+
+    @njit(cache=True, nogil=True)
+    def run(qst, qprm, qs, qp, meas, ref, code, pred):
+        for i in range(meas.size):
+            code[i] = qp_step_body(qst, qprm, qs, qp, meas[i], ref[i], P, NA1, NB, MODE, N)
+            pred[i] = qst[L.ST_PRED]
+
+    return run
+
+
+def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
+    """The constrained step compiled for one design: its parameters frozen into the code
+    as constants, as the generated C has them (``gpc_params.h``); the benchmark's fair
+    partner of the C. Compiled on first call, not cached (a design's own code)."""
+    PRM, QPRM = prm.copy(), qp_prm.copy()
+    P, NA1, NB, MODE = (int(prm[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
+    N = int(qp_prm[Q.QP_N])
+
+    @njit(nogil=True)
+    def run(qst, qs, meas, ref, code, pred):
+        for i in range(meas.size):
+            code[i] = qp_step_body(qst, PRM, qs, QPRM, meas[i], ref[i], P, NA1, NB, MODE, N)
+            pred[i] = qst[L.ST_PRED]
+
+    return run
+
+
 @njit(cache=True, nogil=True)
 def run_with_states(qst, qprm, meas, ref, code, states):
     """The Numba step over arrays, keeping the state after every call."""
     for i in range(meas.size):
         code[i] = gpc_step(qst, qprm, meas[i], ref[i])
         states[i, :] = qst
+
+
+@njit(cache=True, nogil=True)
+def numba_qp_run(qst, qprm, qs, qp, meas, ref, code, pred):
+    """:func:`numba_run` for the constrained step (its shape read at run time)."""
+    for i in range(meas.size):
+        code[i] = gpc_qp_step(qst, qprm, qs, qp, meas[i], ref[i])
+        pred[i] = qst[L.ST_PRED]
 
 
 @njit(cache=True, nogil=True)

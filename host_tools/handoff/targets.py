@@ -71,6 +71,22 @@ def _run(cmd: list[str], cwd: Path, timeout: float = 900) -> subprocess.Complete
     return r
 
 
+def head_vectors(text: str, n: int) -> str:
+    """The bundle's vectors up to the n-th (with their resets).
+
+    >>> head_vectors("# c\\nR\\nV 1 2 3 4\\nV 5 6 7 8\\nR\\nV 9 10 11 12\\n", 1)
+    '# c\\nR\\nV 1 2 3 4\\n'
+    """
+    out, seen = [], 0
+    for line in text.splitlines():
+        if line.startswith("V"):
+            if seen == n:
+                break
+            seen += 1
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
 def parse_vectors(text: str) -> list[list[tuple[int, int, int, int]]]:
     """The bundle's vectors: segments (each after an ``R``) of (meas, ref, code, digest)."""
     segs: list[list[tuple[int, int, int, int]]] = []

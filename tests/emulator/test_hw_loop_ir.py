@@ -22,6 +22,8 @@ ALLOWED_CALLS = (
     "_ZN8emulator11hw_segments7advance",
     "_ZN8firmware8gpc_step8gpc_step",
     "_ZN8firmware12gpc_step_f6412gpc_step_f64",
+    "_ZN8firmware8gpc_step11gpc_qp_step",  # the constrained steps
+    "_ZN8firmware12gpc_step_f6415gpc_qp_step_f64",
     "llvm.",
 )
 

@@ -111,7 +111,7 @@ def shifted(y_last, p):
 
 def _solve_float(q, pb, y_last):
     qs = _qs_float(q, pb, y_last)
-    z0 = qp_first_move_f64(qs, pack_qp(q), q.p, pb.u_prev, pb.du_max, pb.u_max, pb.sp)
+    z0 = qp_first_move_f64(qs, pack_qp(q), q.p, q.n_iter, pb.u_prev, pb.du_max, pb.u_max, pb.sp)
     y = qs[Q.QS_Y : Q.QS_Y + Q.ROWS_MAX].reshape(Q.GROUPS, P_MAX)[:, : q.p]
     return z0, y, qs
 
@@ -140,7 +140,15 @@ def _solve_fixed(qq, pb: Problem):
     qs[Q.QS_STEP] = word(pb.step, f["QY"])
     u = lambda x: np.int64(word(x, f["QU"]))
     du, ovf = qp_first_move(
-        qs, qq.prm, p, u(pb.u_prev), u(pb.du_max), u(pb.u_max), np.int64(word(pb.sp, f["QY"])), 0
+        qs,
+        qq.prm,
+        p,
+        qq.design.n_iter,
+        u(pb.u_prev),
+        u(pb.du_max),
+        u(pb.u_max),
+        np.int64(word(pb.sp, f["QY"])),
+        0,
     )
     return du / 2.0 ** f["QU"], int(ovf), qq.to_float(qs)
 

@@ -51,6 +51,20 @@ def test_rocking_fluctuation_is_lowest_for_proposed(exps, key):
     assert amp["proposed"] < amp["eps1.7"] and amp["proposed"] < amp["conventional"]
 
 
+def test_the_envelope_meets_its_floors_on_figure_8(exps):
+    """The constrained controller with the envelope, fixed point on the emulated loop:
+    overshoot at most 2 % at every inertia, and at 3x settling within 0.6 of the clamp's
+    with a lower ITSE; input bounds alone change little (the first move saturates)."""
+    by = {c.label: c.fixed.metrics for c in exps["fig8"].cases}
+    for f in (0.5, 1.0, 1.5, 2.0, 3.0, 4.0):
+        assert by[f"proposed qp envelope J x{f:g}"]["overshoot_pct"] <= 2.0, f
+    env, clamp = by["proposed qp envelope J x3"], by["proposed J x3"]
+    assert env["settling_time_2pct_ms"] <= 0.6 * clamp["settling_time_2pct_ms"]
+    assert env["itse"] < clamp["itse"]
+    inputs = by["proposed qp inputs J x3"]
+    assert inputs["overshoot_pct"] == pytest.approx(clamp["overshoot_pct"], abs=1.0)
+
+
 def test_every_inertia_settles_and_keeps_the_code_in_range(exps):
     assert len({c.sets[0] for c in exps["fig8"].cases}) >= 5
     for c in exps["fig8"].cases:
@@ -89,4 +103,7 @@ def test_gpcemu_paper_writes_the_report_from_its_runs(cli, tmp_path):
     verdicts = [line for line in claims.splitlines() if line.startswith("- Fig.")]
     assert len(verdicts) == 7
     assert all(": confirmed" in v or ": NOT confirmed" in v for v in verdicts)
+    constrained = [line for line in claims.splitlines() if line.startswith("- Constrained")]
+    assert len(constrained) == 5
+    assert "(floor 2 %: met)" in claims and "(floor 0.6: met)" in claims
     assert "lost" in report

@@ -29,27 +29,22 @@ needs_frama_c = pytest.mark.skipif(
 )
 
 
+QP_P1 = ("proposed", ["controller.constraints=qp", "controller.envelope=step", "controller.p=1"])
+"""The constrained step at p = 1: EVA proves it in about a minute a machine model, where
+the p = 6 bundle of ``make targets`` takes about eight (make targets proves that one)."""
+EVA_BUNDLES = [n for n in targets.BUNDLES if n != "proposed-qp"] + ["proposed-qp-p1"]
+
+
 @pytest.fixture(scope="module")
 def bundles(tmp_path_factory):
-    """Every bundle ``make targets`` runs, written once for this module."""
+    """Every bundle ``make targets`` runs, and the constrained one at p = 1, written once
+    for this module."""
     out = {}
-    for name, (preset, sets) in targets.BUNDLES.items():
+    for name, (preset, sets) in {**targets.BUNDLES, "proposed-qp-p1": QP_P1}.items():
         d = tmp_path_factory.mktemp("bundles") / name
         write_bundle(resolve(preset, overrides=sets), str(d))
         out[name] = d
     return out
-
-
-def head(text: str, n: int) -> str:
-    """The vectors up to the n-th (with their resets)."""
-    out, seen = [], 0
-    for line in text.splitlines():
-        if line.startswith("V"):
-            if seen == n:
-                break
-            seen += 1
-        out.append(line)
-    return "\n".join(out) + "\n"
 
 
 def corrupt(text: str, k: int) -> str:
@@ -69,7 +64,7 @@ def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
     ``make targets`` runs them all)."""
     text = (bundles[name] / "vectors.txt").read_text()
     n = 1500 if name == "proposed-qp" else 9300
-    res = targets.run_avr(bundles[name], tmp_path, vectors=head(text, n))
+    res = targets.run_avr(bundles[name], tmp_path, vectors=targets.head_vectors(text, n))
     assert res["passed"] and res["vectors"] == n and res["mismatches"] == 0
     assert 0 < res["cycles"]["min"] <= res["cycles"]["mean"] <= res["cycles"]["max"]
     preset, sets = targets.BUNDLES[name]
@@ -109,7 +104,7 @@ def test_far_flash_vectors_keep_every_vector():
 
 @needs_frama_c
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(targets.BUNDLES))
+@pytest.mark.parametrize("name", EVA_BUNDLES)
 @pytest.mark.parametrize("machdep", MACHDEPS)
 def test_eva_proves_no_run_time_error(bundles, name, machdep):
     res = prove(bundles[name], machdep)
