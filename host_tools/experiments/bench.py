@@ -176,6 +176,8 @@ def _with_library_multiply(row: dict, lib: CostModel) -> dict:
 AVR_QP_VECTORS = 1500
 """Vectors of the constrained bundle the AVR benchmark runs (a call takes ~0.1 M cycles)."""
 QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
+QP_ITERATIONS = (4, 8, 20)
+"""Iteration counts the constrained step is also costed with at p = 6, beside the default."""
 """The constrained controller the benchmarks time: the proposed design with its envelope."""
 
 
@@ -245,17 +247,27 @@ def bench_all(
                 {"preset": "proposed", "p": p, **budget(qz, meas, ref, model)}, lib
             )
         )
-    for p in (1, 6, 16):  # the constrained step
-        cfg = resolve("proposed", overrides=[*QP_SETS, f"controller.p={p}"])
+    qp_shapes = [(p, None) for p in (1, 6, 16)] + [(6, n) for n in QP_ITERATIONS]
+    for p, n_iter in qp_shapes:  # the constrained step; at p = 6 what N costs
+        sets = [*QP_SETS, f"controller.p={p}"]
+        cfg = resolve(
+            "proposed", overrides=sets + ([f"controller.qp_iterations={n_iter}"] if n_iter else [])
+        )
         qz = quantize(cfg)
         qq = quantize_qp(cfg, qz)
-        meas, ref = bench_inputs(qz, min(steps, 20_000) if p == 6 else 200)
-        if p == 6:
+        meas, ref = bench_inputs(qz, min(steps, 20_000) if (p, n_iter) == (6, None) else 200)
+        if p == 6 and n_iter is None:
             host.append({"preset": "proposed-qp", **host_step_times(qz, meas, ref, repeats, qq)})
         row = budget(qz, meas[:200], ref[:200], model, qq)
         cycles.append(
             _with_library_multiply(
-                {"preset": "proposed-qp", "p": p, "iterations": qq.design.n_iter, **row}, lib
+                {
+                    "preset": f"proposed-qp N={qq.design.n_iter}",
+                    "p": p,
+                    "iterations": qq.design.n_iter,
+                    **row,
+                },
+                lib,
             )
         )
     cycles.sort(key=lambda r: (r["preset"] != "proposed", r["preset"], r["p"]))

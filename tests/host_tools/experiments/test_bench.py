@@ -21,7 +21,8 @@ from host_tools.simulate import simulate
 @pytest.mark.slow
 def test_bench_reports_every_figure():
     res = bench_all(seconds=0.05, repeats=1, steps=2000, on_targets=False, campaign_runs=16)
-    assert [r["preset"] for r in res["host_step"]] == ["conventional", "eps1.7", "proposed"]
+    presets = ["conventional", "eps1.7", "proposed", "proposed-qp"]
+    assert [r["preset"] for r in res["host_step"]] == presets
     for r in res["host_step"]:
         assert r["numba_ns_per_step"] > 0 and r["c_ns_per_step"] > 0
     prop = [r for r in res["dsp_cycles"] if r["preset"] == "proposed"]
@@ -31,6 +32,10 @@ def test_bench_reports_every_figure():
     for r in prop:  # the cycles are the counts times the model, plus the ISR
         step = sum(r["counts"][k] * res["cost_model"][k]["cycles"] for k in r["counts"])
         assert r["step_cycles"] == step and r["cycles"] == step + r["isr_overhead_cycles"]
+    qp = {(r["p"], r["iterations"]): r for r in res["dsp_cycles"] if "iterations" in r}
+    assert set(qp) == {(1, 12), (6, 12), (16, 12), (6, 4), (6, 8), (6, 20)}
+    at_6 = [qp[(6, n)]["cycles"] for n in (4, 8, 12, 20)]
+    assert at_6 == sorted(at_6) and qp[(1, 12)]["cycles"] < at_6[2] < qp[(16, 12)]["cycles"]
     assert all(v["source"] for v in res["cost_model"].values())
     assert {r["controller"] for r in res["emulated_loop"]} == {"fixed", "float"}
     for y in res["loop_yardstick"]:  # the lean kernel ran (and matched, or it raises)

@@ -164,7 +164,7 @@ def test_gpcemu_sil_a_million_steps_no_mismatch(cli):
     assert r.returncode == 0, r.stderr
     res = json.loads(r.stdout)
     assert res["steps"] >= 1_000_000 and res["mismatches"] == 0
-    assert res["presets"] == ["conventional", "eps1.7", "proposed"]
+    assert res["presets"] == ["conventional", "eps1.7", "proposed", "proposed-qp"]
     assert res["scenarios"] == ["step", "square", "rocking"]
     assert res["plants"] == ["emulated", "ideal"]
     assert {p["what"] for p in res["parts"]} >= {"rocking/emulated", "square/ideal", "limits"}

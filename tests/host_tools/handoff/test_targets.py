@@ -117,3 +117,15 @@ def test_eva_catches_a_multiply_done_in_32_bits(bundles):
     planted = src.replace("return acc + (a * b);", "return acc + ((int32_t)a * (int32_t)b);")
     assert planted != src
     assert prove(bundles["proposed-p1"], "x86_16", source=planted)["alarms"] > 0
+
+
+@needs_frama_c
+@pytest.mark.slow
+def test_eva_catches_a_multiplier_left_without_its_box(bundles):
+    """The constrained step's multipliers unclipped: an iterate can leave 32 bits, and
+    EVA says so."""
+    src = (bundles["proposed-qp-p1"] / "gpc_ctrl.c").read_text()
+    box = "return (int32_t)gpc_clamp(v, -(int64_t)gpc_qp_ubl[r], gpc_qp_ubh[r]);"
+    planted = src.replace(box, "return (int32_t)v;")
+    assert planted != src
+    assert prove(bundles["proposed-qp-p1"], "x86_16", source=planted)["alarms"] > 0

@@ -2,7 +2,9 @@
  * part of the handoff). Replays the bundle's vectors, stored in far flash by
  * vectors_avr.c, through the bundle's gpc_step and compares every code and the digest
  * of the state after each call (gpc_digest.h). Timer 1 at the CPU clock measures each
- * call. Output, on simavr's console register GPIOR0 (lines end in CR):
+ * call, its overflows counted by an interrupt (a call of the constrained step takes
+ * about a dozen; the interrupt's own cycles, some 40 per 65536, are in the count).
+ * Output, on simavr's console register GPIOR0 (lines end in CR):
  *   "PASS n" or "FAIL vector k code|state", then "CYCLES min max sum calls". */
 #include <stdint.h>
 #include <avr/io.h>
@@ -14,6 +16,25 @@
 #include "vectors_avr.h"
 
 static gpc_state_t state;
+static volatile uint16_t overflows;
+
+static void put_u64(uint64_t v)
+{
+    char buf[21];
+    uint8_t i = 0;
+    do {
+        buf[i++] = (char)('0' + (char)(v % 10u));
+        v /= 10u;
+    } while (v != 0u);
+    while (i > 0u) {
+        put_char(buf[--i]);
+    }
+}
+
+ISR(TIMER1_OVF_vect)
+{
+    overflows++;
+}
 
 static void finish(void)
 {
@@ -26,25 +47,35 @@ static void finish(void)
 
 int main(void)
 {
-    uint32_t k, checked = 0, cyc, cyc_min = UINT32_MAX, cyc_max = 0, cyc_sum = 0;
-    uint16_t seg = 0, t;
+    uint32_t k, checked = 0, cyc, cyc_min = UINT32_MAX, cyc_max = 0;
+    uint64_t cyc_sum = 0;
+    uint16_t seg = 0, t, ovf;
     struct gpc_vec v;
     int32_t got;
-    uint8_t ovf;
     TCCR1A = 0;
     TCCR1B = (uint8_t)_BV(CS10);              /* timer 1 at the CPU clock */
+    TIMSK1 = (uint8_t)_BV(TOIE1);             /* its overflows counted */
     for (k = 0; k < GPC_N_VECTORS; ++k) {
         if (seg < GPC_N_SEGMENTS && gpc_segment_start[seg] == k) {
             gpc_init(&state);
             seg++;
         }
         v = gpc_vector(k);
+        cli();
+        overflows = 0;
         TCNT1 = 0;
         TIFR1 = (uint8_t)_BV(TOV1);
+        sei();
         got = gpc_step(&state, v.meas, v.ref);
+        cli();
         t = TCNT1;
-        ovf = (uint8_t)(TIFR1 & _BV(TOV1));
-        cyc = (uint32_t)t + (ovf ? UINT32_C(65536) : 0u);
+        ovf = overflows;
+        if ((TIFR1 & _BV(TOV1)) != 0u) {  /* an overflow not yet served */
+            ovf++;
+            t = TCNT1;
+        }
+        sei();
+        cyc = (uint32_t)t + ((uint32_t)ovf << 16);
         cyc_min = cyc < cyc_min ? cyc : cyc_min;
         cyc_max = cyc > cyc_max ? cyc : cyc_max;
         cyc_sum += cyc;
@@ -63,7 +94,7 @@ int main(void)
     put_char(' ');
     put_u32(cyc_max);
     put_char(' ');
-    put_u32(cyc_sum);
+    put_u64(cyc_sum);
     put_char(' ');
     put_u32(checked);
     finish();
