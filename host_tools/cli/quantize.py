@@ -119,8 +119,8 @@ def _print_constrained(c: dict) -> None:
     print("  constants: " + ", ".join(f"{k} {v}" for k, v in c["constants"].items()))
     print("  shifts: " + ", ".join(f"{k} {v}" for k, v in c["shifts"].items()))
     print(
-        f"  multipliers within [0, {c['multiplier_bound_hard']:.6g}] (hard rows), "
-        f"[0, {c['multiplier_bound_soft']:.6g}] (rate rows); fixed-point gradient error "
+        f"  multipliers within +-{c['multiplier_bound_hard']:.6g} (hard rows), "
+        f"+-{c['multiplier_bound_soft']:.6g} (rate rows); fixed-point gradient error "
         f"<= {c['gradient_error']:.3g}"
     )
     for name, b in (("exact arithmetic", ex), ("fixed point", fx)):

@@ -173,8 +173,9 @@ def _with_library_multiply(row: dict, lib: CostModel) -> dict:
     }
 
 
-AVR_QP_VECTORS = 1500
-"""Vectors of the constrained bundle the AVR benchmark runs (a call takes ~0.1 M cycles)."""
+AVR_QP_VECTORS = 300
+"""Vectors of the constrained bundle the AVR benchmark runs: a call takes about 1 M
+cycles, the same for every input (no data-dependent path)."""
 QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
 QP_ITERATIONS = (4, 8, 20)
 """Iteration counts the constrained step is also costed with at p = 6, beside the default."""
@@ -196,7 +197,7 @@ def avr_cycles() -> dict:
             write_bundle(cfg, str(d))
             qp = cfg.controller.constraints == "qp"
             text = (d / "vectors.txt").read_text()
-            # the constrained step's first 1500 vectors (all of them take simavr minutes)
+            # the constrained step's first vectors (all of them take simavr minutes)
             vec = targets.head_vectors(text, AVR_QP_VECTORS) if qp else None
             run = targets.run_avr(d, Path(tmp) / f"{name}-run", vectors=vec)
             z = np.zeros(4, np.int32)

@@ -32,7 +32,12 @@ needs_frama_c = pytest.mark.skipif(
 QP_P1 = ("proposed", ["controller.constraints=qp", "controller.envelope=step", "controller.p=1"])
 """The constrained step at p = 1: EVA proves it in about a minute a machine model, where
 the p = 6 bundle of ``make targets`` takes about eight (make targets proves that one)."""
-EVA_BUNDLES = [n for n in targets.BUNDLES if n != "proposed-qp"] + ["proposed-qp-p1"]
+EVA_CASES = [
+    (name, machdep)
+    for name in [n for n in targets.BUNDLES if n != "proposed-qp"] + ["proposed-qp-p1"]
+    for machdep in MACHDEPS
+    if not (name == "proposed-qp-p1" and machdep == "x86_64")  # make targets proves both
+]
 
 
 @pytest.fixture(scope="module")
@@ -60,10 +65,10 @@ def corrupt(text: str, k: int) -> str:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(targets.BUNDLES))
 def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
-    """Every vector; the constrained step's first 1500 (its 9300 take simavr minutes:
+    """Every vector; the constrained step's first 300 (its 9300 take simavr minutes:
     ``make targets`` runs them all)."""
     text = (bundles[name] / "vectors.txt").read_text()
-    n = 1500 if name == "proposed-qp" else 9300
+    n = 300 if name == "proposed-qp" else 9300
     res = targets.run_avr(bundles[name], tmp_path, vectors=targets.head_vectors(text, n))
     assert res["passed"] and res["vectors"] == n and res["mismatches"] == 0
     assert 0 < res["cycles"]["min"] <= res["cycles"]["mean"] <= res["cycles"]["max"]
@@ -104,8 +109,7 @@ def test_far_flash_vectors_keep_every_vector():
 
 @needs_frama_c
 @pytest.mark.slow
-@pytest.mark.parametrize("name", EVA_BUNDLES)
-@pytest.mark.parametrize("machdep", MACHDEPS)
+@pytest.mark.parametrize("name,machdep", EVA_CASES)
 def test_eva_proves_no_run_time_error(bundles, name, machdep):
     res = prove(bundles[name], machdep)
     assert res["alarms"] == 0 and res["coverage_pct"] == 100
