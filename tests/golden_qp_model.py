@@ -12,7 +12,7 @@ from __future__ import annotations
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.layout import P_MAX
-from tests.golden_model import HI, LO, GoldenGpc, clamp, round_shift
+from tests.golden_model import GoldenGpc, clamp, round_shift
 
 
 class GoldenQpGpc(GoldenGpc):
@@ -149,6 +149,3 @@ class GoldenQpGpc(GoldenGpc):
                 for g in range(Q.GROUPS)
             ]
         return self.moves(self.y, zu, 1)[0]
-
-
-__all__ = ["HI", "LO", "GoldenQpGpc"]

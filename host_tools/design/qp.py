@@ -234,25 +234,17 @@ def feasible_plan(z: np.ndarray, u_prev: float, du_max: float, u_max: float) -> 
 
 
 def posterior(
-    q: QpDesign,
-    zu,
-    th,
-    tl,
-    ubh,
-    ubl,
-    y,
-    u_prev: float,
-    du_max: float,
-    u_max: float,
-    step: float | None = None,
+    q: QpDesign, words: dict, u_prev: float, du_max: float, u_max: float, step: float | None = None
 ) -> dict[str, float]:
     """The a posteriori certificate of one solve: the duality gap of the plan
-    :func:`feasible_plan` makes of the multipliers ``y``, which bounds its suboptimality,
-    and from it the distance of its first move (code) and of its predicted rates (deg/s)
-    from the optimal plan's. ``zu``, ``th``, ``tl``, ``ubh``, ``ubl``, ``y``: the solver's
-    unconstrained moves, step-scaled upper and lower bounds (the rate rows' are used),
-    multiplier bounds and multipliers (groups x p); ``step``: the step they were scaled
-    by (the fixed point's, rounded down), 1/L if not given."""
+    :func:`feasible_plan` makes of the multipliers, which bounds its suboptimality, and
+    from it the distance of its first move (code) and of its predicted rates (deg/s) from
+    the optimal plan's. ``words``: the solver's unconstrained moves ``zu``, step-scaled
+    upper and lower bounds ``th``, ``tl`` (the rate rows' are used), multiplier bounds
+    ``ubh``, ``ubl`` and multipliers ``y`` (groups x p), as
+    ``host_tools.design.quantize_qp.QuantizedQp.to_float`` gives them; ``step``: the step
+    they were scaled by (the fixed point's, rounded down), 1/L if not given."""
+    zu, th, tl, ubh, ubl, y = (words[k] for k in ("zu", "th", "tl", "ubh", "ubl", "y"))
     p = q.p
     As = q.A * q.scale[:, None]
     yv = np.asarray(y, dtype=float).reshape(-1)

@@ -26,20 +26,7 @@ def observed(qz: Quantized, qq: QuantizedQp, rate_q, ref_q) -> dict[str, float]:
     for a, b in zip(np.asarray(rate_q).tolist(), np.asarray(ref_q).tolist()):
         u_prev = st[L.ST_U] * lu
         gpc_qp_step(st, qz.prm, qs, qq.prm, a, b)
-        w = qq.to_float(qs)
-        post = posterior(
-            qq.design,
-            w["zu"],
-            w["th"],
-            w["tl"],
-            w["ubh"],
-            w["ubl"],
-            w["y"],
-            u_prev,
-            du_max,
-            u_max,
-            qq.step,
-        )
+        post = posterior(qq.design, qq.to_float(qs), u_prev, du_max, u_max, qq.step)
         for k in worst:
             worst[k] = max(worst[k], post[k])
     return {"steps": int(np.size(rate_q)), **worst, "overflows": int(st[L.ST_OVF])}

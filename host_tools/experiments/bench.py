@@ -101,7 +101,14 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=
         fresh = lambda: (np.zeros(L.ST_SIZE, np.int32), np.zeros(Q.QS_SIZE, np.int32))
         shaped = lambda: qp_loop(*fresh(), meas, ref, codes["shaped"], pred)
         generic = lambda: sil.numba_qp_run(
-            *_mix(fresh(), prm, qq.prm), meas, ref, codes["generic"], pred
+            np.zeros(L.ST_SIZE, np.int32),
+            prm,
+            np.zeros(Q.QS_SIZE, np.int32),
+            qq.prm,
+            meas,
+            ref,
+            codes["generic"],
+            pred,
         )
     t: dict[str, list[float]] = {"shaped": [], "generic": [], "c": []}
     for i in range(repeats + 1):
@@ -131,13 +138,6 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=
         "numba_over_c_median": statistics.median(ns["shaped"]) / statistics.median(ns["c"]),
         "numba_generic_over_c": min(ns["generic"]) / min(ns["c"]),
     }
-
-
-def _mix(states, prm, qp_prm):
-    """The constrained loops' array arguments: state, parameters, problem state, its
-    parameters."""
-    st, qs = states
-    return st, prm, qs, qp_prm
 
 
 def bench_inputs(qz, n: int) -> tuple[np.ndarray, np.ndarray]:

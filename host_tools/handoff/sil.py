@@ -82,21 +82,6 @@ def shaped_run(p: int, na1: int, nb: int, mode: int):
     return run
 
 
-@cache
-def shaped_qp_run(p: int, na1: int, nb: int, mode: int, n_iter: int):
-    """:func:`shaped_run` for the constrained step, its iteration count compiled in as
-    well (as the generated C has it)."""
-    P, NA1, NB, MODE, N = p, na1, nb, mode, n_iter
-
-    @njit(cache=True, nogil=True)
-    def run(qst, qprm, qs, qp, meas, ref, code, pred):
-        for i in range(meas.size):
-            code[i] = qp_step_body(qst, qprm, qs, qp, meas[i], ref[i], P, NA1, NB, MODE, N)
-            pred[i] = qst[L.ST_PRED]
-
-    return run
-
-
 def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
     """The constrained step compiled for one design: its parameters frozen into the code
     as constants, as the generated C has them (``gpc_params.h``); the benchmark's fair

@@ -177,19 +177,7 @@ def test_the_a_posteriori_certificate_bounds_the_true_error(p):
             "y": y_f,
         }
         for w, step in ((words, qq.step), (float_words, q.step)):
-            post = posterior(
-                q,
-                w["zu"],
-                w["th"],
-                w["tl"],
-                w["ubh"],
-                w["ubl"],
-                w["y"],
-                pb.u_prev,
-                pb.du_max,
-                pb.u_max,
-                step,
-            )
+            post = posterior(q, w, pb.u_prev, pb.du_max, pb.u_max, step)
             plan = feasible_plan(
                 w["zu"] - q.Hinv @ ((q.A * q.scale[:, None]).T @ np.ravel(w["y"])),
                 pb.u_prev,

@@ -22,9 +22,9 @@ static void put_str(const char *s)
     }
 }
 
-static void put_u32(uint32_t v)
+static void put_u64(uint64_t v)
 {
-    char buf[11];
+    char buf[21];
     uint8_t i = 0;
     do {
         buf[i++] = (char)('0' + (char)(v % 10u));
@@ -33,6 +33,11 @@ static void put_u32(uint32_t v)
     while (i > 0u) {
         put_char(buf[--i]);
     }
+}
+
+static void put_u32(uint32_t v)
+{
+    put_u64(v);
 }
 
 #endif

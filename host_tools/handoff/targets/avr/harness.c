@@ -18,19 +18,6 @@
 static gpc_state_t state;
 static volatile uint16_t overflows;
 
-static void put_u64(uint64_t v)
-{
-    char buf[21];
-    uint8_t i = 0;
-    do {
-        buf[i++] = (char)('0' + (char)(v % 10u));
-        v /= 10u;
-    } while (v != 0u);
-    while (i > 0u) {
-        put_char(buf[--i]);
-    }
-}
-
 ISR(TIMER1_OVF_vect)
 {
     overflows++;
