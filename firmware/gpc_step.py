@@ -23,18 +23,11 @@ from numba import njit
 
 from firmware import layout as L
 from firmware import qp_layout as Q
-from firmware.qmath import mac, round_to_int, rshift_round, sat, sat32
+from firmware.qmath import mac, narrow32, round_to_int, rshift_round, sat
 from firmware.qp_solve import qp_first_move
 
 STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32, int32)"
 QP_STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32[::1], int32[::1], int32, int32)"
-
-
-@njit(inline="always", cache=True, nogil=True)
-def _narrow(x, n):
-    """``(sat32(x), n + 1 if that saturated else n)``: a counted saturating store."""
-    y = sat32(x)
-    return y, n + (y != x)
 
 
 @njit(inline="always", cache=True, nogil=True)
@@ -47,9 +40,9 @@ def measure(st, prm, rate_meas, rate_ref, na1, mode):
     for i in range(na1 - 1, 0, -1):
         st[L.ST_YH + i] = st[L.ST_YH + i - 1]
     st[L.ST_YH] = y
-    e, ovf = _narrow(y - st[L.ST_PRED], 0)
+    e, ovf = narrow32(y - st[L.ST_PRED], 0)
     e = sat(e, e_max, -e_max)
-    big_e, ovf = _narrow(st[L.ST_E] + e, ovf)
+    big_e, ovf = narrow32(st[L.ST_E] + e, ovf)
     big_e = sat(big_e, e_max, -e_max)
     st[L.ST_ERR] = e
     st[L.ST_E] = big_e
@@ -93,7 +86,7 @@ def apply(st, prm, du, s, free1, nb, ovf):
     if nb > 0:
         st[L.ST_DUH] = du
     st[L.ST_U] = u
-    pred, ovf = _narrow(
+    pred, ovf = narrow32(
         free1
         + rshift_round(np.int64(prm[L.PRM_G1]) * du, prm[L.PRM_SH_G1])
         + rshift_round(np.int64(prm[L.PRM_C1]) * s, prm[L.PRM_SH_C1]),
@@ -119,9 +112,9 @@ def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
     for j in range(p):
         f = free(st, prm, j, na1, nb)  # QY, 64-bit
         if j == 0:
-            free1, ovf = _narrow(f, ovf)
+            free1, ovf = narrow32(f, ovf)
         w = rshift_round(mac(alpha * w, oma, sp), sh_a)
-        err, ovf = _narrow(rshift_round(w - f, sh_e), ovf)  # QE
+        err, ovf = narrow32(rshift_round(w - f, sh_e), ovf)  # QE
         acc = mac(acc, np.int64(prm[L.PRM_K + j]), err)
     du = rshift_round(acc, prm[L.PRM_SH_K]) - rshift_round(
         np.int64(prm[L.PRM_KC]) * s, prm[L.PRM_SH_KC]
@@ -136,7 +129,7 @@ def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter)
     increment, steps 4-6 as :func:`step_body`."""
     y, sp, s, ovf = measure(st, prm, rate_meas, rate_ref, na1, mode)
     if sp != qs[Q.QS_SP]:  # a new set-point: the envelope follows this step
-        step, ovf = _narrow(sp - y, ovf)
+        step, ovf = narrow32(sp - y, ovf)
         qs[Q.QS_STEP] = step
         qs[Q.QS_SP] = sp
     sh_a = prm[L.PRM_SH_ALPHA]
@@ -149,11 +142,11 @@ def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter)
     for j in range(p):
         f = free(st, prm, j, na1, nb)  # QY, 64-bit
         if j == 0:
-            free1, ovf = _narrow(f, ovf)
+            free1, ovf = narrow32(f, ovf)
         w = rshift_round(mac(alpha * w, oma, sp), sh_a)
         corr = rshift_round(np.int64(qp[Q.QP_EPS + j]) * s, sh_eps)  # QE
-        rc, ovf = _narrow(rshift_round(w - f, sh_e) - corr, ovf)
-        fc, ovf = _narrow(rshift_round(f, sh_e) + corr, ovf)
+        rc, ovf = narrow32(rshift_round(w - f, sh_e) - corr, ovf)
+        fc, ovf = narrow32(rshift_round(f, sh_e) + corr, ovf)
         qs[Q.QS_RC + j] = rc
         qs[Q.QS_FC + j] = fc
     du, ovf = qp_first_move(

@@ -9,6 +9,8 @@ every argument and result is an integer.
 (-1572864, 2, 2147483647)
 >>> add_sat(2**31 - 1, 1), sub_sat(-2**31, 1), sat(7, 5, -5), iqint(-5, 1)
 (2147483647, -2147483648, 5, -2)
+>>> narrow32(2**31, 0), narrow32(-2**31, 0), narrow32(-2**31 - 1, 4)
+((2147483647, 1), (-2147483648, 0), (-2147483648, 5))
 >>> rshift_round(5, 1), rshift_round(-5, 1), rshift_round(-6, 2), round_to_int(3 << 15, 16)
 (3, -2, -1, 2)
 """
@@ -33,6 +35,13 @@ def wrap32(x):
 def sat32(x):
     """``min(max(x, -2^31), 2^31 - 1)``: a saturating store to 32 bits."""
     return min(max(x, INT32_MIN), INT32_MAX)
+
+
+@_jit
+def narrow32(x, n):
+    """``(sat32(x), n + (x outside int32))``: a saturating store that counts; the test is
+    ``(x + 2^31) >> 32 != 0``, exact for every int64 (the add wraps)."""
+    return sat32(x), n + (((x + 2**31) >> 32) != 0)
 
 
 @_jit

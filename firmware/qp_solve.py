@@ -17,13 +17,7 @@ from numba import njit
 
 from firmware import qp_layout as Q
 from firmware.layout import P_MAX
-from firmware.qmath import mac, rshift_round, sat, sat32
-
-
-@njit(inline="always", cache=True, nogil=True)
-def _narrow(x, n):
-    y = sat32(x)
-    return y, n + (y != x)
+from firmware.qmath import mac, narrow32, rshift_round, sat
 
 
 @njit(inline="always", cache=True, nogil=True)
@@ -42,8 +36,8 @@ def bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
     if rlim > 0:
         hi = min(hi, rlim)
         lo = max(lo, -rlim)
-    hi, ovf = _narrow(hi, ovf)
-    lo, ovf = _narrow(lo, ovf)
+    hi, ovf = narrow32(hi, ovf)
+    lo, ovf = narrow32(lo, ovf)
     sh_uz = qp[Q.QP_SH_UZ]
     du_z = rshift_round(du_max, sh_uz)  # QZ
     up_z = rshift_round(u_max - u_prev, sh_uz)
@@ -59,24 +53,24 @@ def bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
         sm = np.int64(qp[Q.QP_SM + i])
         fc = np.int64(qs[Q.QS_FC + i])
         r = Q.G_DU * P_MAX + i
-        b, ovf = _narrow(rshift_round(sa * du_z, sh_sz), ovf)  # QR
-        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)  # QD
+        b, ovf = narrow32(rshift_round(sa * du_z, sh_sz), ovf)  # QR
+        t, ovf = narrow32(rshift_round(s * b, sh_st), ovf)  # QD
         qs[Q.QS_TH + r] = t
-        b, ovf = _narrow(rshift_round(sa * -du_z, sh_sz), ovf)
-        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        b, ovf = narrow32(rshift_round(sa * -du_z, sh_sz), ovf)
+        t, ovf = narrow32(rshift_round(s * b, sh_st), ovf)
         qs[Q.QS_TL + r] = t
         r = Q.G_U * P_MAX + i
-        b, ovf = _narrow(rshift_round(sc * up_z, sh_sz), ovf)
-        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        b, ovf = narrow32(rshift_round(sc * up_z, sh_sz), ovf)
+        t, ovf = narrow32(rshift_round(s * b, sh_st), ovf)
         qs[Q.QS_TH + r] = t
-        b, ovf = _narrow(rshift_round(sc * dn_z, sh_sz), ovf)
-        t, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        b, ovf = narrow32(rshift_round(sc * dn_z, sh_sz), ovf)
+        t, ovf = narrow32(rshift_round(s * b, sh_st), ovf)
         qs[Q.QS_TL + r] = t
         r = Q.G_Y * P_MAX + i
-        b, ovf = _narrow(rshift_round(sm * (hi - fc), sh_sm) if hi_on else np.int64(0), ovf)
-        th, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
-        b, ovf = _narrow(rshift_round(sm * (lo - fc), sh_sm) if lo_on else np.int64(0), ovf)
-        tl, ovf = _narrow(rshift_round(s * b, sh_st), ovf)
+        b, ovf = narrow32(rshift_round(sm * (hi - fc), sh_sm) if hi_on else np.int64(0), ovf)
+        th, ovf = narrow32(rshift_round(s * b, sh_st), ovf)
+        b, ovf = narrow32(rshift_round(sm * (lo - fc), sh_sm) if lo_on else np.int64(0), ovf)
+        tl, ovf = narrow32(rshift_round(s * b, sh_st), ovf)
         qs[Q.QS_TH + r] = th if hi_on else tl  # a side that is off: the other's
         qs[Q.QS_TL + r] = tl if lo_on else th
         for g in range(Q.G_Y):
@@ -103,14 +97,14 @@ def moves(qs, qp, p, at, rows, ovf):
             acc_g = mac(
                 acc_g, np.int64(qp[Q.QP_GS + j * P_MAX + i]), np.int64(qs[at + Q.G_Y * P_MAX + j])
             )
-        v, ovf = _narrow(rshift_round(acc_s, sh_sy) + rshift_round(acc_g, sh_gsy), ovf)
+        v, ovf = narrow32(rshift_round(acc_s, sh_sy) + rshift_round(acc_g, sh_gsy), ovf)
         qs[Q.QS_V + i] = v
     sh_hi = qp[Q.QP_SH_HI]
     for i in range(rows):
         acc = np.int64(0)  # Q(HINV + QV)
         for j in range(p):
             acc = mac(acc, np.int64(qp[Q.QP_HINV + i * P_MAX + j]), np.int64(qs[Q.QS_V + j]))
-        z, ovf = _narrow(np.int64(qs[Q.QS_ZU + i]) - rshift_round(acc, sh_hi), ovf)
+        z, ovf = narrow32(np.int64(qs[Q.QS_ZU + i]) - rshift_round(acc, sh_hi), ovf)
         qs[Q.QS_Z + i] = z
     return ovf
 
@@ -119,8 +113,8 @@ def moves(qs, qp, p, at, rows, ovf):
 def prox(qs, r, a, step, sh_step, ovf):
     """Row ``r``'s proximal ascent step from the extrapolated point, ``a`` its scaled
     row times the moves (QR): ``v = w + step a``, ``y = clip(v - clip(v, tl, th), box)``."""
-    a, ovf = _narrow(a, ovf)
-    v, ovf = _narrow(np.int64(qs[Q.QS_W + r]) + rshift_round(step * a, sh_step), ovf)
+    a, ovf = narrow32(a, ovf)
+    v, ovf = narrow32(np.int64(qs[Q.QS_W + r]) + rshift_round(step * a, sh_step), ovf)
     y = v - sat(v, np.int64(qs[Q.QS_TH + r]), np.int64(qs[Q.QS_TL + r]))
     y = sat(y, np.int64(qs[Q.QS_UBH + r]), -np.int64(qs[Q.QS_UBL + r]))
     qs[Q.QS_YP + r] = qs[Q.QS_Y + r]
@@ -137,7 +131,7 @@ def qp_first_move(qs, qp, p, n_iter, u_prev, du_max, u_max, sp, ovf):
         acc = np.int64(0)  # Q(KF + QE)
         for j in range(p):
             acc = mac(acc, np.int64(qp[Q.QP_KF + i * P_MAX + j]), np.int64(qs[Q.QS_RC + j]))
-        zu, ovf = _narrow(rshift_round(acc, sh_kf), ovf)
+        zu, ovf = narrow32(rshift_round(acc, sh_kf), ovf)
         qs[Q.QS_ZU + i] = zu
     ovf = bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf)
     for r in range(Q.GROUPS):  # warm start: the last plan's multipliers, one move on
@@ -156,7 +150,7 @@ def qp_first_move(qs, qp, p, n_iter, u_prev, du_max, u_max, sp, ovf):
         cum = np.int64(0)  # QZ
         for i in range(p):
             z = np.int64(qs[Q.QS_Z + i])
-            cum, ovf = _narrow(cum + z, ovf)
+            cum, ovf = narrow32(cum + z, ovf)
             acc_g = np.int64(0)  # Q(GS + QZ)
             for j in range(i + 1):
                 acc_g = mac(acc_g, np.int64(qp[Q.QP_GS + i * P_MAX + j]), np.int64(qs[Q.QS_Z + j]))
@@ -172,7 +166,7 @@ def qp_first_move(qs, qp, p, n_iter, u_prev, du_max, u_max, sp, ovf):
         for r in range(Q.GROUPS):
             for i in range(p):
                 y = np.int64(qs[Q.QS_Y + r * P_MAX + i])
-                w, ovf = _narrow(
+                w, ovf = narrow32(
                     y + rshift_round(beta * (y - qs[Q.QS_YP + r * P_MAX + i]), sh_beta), ovf
                 )
                 qs[Q.QS_W + r * P_MAX + i] = w
