@@ -15,7 +15,7 @@ from emulator.gyro import GyroParams
 from emulator.hardware import Hardware
 from emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
 from emulator.pwm import PwmSetup, pwm_setup
-from emulator.scenarios import base_rate_dps, signals
+from emulator.scenarios import base_rate_dps
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.gpc_step_f64 import new_state
@@ -23,8 +23,10 @@ from host_tools import derived
 from host_tools.design.model import reference_params
 from host_tools.design.qp import design_qp, pack_qp
 from host_tools.design.quantize import quantize
-from host_tools.design.quantize_qp import quantize_qp
-from host_tools.schema import Config, duration_s
+from host_tools.design.quantize_qp import iterations, quantize_qp
+from host_tools.scenario import n_samples as n_samples
+from host_tools.scenario import scenario_signals as scenario_signals
+from host_tools.schema import Config
 
 motor = derived.motor_params
 """The motor of a configuration (:func:`host_tools.derived.motor_params`)."""
@@ -91,7 +93,7 @@ def controller(cfg: Config) -> Controller:
     qst = np.zeros(L.ST_SIZE, dtype=np.int32)
     qp = no_qp()
     if cfg.controller.constraints == "qp":
-        qp = (np.zeros(Q.QS_SIZE), pack_qp(design_qp(cfg)), *qp[2:])
+        qp = (np.zeros(Q.QS_SIZE), pack_qp(design_qp(cfg, iterations(cfg))), *qp[2:])
     if cfg.sim.controller == "fixed":
         qz = quantize(cfg)
         if cfg.controller.constraints == "qp":
@@ -107,33 +109,6 @@ def controller(cfg: Config) -> Controller:
         0,
         *qp,
     )
-
-
-def n_samples(cfg: Config) -> int:
-    """The run's number of control periods."""
-    return int(round(duration_s(cfg) / cfg.sim.ts_s))
-
-
-def scenario_signals(
-    cfg: Config, start: int = 0, count: int | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(t_s, rate_ref_dps, base_rate_dps)`` of the configured scenario: the whole run,
-    or its samples ``start .. start + count - 1``."""
-    s, ts = cfg.scenario, cfg.sim.ts_s
-    n = n_samples(cfg) - start if count is None else count
-    amp = s.step_dps if s.name == "step" else s.square_amplitude_dps
-    sp, base = signals(
-        s.name,
-        n,
-        ts,
-        amplitude_dps=amp,
-        period_s=s.square_period_s,
-        duty=s.square_duty,
-        rocking_deg=s.rocking_amplitude_deg,
-        rocking_hz=s.rocking_freq_hz,
-        start=start,
-    )
-    return (start + np.arange(n)) * ts, sp, base
 
 
 def carrier_base_dps(cfg: Config, hw: Hardware, n_control: int, start: int = 0) -> np.ndarray:

@@ -386,3 +386,9 @@ def _design(cfg: Config) -> None:
         f"0 (none) or a bound within the gyro's full scale, firmware.rate_fullscale_dps "
         f"= {fs:g} deg/s",
     )
+    _ok(
+        c.qp_rate_tol_dps <= fs,
+        "controller.qp_rate_tol_dps",
+        c.qp_rate_tol_dps,
+        f"a tolerance within the gyro's full scale, firmware.rate_fullscale_dps = {fs:g} deg/s",
+    )

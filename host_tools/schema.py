@@ -138,8 +138,12 @@ class ControllerConfig:
     # (the objective weighs (deg/s)^2; a penalty above every multiplier is exact)
     envelope_penalty: float = key(1000.0, ge=1e-3, le=1e9)
     # iterations of the solver: its time is a constant (up to firmware.qp_layout.N_MAX);
-    # 12 fits a quarter of the C28x budget at p = 6 (gpcemu bench)
-    qp_iterations: int = key(12, ge=1, le=64)
+    # 0 = the quantiser chooses the fewest that certify qp_rate_tol_dps
+    qp_iterations: int = key(0, ge=0, le=64)
+    # the certificate N must reach: every predicted rate within this of the optimal
+    # plan's, every period of the scenario on the nominal plant, deg/s (up to the gyro
+    # full scale, host_tools.derived)
+    qp_rate_tol_dps: float = key(0.1, gt=0.0, le=1e5)
     # the operating range of the constrained step's range analysis and certificate:
     # |row errors|, |set-point - rate| and |step| up to this, deg/s
     qp_range_dps: float = key(100.0, ge=1e-3, le=1e5)

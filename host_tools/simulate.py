@@ -26,7 +26,7 @@ from host_tools import build
 from host_tools.config import Config, ConfigError, duration_s
 from host_tools.design.model import plant_tf
 from host_tools.design.qp import certificate, design_qp
-from host_tools.design.quantize_qp import quantize_qp
+from host_tools.design.quantize_qp import iterations, quantize_qp
 from host_tools.errors import InvariantError
 from host_tools.metrics import all_metrics
 from host_tools.stream_metrics import RecoveryAccumulator, StreamMetrics
@@ -136,7 +136,9 @@ def _finish(cfg: Config, ctrl, metrics: dict) -> dict:
 
 
 def _qp_certificate(cfg: Config, fixed: bool) -> dict:
-    return quantize_qp(cfg).certificate if fixed else certificate(design_qp(cfg))
+    if fixed:
+        return quantize_qp(cfg).certificate
+    return certificate(design_qp(cfg, iterations(cfg)))
 
 
 def simulate(cfg: Config, trace_dir: str | None = None, chunk: int | None = None) -> Run:

@@ -95,6 +95,8 @@ def _constrained(cfg, qz) -> dict:
     meas = observed(qz, qq, qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps))
     return {
         "iterations": q.n_iter,
+        "iterations_chosen": cfg.controller.qp_iterations == 0,
+        "rate_tol_dps": cfg.controller.qp_rate_tol_dps,
         "lipschitz": q.lipschitz,
         "step": qq.certificate["step"],
         "formats": {k: f"Q{v}" for k, v in qq.formats.items()},
@@ -111,9 +113,16 @@ def _constrained(cfg, qz) -> dict:
 
 def _print_constrained(c: dict) -> None:
     ex, fx, ob = c["a_priori_exact"], c["a_priori_fixed"], c["observed"]
+    how = (
+        f"the fewest that certify predicted rates within {c['rate_tol_dps']:g} deg/s over "
+        "the design step"
+        if c["iterations_chosen"]
+        else "controller.qp_iterations"
+    )
     print(
-        f"  constrained step: GPAD, N = {c['iterations']} iterations, L = {c['lipschitz']:.6g}, "
-        f"step {c['step']:.6g} (at most 1/L: {'yes' if fx['valid'] else 'NO'})"
+        f"  constrained step: GPAD, N = {c['iterations']} iterations ({how}), "
+        f"L = {c['lipschitz']:.6g}, step {c['step']:.6g} "
+        f"(at most 1/L: {'yes' if fx['valid'] else 'NO'})"
     )
     print("  formats: " + ", ".join(f"{k} {v}" for k, v in c["formats"].items()))
     print("  constants: " + ", ".join(f"{k} {v}" for k, v in c["constants"].items()))

@@ -121,8 +121,9 @@ def eps_effective(d: GpcDesign) -> np.ndarray:
     return np.asarray(d.eps, dtype=float)
 
 
-def design_qp(cfg: Config) -> QpDesign:
-    """The constrained problem of ``cfg``'s design."""
+def design_qp(cfg: Config, n_iter: int) -> QpDesign:
+    """The constrained problem of ``cfg``'s design, solved in ``n_iter`` iterations (the
+    count :func:`host_tools.design.quantize_qp.iterations` gives)."""
     d = model.design(cfg)
     c = cfg.controller
     _, du_max = model.limits(cfg)
@@ -143,7 +144,7 @@ def design_qp(cfg: Config) -> QpDesign:
     ub_hard /= float(min(s_du.min(), s_u.min()))
     return QpDesign(
         p=p,
-        n_iter=c.qp_iterations,
+        n_iter=n_iter,
         H=H,
         Hinv=Hinv,
         Kf=Kf,
@@ -156,7 +157,7 @@ def design_qp(cfg: Config) -> QpDesign:
         scale=scale,
         lipschitz=lip,
         step=1.0 / lip,
-        beta=momentum(c.qp_iterations),
+        beta=momentum(n_iter),
         ub_hard=ub_hard,
         ub_soft=ub_soft,
         range_dps=R,

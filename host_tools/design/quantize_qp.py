@@ -18,6 +18,7 @@ its products' shifts in 0..62; the step size is rounded down, so that it stays a
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
@@ -25,8 +26,10 @@ import numpy as np
 
 from firmware import qp_layout as Q
 from firmware.layout import P_MAX
+from host_tools.config import with_values
 from host_tools.design import model
 from host_tools.design.qp import QpDesign, certificate, design_qp
+from host_tools.design.qp_check import replay_ideal
 from host_tools.design.quantize import (
     DESIGN_KEYS,
     INT32_MAX,
@@ -109,9 +112,67 @@ def _format(name: str, bound: float, margin: float) -> int:
 
 
 def quantize_qp(cfg: Config, qz: Quantized | None = None) -> QuantizedQp:
-    """Quantise the constrained step of ``cfg`` (``qz``: the clamp step's quantisation)."""
+    """Quantise the constrained step of ``cfg`` (``qz``: the clamp step's quantisation),
+    with ``controller.qp_iterations`` iterations, or (0) the count :func:`iterations`
+    chooses."""
     qz = quantize(cfg) if qz is None else qz
-    q = design_qp(cfg)
+    return _quantize_qp(cfg, qz, iterations(cfg, qz))
+
+
+def iterations(cfg: Config, qz: Quantized | None = None) -> int:
+    """The solver's iteration count N: ``controller.qp_iterations``, or (0) the smallest
+    N whose a posteriori certificate keeps every predicted rate within
+    ``controller.qp_rate_tol_dps`` of the optimal plan's in every period of the design
+    run: a step of ``scenario.step_dps`` over the step scenario's default length, in
+    fixed point in the loop with the design's own plant (the nominal one, ideal). N is
+    the design's, not the scenario's or the plant's under test. A design no N up to
+    ``N_MAX`` certifies is refused."""
+    n = cfg.controller.qp_iterations
+    if n > 0:
+        return n
+    run = design_run(cfg)
+    key = json.dumps(run.to_dict(), sort_keys=True)
+    if key not in _CHOSEN:
+        _CHOSEN[key] = _choose(run, quantize(run) if qz is None else qz)
+    return _CHOSEN[key]
+
+
+_CHOSEN: dict[str, int] = {}
+
+
+def design_run(cfg: Config) -> Config:
+    """The run :func:`iterations` certifies N over: ``cfg``'s design, a step of
+    ``scenario.step_dps`` over the step's default length, fixed point, the nominal ideal
+    plant."""
+    return with_values(
+        cfg,
+        {
+            "plant.inertia_factor": 1.0,
+            "sim.plant": "ideal",
+            "sim.controller": "fixed",
+            "scenario.name": "step",
+            "scenario.duration_s": 0.0,
+        },
+    )
+
+
+def _choose(cfg: Config, qz: Quantized) -> int:
+    tol = cfg.controller.qp_rate_tol_dps
+    best = (math.inf, 0)
+    for n in range(1, Q.N_MAX + 1):
+        worst = replay_ideal(cfg, qz, _quantize_qp(cfg, qz, n))["rate_dps"]
+        if worst <= tol:
+            return n
+        best = min(best, (worst, n))
+    raise QuantizeError(
+        f"controller.qp_rate_tol_dps = {tol:g}: no iteration count up to {Q.N_MAX} certifies "
+        f"it (the best, N = {best[1]}, certifies {best[0]:.3g} deg/s); allowed: a larger "
+        "tolerance, or controller.qp_iterations set"
+    )
+
+
+def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
+    q = design_qp(cfg, n_iter)
     p = q.p
     u_max, du_max = model.limits(cfg)
     margin = cfg.firmware.range_margin

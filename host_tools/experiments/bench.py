@@ -177,9 +177,11 @@ AVR_QP_VECTORS = 300
 """Vectors of the constrained bundle the AVR benchmark runs: a call takes about 1 M
 cycles, the same for every input (no data-dependent path)."""
 QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
-QP_ITERATIONS = (4, 8, 20)
-"""Iteration counts the constrained step is also costed with at p = 6, beside the default."""
 """The constrained controller the benchmarks time: the proposed design with its envelope."""
+QP_ITERATIONS = (4, 8, 20)
+"""Iteration counts the constrained step is also costed with at p = 6, beside its own."""
+QP_N_FIXED = 12
+"""The iteration count the constrained step is costed with at p = 1 and p = 16."""
 
 
 def avr_cycles() -> dict:
@@ -248,8 +250,11 @@ def bench_all(
                 {"preset": "proposed", "p": p, **budget(qz, meas, ref, model)}, lib
             )
         )
-    qp_shapes = [(p, None) for p in (1, 6, 16)] + [(6, n) for n in QP_ITERATIONS]
-    for p, n_iter in qp_shapes:  # the constrained step; at p = 6 what N costs
+    # the constrained step: at p = 6 with the N its quantiser chooses, at p = 1 and 16
+    # with N = QP_N_FIXED (p = 16 is refused a certified N up to N_MAX), and at p = 6
+    # what N costs
+    qp_shapes = [(6, None), (1, QP_N_FIXED), (16, QP_N_FIXED)] + [(6, n) for n in QP_ITERATIONS]
+    for p, n_iter in qp_shapes:
         sets = [*QP_SETS, f"controller.p={p}"]
         cfg = resolve(
             "proposed", overrides=sets + ([f"controller.qp_iterations={n_iter}"] if n_iter else [])

@@ -19,7 +19,10 @@ QP = ["controller.constraints='qp'"]
 CASES = [
     ("square", QP + ["controller.envelope='step'"]),
     ("square", QP + ["controller.envelope='step'", "plant.inertia_factor=4.0"]),
-    ("square", QP + ["controller.p=1", "controller.rate_limit_dps=20.0"]),
+    (
+        "square",
+        QP + ["controller.p=1", "controller.rate_limit_dps=20.0", "controller.qp_iterations=12"],
+    ),
     ("rocking", QP + ["controller.correction='current'", "controller.envelope='step'"]),
     (
         "square",

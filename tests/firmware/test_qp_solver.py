@@ -21,12 +21,15 @@ from tests.slow_qp import Problem, exact, fista, rhs
 
 
 def cfg_for(p: int, envelope: str = "step", **flags):
+    """A constrained design with N = 12 set (p = 16 has no certified count of its own:
+    tests/host_tools/design/test_qp_iterations.py)."""
     return resolve(
         "proposed",
         flags={
             "controller.p": p,
             "controller.constraints": "qp",
             "controller.envelope": envelope,
+            "controller.qp_iterations": 12,
             **flags,
         },
     )
@@ -60,7 +63,7 @@ def test_the_dual_iteration_converges_to_the_exact_optimum(p):
     """FISTA on this dual, run long, reaches DAQP's optimum: rows, right-hand sides,
     bounds and the penalty are the problem DAQP solves."""
     cfg = cfg_for(p)
-    q = design_qp(cfg)
+    q = design_qp(cfg, cfg.controller.qp_iterations)
     for pb in problems(cfg, 12, seed=p):
         z, value, _ = exact(q, pb)
         z0, _, dual = fista(q, pb, np.zeros(Q.GROUPS * p), 3000)
@@ -72,7 +75,7 @@ def test_the_dual_iteration_converges_to_the_exact_optimum(p):
 @pytest.mark.parametrize("p", [1, 6, 16])
 def test_the_exact_solution_meets_the_kkt_conditions(p):
     cfg = cfg_for(p)
-    q = design_qp(cfg)
+    q = design_qp(cfg, cfg.controller.qp_iterations)
     for pb in problems(cfg, 8, seed=10 + p):
         z, _, y = exact(q, pb)  # y: signed multipliers of the scaled rows
         up, dn, ubh, ubl, _, _ = rhs(q, pb)
@@ -119,7 +122,7 @@ def _solve_float(q, pb, y_last):
 @pytest.mark.parametrize("p", [1, 6, 16])
 def test_the_numba_float64_solver_is_the_plain_one(p):
     cfg = cfg_for(p)
-    q = design_qp(cfg)
+    q = design_qp(cfg, cfg.controller.qp_iterations)
     rng = np.random.default_rng(p)
     for pb in problems(cfg, 10, seed=20 + p):
         y_last = rng.uniform(0, 1, Q.GROUPS * p) * (rng.uniform() < 0.5)
@@ -161,7 +164,7 @@ def test_the_a_posteriori_certificate_bounds_the_true_error(p):
     """For the fixed-point and the float64 results: the duality gap bounds the plan's
     suboptimality against DAQP's optimum, and its first move is within the bound."""
     cfg = cfg_for(p)
-    q = design_qp(cfg)
+    q = design_qp(cfg, cfg.controller.qp_iterations)
     qq = quantize_qp(cfg)
     for pb in problems(cfg, 12, seed=30 + p):
         z, value, _ = exact(q, pb)
@@ -195,7 +198,7 @@ def test_the_a_priori_certificate_holds(p):
     """Cold-started, exact arithmetic: the measured dual gap after N iterations is within
     the certificate's bound."""
     cfg = cfg_for(p)
-    q = design_qp(cfg)
+    q = design_qp(cfg, cfg.controller.qp_iterations)
     cert = certificate(q)
     assert cert["valid"]
     worst = 0.0
@@ -208,7 +211,7 @@ def test_the_a_priori_certificate_holds(p):
 
 def test_a_step_above_one_over_l_is_not_certified():
     cfg = cfg_for(1)
-    q = design_qp(cfg)
+    q = design_qp(cfg, cfg.controller.qp_iterations)
     assert certificate(q, step=q.step)["valid"]
     assert not certificate(q, step=q.step * (1 + 1e-12))["valid"]
 

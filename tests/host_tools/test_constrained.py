@@ -8,6 +8,7 @@ import pytest
 
 from host_tools.config import resolve
 from host_tools.design import model
+from host_tools.design.quantize_qp import iterations
 from host_tools.simulate import simulate
 
 
@@ -41,7 +42,7 @@ def test_no_code_or_increment_leaves_its_bound(controller, envelope):
     assert np.abs(r.code).max() >= round(u_max) - 10 or steps.max() >= round(du_max) - 1
     if controller == "fixed":
         assert r.metrics["overflows"] == 0
-    assert r.metrics["qp_iterations"] == cfg.controller.qp_iterations
+    assert r.metrics["qp_iterations"] == iterations(cfg)
 
 
 @pytest.mark.parametrize("envelope", ["none", "step"])

@@ -36,9 +36,17 @@ DESIGNS = {
     "qp": ("proposed", ["controller.constraints='qp'", "controller.envelope='step'"]),
     "qp-p1-limit": (
         "proposed",
-        ["controller.constraints='qp'", "controller.p=1", "controller.rate_limit_dps=20"],
+        [
+            "controller.constraints='qp'",
+            "controller.p=1",
+            "controller.rate_limit_dps=20",
+            "controller.qp_iterations=12",
+        ],
     ),
-    "qp-p16": ("proposed", ["controller.constraints='qp'", "controller.p=16"]),
+    "qp-p16": (
+        "proposed",
+        ["controller.constraints='qp'", "controller.p=16", "controller.qp_iterations=12"],
+    ),
 }
 
 

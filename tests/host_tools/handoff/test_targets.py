@@ -29,7 +29,15 @@ needs_frama_c = pytest.mark.skipif(
 )
 
 
-QP_P1 = ("proposed", ["controller.constraints=qp", "controller.envelope=step", "controller.p=1"])
+QP_P1 = (
+    "proposed",
+    [
+        "controller.constraints=qp",
+        "controller.envelope=step",
+        "controller.p=1",
+        "controller.qp_iterations=12",
+    ],
+)
 """The constrained step at p = 1: EVA proves it in about a minute a machine model, where
 the p = 6 bundle of ``make targets`` takes about eight (make targets proves that one)."""
 EVA_CASES = [
