@@ -1,14 +1,12 @@
-"""The GPC step as the DSP28335 runs it: int32 values, int64 products, no float.
+"""The GPC step as the DSP28335 runs it in fixed point: int32 values, int64 products,
+no float.
 
-``gpc_step(st, prm, rate_meas, rate_ref) -> code`` mirrors the float64 reference
-(``firmware.gpc_step_f64``) line for line on the same layout (:mod:`firmware.layout`).
-Formats (fixed by the quantiser, ``host_tools.design.quantize``, and carried in ``prm`` as
-shifts): rates in the rate format QY, the row errors ``w_j - f_j`` in the coarser
-row-error format QE, codes in the code format QU, each constant in its own Q format.
-The free response of each row stays a 64-bit value in QY; only its first row, which
-the one-step prediction uses, is stored in 32 bits. Every narrowing to 32 bits either
-saturates (counted in ``st[ST_OVF]``) or is proved in range by the quantiser's range
-analysis.
+``gpc_step(st, prm, rate_meas, rate_ref) -> code`` is :func:`firmware.gpc_core.step_body`
+compiled on int32 arrays: the same text as the float64 reference
+(``firmware.gpc_step_f64``) and the single-precision firmware
+(``firmware.gpc_step_f32``), on the same layout (:mod:`firmware.layout`); the formats
+are described there. The constrained step (:func:`qp_step_body`) is this firmware's
+own, over :mod:`firmware.qp_solve`.
 
 The step allocates nothing, calls nothing but inlined primitives and touches no
 floating point; ``tests/firmware/test_gpc_step_ir.py`` proves it from the compiled code.
@@ -23,103 +21,14 @@ from numba import njit
 
 from firmware import layout as L
 from firmware import qp_layout as Q
-from firmware.qmath import mac, narrow32, round_to_int, rshift_round, sat
+from firmware.gpc_core import apply, free, measure, step_body
+from firmware.qmath import mac, narrow32, rshift_round
 from firmware.qp_solve import qp_first_move
+
+__all__ = ["gpc_qp_step", "gpc_step", "qp_step_body", "shaped_step", "step_body", "step_for"]
 
 STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32, int32)"
 QP_STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32[::1], int32[::1], int32, int32)"
-
-
-@njit(inline="always", cache=True, nogil=True)
-def measure(st, prm, rate_meas, rate_ref, na1, mode):
-    """Steps 1-2 (``firmware.gpc_step_f64``): ``(y, SP, s, ovf)``, QY."""
-    y_max = np.int64(prm[L.PRM_RATE_MAX])
-    e_max = np.int64(prm[L.PRM_E_MAX])
-    y = sat(np.int64(rate_meas), y_max, -y_max)
-    sp = sat(np.int64(rate_ref), y_max, -y_max)
-    for i in range(na1 - 1, 0, -1):
-        st[L.ST_YH + i] = st[L.ST_YH + i - 1]
-    st[L.ST_YH] = y
-    e, ovf = narrow32(y - st[L.ST_PRED], 0)
-    e = sat(e, e_max, -e_max)
-    big_e, ovf = narrow32(st[L.ST_E] + e, ovf)
-    big_e = sat(big_e, e_max, -e_max)
-    st[L.ST_ERR] = e
-    st[L.ST_E] = big_e
-    s = np.int64(0)
-    if mode == L.MODE_ERROR:
-        s = e
-    elif mode == L.MODE_INTEGRAL:
-        s = big_e
-    st[L.ST_CORR] = s
-    return y, sp, s, ovf
-
-
-@njit(inline="always", cache=True, nogil=True)
-def free(st, prm, j, na1, nb):
-    """Row ``j`` of the free response, ``F_j yhist + H_j duhist``: QY, 64-bit."""
-    acc_f = np.int64(0)  # F_j . yhist, Q(F + QY)
-    for i in range(na1):
-        acc_f = mac(acc_f, np.int64(prm[L.PRM_F + j * L.NA1_MAX + i]), np.int64(st[L.ST_YH + i]))
-    acc_h = np.int64(0)  # H_j . duhist, Q(H + QU)
-    for i in range(nb):
-        acc_h = mac(acc_h, np.int64(prm[L.PRM_H + j * L.NB_MAX + i]), np.int64(st[L.ST_DUH + i]))
-    return rshift_round(acc_f, prm[L.PRM_SH_F]) + rshift_round(acc_h, prm[L.PRM_SH_H])
-
-
-@njit(inline="always", cache=True, nogil=True)
-def apply(st, prm, du, s, free1, nb, ovf):
-    """Steps 4 (the clamp), 5 and 6 for the increment ``du`` (QU): returns the code."""
-    du_max = np.int64(prm[L.PRM_DU_MAX])
-    u_max = np.int64(prm[L.PRM_U_MAX])
-    u_prev = np.int64(st[L.ST_U])
-    clamped = du > du_max or du < -du_max
-    du = sat(du, du_max, -du_max)
-    u = u_prev + du  # |u_prev| + |du| < 2^31: quantiser's check
-    clamped = clamped or u > u_max or u < -u_max
-    u = sat(u, u_max, -u_max)
-    du = u - u_prev
-    if clamped:
-        st[L.ST_SAT] += 1
-    for i in range(nb - 1, 0, -1):
-        st[L.ST_DUH + i] = st[L.ST_DUH + i - 1]
-    if nb > 0:
-        st[L.ST_DUH] = du
-    st[L.ST_U] = u
-    pred, ovf = narrow32(
-        free1
-        + rshift_round(np.int64(prm[L.PRM_G1]) * du, prm[L.PRM_SH_G1])
-        + rshift_round(np.int64(prm[L.PRM_C1]) * s, prm[L.PRM_SH_C1]),
-        ovf,
-    )
-    st[L.ST_PRED] = pred
-    st[L.ST_OVF] += ovf
-    return np.int32(round_to_int(u, prm[L.PRM_SH_CODE]))
-
-
-@njit(inline="always", cache=True, nogil=True)
-def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
-    """The step itself, inlined where it is called: by :func:`gpc_step` with the shape
-    read from ``prm``, by a shaped step with the shape as constants, by the loops."""
-    y, sp, s, ovf = measure(st, prm, rate_meas, rate_ref, na1, mode)
-    sh_a = prm[L.PRM_SH_ALPHA]
-    sh_e = prm[L.PRM_SH_ERR]
-    alpha = np.int64(prm[L.PRM_ALPHA])
-    oma = np.int64(prm[L.PRM_OMA])
-    acc = np.int64(0)  # k . (W - Y^t), Q(K + QE)
-    w = y  # w_0 = y(t), QY
-    free1 = np.int64(0)
-    for j in range(p):
-        f = free(st, prm, j, na1, nb)  # QY, 64-bit
-        if j == 0:
-            free1, ovf = narrow32(f, ovf)
-        w = rshift_round(mac(alpha * w, oma, sp), sh_a)
-        err, ovf = narrow32(rshift_round(w - f, sh_e), ovf)  # QE
-        acc = mac(acc, np.int64(prm[L.PRM_K + j]), err)
-    du = rshift_round(acc, prm[L.PRM_SH_K]) - rshift_round(
-        np.int64(prm[L.PRM_KC]) * s, prm[L.PRM_SH_KC]
-    )
-    return apply(st, prm, du, s, free1, nb, ovf)
 
 
 @njit(inline="always", cache=True, nogil=True)

@@ -1,0 +1,42 @@
+"""The GPC step on the F28335's FPU: IEEE single precision with the C28x FPU's
+semantics (:mod:`firmware.arith`: round to nearest even, every subnormal result
+flushed to +0, no fused multiply-add, no division; the code converted to nearest even
+as F32TOI16R does).
+
+It is :func:`firmware.gpc_core.step_body` compiled on float32 arrays: the layout is
+:mod:`firmware.layout`'s, the parameters are the float64 reference's rounded to single
+(``host_tools.design.pack``), the shifts are zero. ``tests/firmware/test_gpc_step_ir.py``
+proves from the compiled code that it uses single precision only, allocates nothing and
+takes no reference count.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from firmware import layout as L
+from firmware.gpc_core import step_body
+
+STEP_SIGNATURE_F32 = "float32(float32[::1], float32[::1], float32, float32)"
+
+
+@njit(STEP_SIGNATURE_F32, cache=True, nogil=True)
+def gpc_step_f32(st, prm, rate_meas_dps, rate_ref_dps):
+    """One control period in single precision: rates in deg/s; returns the code (an
+    integer value). The shape is read from ``prm``."""
+    return step_body(
+        st,
+        prm,
+        rate_meas_dps,
+        rate_ref_dps,
+        int(prm[L.PRM_P]),
+        int(prm[L.PRM_NA1]),
+        int(prm[L.PRM_NB]),
+        int(prm[L.PRM_MODE]),
+    )
+
+
+def new_state_f32() -> np.ndarray:
+    """A zeroed single-precision state array."""
+    return np.zeros(L.ST_SIZE, dtype=np.float32)
