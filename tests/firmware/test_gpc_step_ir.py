@@ -8,6 +8,7 @@ import pytest
 from numba import njit
 
 from firmware.gpc_step import QP_STEP_SIGNATURE, STEP_SIGNATURE, gpc_qp_step, gpc_step, shaped_step
+from firmware.gpc_step_f32 import STEP_SIGNATURE_F32, gpc_step_f32
 
 FORBIDDEN_FLOAT = re.compile(
     r"\b(fadd|fsub|fmul|fdiv|frem|fneg|fcmp|fptosi|fptoui|sitofp|uitofp|"
@@ -83,3 +84,45 @@ def test_the_checks_catch_a_float_and_an_allocation():
 
     ir = bad.inspect_llvm(bad.signatures[0])
     assert FORBIDDEN_FLOAT.search(ir) and FORBIDDEN_ALLOC.search(ir)
+
+
+# ---- the single-precision step: float32 only --------------------------------------
+
+FORBIDDEN_DOUBLE = re.compile(
+    r"\b(double|half|fp128|x86_fp80|fpext|fptrunc|fdiv|frem)\b|"  # wider types, division
+    r"llvm\.(fma|fmuladd)\.|\b(contract|fast|reassoc|afn|arcp)\b"  # fusion, fast-math
+)
+SINGLE_INTRINSICS = r"llvm\.(fabs|minnum|maxnum)\.f32"
+
+
+@pytest.fixture(scope="module")
+def f32_ir() -> str:
+    return function_ir(gpc_step_f32, "_ZN8firmware12gpc_step_f3212gpc_step_f32", STEP_SIGNATURE_F32)
+
+
+def test_the_single_step_uses_single_precision_only(f32_ir):
+    hit = FORBIDDEN_DOUBLE.search(f32_ir)
+    assert hit is None, f"not single precision only: {hit.group(0) if hit else ''}"
+    assert re.search(r"\bfmul float\b", f32_ir) and re.search(r"\bfadd float\b", f32_ir)
+
+
+def test_the_single_step_allocates_nothing_and_calls_no_library(f32_ir):
+    assert FORBIDDEN_ALLOC.findall(f32_ir) == []
+    called = set(re.findall(r"call [^@]*@([\w.$]+)", f32_ir))
+    assert all(re.fullmatch(SINGLE_INTRINSICS, c) for c in called), called
+
+
+def test_a_float64_literal_or_a_fused_multiply_add_is_caught():
+    """The same check on a float32 step that multiplies by a float64 literal, and on one
+    compiled to let LLVM fuse a multiply and an add (the C28x has no FMA)."""
+
+    @njit(STEP_SIGNATURE_F32)
+    def wide(st, prm, a, b):
+        return a * 0.1
+
+    @njit(STEP_SIGNATURE_F32, fastmath={"contract"})
+    def fused(st, prm, a, b):
+        return a * b + prm[0]
+
+    for bad in (wide, fused):
+        assert FORBIDDEN_DOUBLE.search(bad.inspect_llvm(bad.signatures[0])), bad

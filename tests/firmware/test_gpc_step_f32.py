@@ -1,0 +1,99 @@
+"""The single-precision firmware against its plain numpy float32 model
+(tests/golden_f32_model.py), bit for bit, and the C28x FPU's subnormal flush observed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from firmware import layout as L
+from firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
+from host_tools.config import resolve
+from host_tools.design.model import reference_params
+from tests.golden_f32_model import F32, GoldenF32Gpc
+
+CASES = [
+    ("proposed", []),
+    ("conventional", []),
+    ("eps1.7", []),
+    ("conventional", ["controller.correction='current'"]),
+    ("proposed", ["controller.p=16"]),
+    ("proposed", ["controller.p=1"]),
+    ("proposed", ["model.discretization='zoh'"]),
+]
+
+
+def params_f32(cfg) -> np.ndarray:
+    return reference_params(cfg).astype(np.float32)
+
+
+def bits(x) -> np.ndarray:
+    return np.asarray(x, dtype=np.float32).view(np.uint32)
+
+
+def run_both(prm, inputs, flush=None):
+    """The Numba step and the model over ``inputs``; the first call whose code or state
+    differ (-1: none)."""
+    st = new_state_f32()
+    model = GoldenF32Gpc(prm) if flush is None else GoldenF32Gpc(prm, flush)
+    for n, (y, sp) in enumerate(inputs):
+        code = gpc_step_f32(st, prm, F32(y), F32(sp))
+        ref = model.step(F32(y), F32(sp))
+        if bits(code) != bits(ref) or not np.array_equal(bits(st), bits(model.st)):
+            return n
+    return -1
+
+
+@pytest.mark.parametrize("preset,sets", CASES, ids=str)
+def test_the_step_is_its_float32_model(preset, sets):
+    """Random rates, clamps and large errors included."""
+    prm = params_f32(resolve(preset, overrides=sets))
+    rng = np.random.default_rng(2)
+    inputs = [
+        (
+            float(rng.normal(0, 50 if n % 100 < 50 else 0.5)) * (30 if n % 97 == 0 else 1),
+            float(rng.choice([0.0, 5.0, -300.0, 2000.0])),
+        )
+        for n in range(400)
+    ]
+    assert run_both(prm, inputs) == -1
+
+
+TINY_INPUTS = [(1e-37 * (1 + n % 3), 0.0) for n in range(40)]
+"""Rates a little above the smallest normal single: the products with the small
+constants (g1 about 6.5e-6) fall below it, into the subnormals."""
+
+
+def test_subnormal_results_are_flushed_to_zero():
+    prm = params_f32(resolve("proposed"))
+    assert run_both(prm, TINY_INPUTS) == -1
+    # the flush is observed: a model that keeps subnormals parts from the firmware
+    assert run_both(prm, TINY_INPUTS, flush=F32) >= 0
+    st = new_state_f32()
+    for y, sp in TINY_INPUTS:
+        gpc_step_f32(st, prm, F32(y), F32(sp))
+    finite = st[np.isfinite(st)]
+    assert finite.size == st.size
+    small = np.abs(finite[finite != 0])
+    assert small.size == 0 or small.min() >= F32(2.0**-126)  # nothing subnormal is kept
+
+
+def test_a_subnormal_input_reads_as_zero():
+    prm = params_f32(resolve("proposed"))
+    a, b = new_state_f32(), new_state_f32()
+    gpc_step_f32(a, prm, F32(1e-40), F32(-1e-41))
+    gpc_step_f32(b, prm, F32(0.0), F32(0.0))
+    assert np.array_equal(bits(a), bits(b))
+
+
+def test_the_code_rounds_to_nearest_even():
+    """F32TOI16R: halves go to the even code (the Q-format step rounds them up)."""
+    prm = params_f32(resolve("proposed"))
+    for u, code in ((2.5, 2.0), (3.5, 4.0), (-2.5, -2.0), (-0.4, 0.0)):
+        st = new_state_f32()
+        st[L.ST_U] = F32(u)
+        # a zero step: no increment, the code is u's
+        prm0 = prm.copy()
+        prm0[L.PRM_K : L.PRM_K + L.P_MAX] = 0.0
+        prm0[L.PRM_KC] = 0.0
+        assert gpc_step_f32(st, prm0, F32(0.0), F32(0.0)) == code, u
