@@ -1,14 +1,16 @@
 """The controller a loop runs, as one named bundle, and the call the ISR makes.
 
-:class:`Controller` carries both implementations' arrays so that one compiled loop runs
-either: ``kind`` picks :data:`FLOAT` (the float64 reference, :mod:`firmware.gpc_step_f64`),
+:class:`Controller` carries every implementation's arrays so that one compiled loop runs
+any: ``kind`` picks :data:`FLOAT` (the float64 reference, :mod:`firmware.gpc_step_f64`),
 :data:`FIXED` (the integer firmware, :mod:`firmware.gpc_step`, fed rates quantised to its
-rate format) or :data:`OPEN_LOOP` (no controller: the set-point array holds the codes).
-The host builds it in one place (``host_tools.build.controller``).
+rate format), :data:`FLOAT32` (the single-precision FPU firmware,
+:mod:`firmware.gpc_step_f32`, fed the rates rounded to single) or :data:`OPEN_LOOP` (no
+controller: the set-point array holds the codes). The host builds it in one place
+(``host_tools.build.controller``).
 
 >>> c = Controller(FIXED, np.zeros(L.ST_SIZE), np.zeros(L.PRM_SIZE),
 ...                np.zeros(L.ST_SIZE, np.int32), np.zeros(L.PRM_SIZE, np.int32), 17,
-...                *no_qp())
+...                *no_qp(), *no_f32())
 >>> c.kind == FIXED, int(to_rate_word(1.0, 2.0**17))
 (True, 131072)
 """
@@ -22,20 +24,22 @@ from numba import njit
 
 from firmware import layout as L
 from firmware.gpc_step import gpc_qp_step, gpc_step
+from firmware.gpc_step_f32 import gpc_step_f32
 from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 
-ControllerName = Literal["float", "fixed"]
+ControllerName = Literal["float", "fixed", "float32"]
 """The controller implementations a configuration can choose (``sim.controller``)."""
 CONTROLLERS: tuple[str, ...] = get_args(ControllerName)
 FLOAT = CONTROLLERS.index("float")
 FIXED = CONTROLLERS.index("fixed")
+FLOAT32 = CONTROLLERS.index("float32")
 OPEN_LOOP = len(CONTROLLERS)  # the code is given: for tests and identification
 
 
 class Controller(NamedTuple):
     """Everything a loop needs to run the controller."""
 
-    kind: int  # FLOAT, FIXED or OPEN_LOOP
+    kind: int  # FLOAT, FIXED, FLOAT32 or OPEN_LOOP
     fst: np.ndarray  # float64[ST_SIZE]: the reference's state
     fprm: np.ndarray  # float64[PRM_SIZE]: the reference's parameters
     qst: np.ndarray  # int32[ST_SIZE]: the firmware's state
@@ -46,11 +50,19 @@ class Controller(NamedTuple):
     fqp: np.ndarray  # float64[QP_PRM_SIZE]: the reference's problem parameters
     qqs: np.ndarray  # int32[QS_SIZE]: the firmware's
     qqp: np.ndarray  # int32[QP_PRM_SIZE]
+    # the single-precision firmware's arrays, empty for the others
+    sst: np.ndarray  # float32[ST_SIZE]
+    sprm: np.ndarray  # float32[PRM_SIZE]
 
 
 def no_qp() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The constrained problem's four arrays of a clamp controller: empty."""
     return np.zeros(0), np.zeros(0), np.zeros(0, np.int32), np.zeros(0, np.int32)
+
+
+def no_f32() -> tuple[np.ndarray, np.ndarray]:
+    """The single-precision firmware's two arrays of another controller: empty."""
+    return np.zeros(0, np.float32), np.zeros(0, np.float32)
 
 
 @njit("int32(float64, float64)", cache=True, nogil=True)
@@ -61,7 +73,9 @@ def to_rate_word(x_dps, scale):
 
 
 @njit(inline="always", cache=True, nogil=True)
-def control(kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, y_dps, sp_dps, sil, n):
+def control(
+    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, y_dps, sp_dps, sil, n
+):
     """Controller call ``n`` on the fields of a :class:`Controller`: ``(code, one-step
     prediction deg/s, correction deg/s)``. A loop unpacks the bundle once before it
     starts: a field read from the tuple inside the loop costs a reference count.
@@ -85,6 +99,9 @@ def control(kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, y_dps, sp
         if sil is not None:
             code = sil_step(sil, yq, sq, code, qst, qqs, n)
         return float(code), qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
+    if kind == FLOAT32:
+        code = gpc_step_f32(sst, sprm, np.float32(y_dps), np.float32(sp_dps))
+        return float(code), float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
     return sp_dps, 0.0, 0.0
 
 

@@ -33,11 +33,12 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from emulator.controller import FIXED, FLOAT, sil_step, to_rate_word
+from emulator.controller import FIXED, FLOAT, FLOAT32, sil_step, to_rate_word
 from emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
 from emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
 from firmware import layout as L
 from firmware.gpc_step import gpc_qp_step, gpc_step
+from firmware.gpc_step_f32 import gpc_step_f32
 from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
@@ -147,7 +148,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
     gyro_mode, gyro_value, skip_write, bus_v = faults
     with_faults = gyro_mode.size > 0
     seg_n, seg_m, seg_legs, vtab = tabs
-    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp = ctrl
+    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm = ctrl
     scale = float(1 << rate_frac)
     meas_dps, inertial_dps, plant_dps, current_a, code_out, pred_dps, corr_dps = out
     moving_base = base_carrier.size > 0
@@ -238,6 +239,9 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                     else:
                         code = int(gpc_step_f64(fst, fprm, y, sp[n]))
                     pred, corr = fst[L.ST_PRED], fst[L.ST_CORR]
+                elif kind == FLOAT32:
+                    code = int(gpc_step_f32(sst, sprm, np.float32(y), np.float32(sp[n])))
+                    pred, corr = float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
                 else:
                     code, pred, corr = int(sp[n]), 0.0, 0.0
                 meas_dps[n] = y

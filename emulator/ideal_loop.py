@@ -35,7 +35,7 @@ def run_ideal(ctrl, ad, bd, sp_dps, base_dps, out, sil):
     """Run ``len(sp_dps)`` periods of ``ctrl`` (:class:`emulator.controller.Controller`)
     on the plant ``x <- ad x + bd code``; write the traces into ``out``; ``sil`` as in
     :func:`emulator.controller.control`."""
-    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp = (
+    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm = (
         ctrl  # unpacked once: no refcount per period
     )
     meas_dps, plant_dps, code, pred_dps, corr_dps = out
@@ -44,7 +44,22 @@ def run_ideal(ctrl, ad, bd, sp_dps, base_dps, out, sil):
     for n in range(sp_dps.size):
         y = x0 + base_dps[n]
         c, pred, corr = control(
-            kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, y, sp_dps[n], sil, n
+            kind,
+            fst,
+            fprm,
+            qst,
+            qprm,
+            rate_frac,
+            fqs,
+            fqp,
+            qqs,
+            qqp,
+            sst,
+            sprm,
+            y,
+            sp_dps[n],
+            sil,
+            n,
         )
         meas_dps[n] = y
         plant_dps[n] = x0

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from emulator.controller import FIXED, FLOAT, Controller, no_qp
+from emulator.controller import FIXED, FLOAT, FLOAT32, Controller, no_f32, no_qp
 from emulator.gyro import GyroParams
 from emulator.hardware import Hardware
 from emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
@@ -21,6 +21,7 @@ from firmware import qp_layout as Q
 from firmware.gpc_step_f64 import new_state
 from host_tools import derived
 from host_tools.design.model import reference_params
+from host_tools.design.pack import params_f32
 from host_tools.design.qp import design_qp, pack_qp
 from host_tools.design.quantize import quantize
 from host_tools.design.quantize_qp import iterations, quantize_qp
@@ -89,26 +90,25 @@ def hardware(cfg: Config) -> Hardware:
 def controller(cfg: Config) -> Controller:
     """The controller bundle of ``cfg``, fresh states: the float64 reference's arrays
     always, the firmware's quantised parameters when ``sim.controller = "fixed"``, the
-    constrained problem's arrays when ``controller.constraints = "qp"``."""
+    single-precision parameters (the reference's rounded to single) when ``"float32"``,
+    the constrained problem's arrays when ``controller.constraints = "qp"``."""
     qst = np.zeros(L.ST_SIZE, dtype=np.int32)
-    qp = no_qp()
+    fqs, fqp, qqs, qqp = no_qp()
     if cfg.controller.constraints == "qp":
-        qp = (np.zeros(Q.QS_SIZE), pack_qp(design_qp(cfg, iterations(cfg))), *qp[2:])
+        fqs, fqp = np.zeros(Q.QS_SIZE), pack_qp(design_qp(cfg, iterations(cfg)))
+    fprm = reference_params(cfg)
     if cfg.sim.controller == "fixed":
         qz = quantize(cfg)
         if cfg.controller.constraints == "qp":
-            qq = quantize_qp(cfg, qz)
-            qp = (*qp[:2], np.zeros(Q.QS_SIZE, dtype=np.int32), qq.prm)
-        return Controller(FIXED, new_state(), reference_params(cfg), qst, qz.prm, qz.qy, *qp)
-    return Controller(
-        FLOAT,
-        new_state(),
-        reference_params(cfg),
-        qst,
-        np.zeros(L.PRM_SIZE, dtype=np.int32),
-        0,
-        *qp,
-    )
+            qqs, qqp = np.zeros(Q.QS_SIZE, dtype=np.int32), quantize_qp(cfg, qz).prm
+        qp = (fqs, fqp, qqs, qqp)
+        return Controller(FIXED, new_state(), fprm, qst, qz.prm, qz.qy, *qp, *no_f32())
+    none = np.zeros(L.PRM_SIZE, dtype=np.int32)
+    qp = (fqs, fqp, qqs, qqp)
+    if cfg.sim.controller == "float32":
+        sst = np.zeros(L.ST_SIZE, dtype=np.float32)
+        return Controller(FLOAT32, new_state(), fprm, qst, none, 0, *qp, sst, params_f32(fprm))
+    return Controller(FLOAT, new_state(), fprm, qst, none, 0, *qp, *no_f32())
 
 
 def carrier_base_dps(cfg: Config, hw: Hardware, n_control: int, start: int = 0) -> np.ndarray:

@@ -68,7 +68,7 @@ def check(cfg: Config) -> None:
     for rules, keys in (
         (_model, "model.*"),
         (_weights, "controller.q*, controller.eps*, controller.p"),
-        (_run, "scenario.duration_s, sim.ts_s"),
+        (_run, "scenario.duration_s, sim.ts_s, sim.controller, controller.constraints"),
         (_scenario, "scenario.*, firmware.rate_fullscale_dps, sim.ts_s"),
         (_faults, "faults.*, scenario.duration_s"),
         (_hardware, "plant.*, pwm.*, motor.*, gyro.*, dsp.*, sim.ts_s"),
@@ -141,6 +141,21 @@ def _run(cfg: Config) -> None:
         "fewer than 2^31 - 1 control periods (the firmware's int32 counters of saturations "
         "and overflows must not wrap)",
     )
+    if cfg.sim.controller == "float32":
+        _ok(
+            n < 2**24,
+            "scenario.duration_s",
+            s.duration_s,
+            "fewer than 2^24 control periods with sim.controller = float32 (its count of "
+            "saturations is a single, exact up to 2^24)",
+        )
+        _ok(
+            cfg.controller.constraints == "clamp",
+            "controller.constraints",
+            cfg.controller.constraints,
+            '"clamp" with sim.controller = float32 (the single-precision firmware has no '
+            'constrained step yet: "qp" runs on fixed or float)',
+        )
 
 
 def _scenario(cfg: Config) -> None:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from emulator.controller import FIXED
+from emulator.controller import FIXED, FLOAT32
 from emulator.hardware import HwSession
 from emulator.ideal_loop import IdealTraces, run_ideal
 from emulator.ideal_plant import zoh_matrices
@@ -119,7 +119,7 @@ def _finish(cfg: Config, ctrl, metrics: dict) -> dict:
         raise InvariantError(
             f"the run's code peaked at {peak!r}, outside its 16 bits (|code| <= {CODE_MAX})"
         )
-    state = ctrl.qst if ctrl.kind == FIXED else ctrl.fst
+    state = {FIXED: ctrl.qst, FLOAT32: ctrl.sst}.get(ctrl.kind, ctrl.fst)
     metrics["saturations"] = int(state[L.ST_SAT])
     metrics["overflows"] = int(ctrl.qst[L.ST_OVF]) if ctrl.kind == FIXED else None
     if cfg.controller.constraints == "qp":  # the solver's a priori certificate

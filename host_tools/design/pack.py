@@ -57,3 +57,16 @@ def pack_params(
         prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + d.na1] = d.F[j]
         prm[L.PRM_H + j * L.NB_MAX : L.PRM_H + j * L.NB_MAX + d.nb] = d.H[j]
     return prm
+
+
+def params_f32(prm: np.ndarray) -> np.ndarray:
+    """The single-precision firmware's parameter array: the float64 reference's
+    (:func:`pack_params`), each word rounded to the nearest single, a subnormal one
+    flushed to +0 (what the C28x FPU reads it as).
+
+    >>> params_f32(np.array([0.1, 1e-40, -3.0])).tolist()
+    [0.10000000149011612, 0.0, -3.0]
+    """
+    out = np.asarray(prm, dtype=np.float64).astype(np.float32)
+    out[np.abs(out) < np.float32(2.0**-126)] = np.float32(0.0)
+    return out

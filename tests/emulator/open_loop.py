@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from emulator.controller import OPEN_LOOP, Controller, no_qp
+from emulator.controller import OPEN_LOOP, Controller, no_f32, no_qp
 from emulator.hardware import run
 from firmware import layout as L
 from host_tools.build import hardware
@@ -31,6 +31,7 @@ def open_loop(hw, codes, window=(0, 0), base=None):
         np.zeros(L.PRM_SIZE, np.int32),
         0,
         *no_qp(),
+        *no_f32(),
     )
     hr = run(hw, ctrl, np.asarray(codes, dtype=float), base, window)
     return SimpleNamespace(**hr.traces._asdict(), window=hr.window)

@@ -1,6 +1,6 @@
 """No reference counting per carrier period or per ISR in the emulated loop, read from the
-compiled code: no NRT_incref/NRT_decref on any loop of ``run_emulated`` (for the fixed
-and the float controller, with faults and noise), and none at all in the functions those
+compiled code: no NRT_incref/NRT_decref on any loop of ``run_emulated`` (for the fixed,
+the float and the float32 controller, with faults and noise), and none at all in the functions those
 loops call (the segment stepper and the firmware steps)."""
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ ALLOWED_CALLS = (
     "_ZN8emulator11hw_segments7advance",
     "_ZN8firmware8gpc_step8gpc_step",
     "_ZN8firmware12gpc_step_f6412gpc_step_f64",
+    "_ZN8firmware12gpc_step_f3212gpc_step_f32",
     "_ZN8firmware8gpc_step11gpc_qp_step",  # the constrained steps
     "_ZN8firmware12gpc_step_f6415gpc_qp_step_f64",
     "llvm.",
@@ -31,9 +32,9 @@ ALLOWED_CALLS = (
 @pytest.fixture(scope="module")
 def loop_module() -> str:
     """The LLVM module of ``run_emulated`` compiled afresh (a cached dispatcher cannot be
-    inspected) for both controllers, with noise, faults and a base rate."""
+    inspected) for each controller, with noise, faults and a base rate."""
     fresh = njit(nogil=True)(hw_loop.run_emulated.py_func)
-    for ctrl_name in ("fixed", "float"):
+    for ctrl_name in ("fixed", "float", "float32"):
         cfg = resolve(flags={"sim.controller": ctrl_name, "scenario.duration_s": 0.02})
         hw, ctrl = build.hardware(cfg), build.controller(cfg)
         s = HwSession(hw, ctrl)
@@ -56,7 +57,7 @@ def loop_module() -> str:
             None,
         )
         fresh(*args)
-    assert len(fresh.signatures) == 1  # both controllers are one compiled loop
+    assert len(fresh.signatures) == 1  # the controllers are one compiled loop
     return fresh.inspect_llvm(fresh.signatures[0])
 
 

@@ -6,10 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from emulator.ideal_plant import zoh_matrices
 from firmware import layout as L
 from firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
 from host_tools.config import resolve
-from host_tools.design.model import reference_params
+from host_tools.design import model
+from host_tools.design.pack import params_f32
+from host_tools.simulate import simulate
 from tests.golden_f32_model import F32, GoldenF32Gpc
 
 CASES = [
@@ -21,10 +24,6 @@ CASES = [
     ("proposed", ["controller.p=1"]),
     ("proposed", ["model.discretization='zoh'"]),
 ]
-
-
-def params_f32(cfg) -> np.ndarray:
-    return reference_params(cfg).astype(np.float32)
 
 
 def bits(x) -> np.ndarray:
@@ -47,7 +46,7 @@ def run_both(prm, inputs, flush=None):
 @pytest.mark.parametrize("preset,sets", CASES, ids=str)
 def test_the_step_is_its_float32_model(preset, sets):
     """Random rates, clamps and large errors included."""
-    prm = params_f32(resolve(preset, overrides=sets))
+    prm = params_f32(model.reference_params(resolve(preset, overrides=sets)))
     rng = np.random.default_rng(2)
     inputs = [
         (
@@ -65,7 +64,7 @@ constants (g1 about 6.5e-6) fall below it, into the subnormals."""
 
 
 def test_subnormal_results_are_flushed_to_zero():
-    prm = params_f32(resolve("proposed"))
+    prm = params_f32(model.reference_params(resolve("proposed")))
     assert run_both(prm, TINY_INPUTS) == -1
     # the flush is observed: a model that keeps subnormals parts from the firmware
     assert run_both(prm, TINY_INPUTS, flush=F32) >= 0
@@ -79,7 +78,7 @@ def test_subnormal_results_are_flushed_to_zero():
 
 
 def test_a_subnormal_input_reads_as_zero():
-    prm = params_f32(resolve("proposed"))
+    prm = params_f32(model.reference_params(resolve("proposed")))
     a, b = new_state_f32(), new_state_f32()
     gpc_step_f32(a, prm, F32(1e-40), F32(-1e-41))
     gpc_step_f32(b, prm, F32(0.0), F32(0.0))
@@ -88,7 +87,7 @@ def test_a_subnormal_input_reads_as_zero():
 
 def test_the_code_rounds_to_nearest_even():
     """F32TOI16R: halves go to the even code (the Q-format step rounds them up)."""
-    prm = params_f32(resolve("proposed"))
+    prm = params_f32(model.reference_params(resolve("proposed")))
     for u, code in ((2.5, 2.0), (3.5, 4.0), (-2.5, -2.0), (-0.4, 0.0)):
         st = new_state_f32()
         st[L.ST_U] = F32(u)
@@ -97,3 +96,33 @@ def test_the_code_rounds_to_nearest_even():
         prm0[L.PRM_K : L.PRM_K + L.P_MAX] = 0.0
         prm0[L.PRM_KC] = 0.0
         assert gpc_step_f32(st, prm0, F32(0.0), F32(0.0)) == code, u
+
+
+@pytest.mark.parametrize("preset", ["proposed", "conventional"])
+def test_the_closed_loop_runs_the_float32_model(preset):
+    """``simulate`` on the ideal plant: every code is the model's, run against the same
+    plant (the rates rounded to single as the loop rounds them)."""
+    cfg = resolve(
+        preset,
+        flags={"sim.controller": "float32", "sim.plant": "ideal", "scenario.duration_s": 0.15},
+    )
+    run = simulate(cfg)
+    ad, bd = zoh_matrices(*model.plant_tf(cfg), cfg.sim.ts_s)
+    gold, x = GoldenF32Gpc(params_f32(model.reference_params(cfg))), np.zeros(2)
+    for n in range(run.t_s.size):
+        code = gold.step(F32(x[0]), F32(run.rate_ref_dps[n]))
+        assert run.code[n] == code, n
+        x = ad @ x + bd * float(code)
+
+
+@pytest.mark.parametrize("scenario", ["step", "rocking"])
+def test_single_precision_is_near_the_reference(scenario):
+    """On the ideal plant the float32 firmware's codes stay within a code of the float64
+    reference's. (On the emulated hardware the loops part further: the PWM's and the
+    gyro's quantisation turn a code's difference into a different trajectory.)"""
+    flags = {"scenario.name": scenario, "sim.plant": "ideal"}
+    runs = {
+        c: simulate(resolve("proposed", flags={**flags, "sim.controller": c}))
+        for c in ("float", "float32")
+    }
+    assert np.abs(runs["float32"].code - runs["float"].code).max() <= 1.0

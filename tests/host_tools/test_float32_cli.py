@@ -1,0 +1,60 @@
+"""``--controller float32`` through the commands: simulate, its refusals, the campaigns."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from host_tools.campaigns.table import read_table
+
+
+def test_simulate_runs_the_single_precision_firmware(cli):
+    r = cli("simulate", "--controller", "float32", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["config"]["sim"]["controller"] == "float32"
+    assert 0.0 < out["metrics"]["overshoot_pct"] < 5.0
+    assert out["metrics"]["overflows"] is None  # no Q-format words to saturate
+
+
+@pytest.mark.parametrize(
+    "sets, key",
+    [
+        (["controller.constraints=qp"], "controller.constraints"),
+        (["scenario.duration_s=20000"], "scenario.duration_s"),
+    ],
+)
+def test_what_the_single_firmware_cannot_run_is_refused(cli, sets, key):
+    args = [a for s in sets for a in ("--set", s)]
+    r = cli("simulate", "--controller", "float32", *args)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.count("\n") == 1 and key in r.stderr and "float32" in r.stderr, r.stderr
+
+
+def test_a_sweep_takes_the_single_firmware(cli, tmp_path):
+    out = tmp_path / "s"
+    r = cli(
+        "sweep",
+        "--controller",
+        "float32",
+        "--grid",
+        "plant.inertia_factor=1,2",
+        "--workers",
+        "0",
+        "--no-progress",
+        "--out",
+        str(out),
+    )
+    assert r.returncode == 0, r.stderr
+    rows = read_table(str(out / "results.parquet")).to_pylist()
+    assert len(rows) == 2 and all(0.0 < row["overshoot_pct"] < 50.0 for row in rows)
+
+
+@pytest.mark.slow
+def test_a_tune_takes_the_single_firmware(cli, tmp_path):
+    out = tmp_path / "t"
+    args = ["tune", "--controller", "float32", "--trials", "2", "--batch", "2"]
+    r = cli(*args, "--workers", "0", "--max-overshoot", "50", "--no-progress", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert 'controller = "float32"' in (out / "best.toml").read_text()
