@@ -12,17 +12,20 @@ OPTIONS = (*o.COMMON, "--check-steps")
 
 def run(args) -> int:
     from host_tools.build import pwm_map_table
+    from host_tools.design.float32_bound import step_bound
     from host_tools.design.quantize import error_bound, quantize, table
 
     cfg = resolve(args.preset, args.config, args.overrides)
     qz = quantize(cfg)
     tab = table(qz)
     tab["error_bound"] = error_bound(qz, cfg)
+    tab["error_bound_float32"] = step_bound(cfg)
     tab["pwm_map"] = pwm_map_table(cfg)
     if args.check_steps:
-        from host_tools.design.bound_check import observed_error
+        from host_tools.design.bound_check import observed_error, observed_f32_error
 
         tab["observed_error"] = observed_error(cfg, qz, args.check_steps)
+        tab["observed_error_float32"] = observed_f32_error(cfg, args.check_steps)
     if cfg.controller.constraints == "qp":
         tab["constrained"] = _constrained(cfg, qz)
     if args.json:
@@ -58,6 +61,12 @@ def run(args) -> int:
         f"  per-step bound, firmware vs float64 reference from the same state: "
         f"{b['u_code']:.4g} code internal, {b['code']:.0f} code at the output"
     )
+    b32 = tab["error_bound_float32"]
+    print(
+        f"  per-step bound, float32 firmware vs float64 reference from the same state "
+        f"(2^-24 per rounding, terms up to {b32['magnitude']:.3g} code at the limits): "
+        f"{b32['u_code']:.4g} code internal, {b32['code']:.0f} code at the output"
+    )
     pm = tab["pwm_map"]
     print(
         f"  PWM compare map: CMPA = clamp(({pm['offset']} - sat16(code) * {pm['gain']}) >>> "
@@ -74,6 +83,13 @@ def run(args) -> int:
         print(
             f"  observed over {o['steps']} steps: {o['u_code']:.4g} code internal "
             f"({o['u_code'] / b['u_code']:.2f} of the bound), {o['code']:.0f} code at the output"
+        )
+        o = tab["observed_error_float32"]
+        print(
+            f"  float32 observed over {o['steps']} steps: {o['u_code']:.4g} code internal "
+            f"({o['u_code'] / b32['u_code']:.3f} of the bound; each step within its running "
+            f"bound, at most {o['worst_of_running']:.2f} of it), {o['code']:.0f} code at the "
+            "output"
         )
     if "constrained" in tab:
         _print_constrained(tab["constrained"])

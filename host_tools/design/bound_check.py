@@ -1,4 +1,4 @@
-"""The firmware against the float64 reference, one step at a time from the same state.
+"""The firmwares against the float64 reference, one step at a time from the same state.
 
 Every period the reference starts from the firmware's state (dequantised) and gets the
 same quantised inputs, so the difference is that of one step: what
@@ -11,8 +11,11 @@ import numpy as np
 
 from firmware import layout as L
 from firmware.gpc_step import gpc_step
+from firmware.gpc_step_f32 import gpc_step_f32
 from firmware.gpc_step_f64 import gpc_step_f64
+from host_tools.design.float32_bound import running_bound
 from host_tools.design.model import reference_params
+from host_tools.design.pack import params_f32
 from host_tools.design.quantize import Quantized
 from host_tools.schema import Config
 
@@ -45,3 +48,25 @@ def observed_error(cfg: Config, qz: Quantized, n: int, seed: int = 0) -> dict[st
         worst_u = max(worst_u, abs(qst[L.ST_U] / scale_u - fst[L.ST_U]))
         worst_code = max(worst_code, abs(code_q - code_f))
     return {"steps": n, "u_code": worst_u, "code": worst_code}
+
+
+def observed_f32_error(cfg: Config, n: int, seed: int = 0) -> dict[str, float]:
+    """:func:`observed_error` for the single-precision firmware: the float64 reference
+    starts every period from its state and gets the same inputs (rounded to single);
+    ``worst_of_running`` is the largest ratio of a step's difference to its running
+    bound (``host_tools.design.float32_bound.running_bound``)."""
+    fprm = reference_params(cfg)
+    sprm = params_f32(fprm)
+    y, sp = check_inputs(n, seed)
+    sst = np.zeros(L.ST_SIZE, dtype=np.float32)
+    worst_u = worst_code = ratio = 0.0
+    for a, b in zip(y.astype(np.float32).tolist(), sp.astype(np.float32).tolist()):
+        fst = sst.astype(np.float64)
+        bound = running_bound(fst, fprm, a, b)
+        code_f = gpc_step_f64(fst, fprm, a, b)
+        code_s = gpc_step_f32(sst, sprm, np.float32(a), np.float32(b))
+        diff = abs(float(sst[L.ST_U]) - fst[L.ST_U])
+        worst_u = max(worst_u, diff)
+        worst_code = max(worst_code, abs(float(code_s) - code_f))
+        ratio = max(ratio, diff / bound if bound > 0 else (0.0 if diff == 0 else np.inf))
+    return {"steps": n, "u_code": worst_u, "code": worst_code, "worst_of_running": ratio}
