@@ -39,13 +39,20 @@ SHORT = {
     "simulate": [("--duration", "0.05")],
     "sweep": [("--workers", "0"), ("--duration", "0.05"), ("--no-progress",)],
     "tune": [("--trials", "2"), ("--workers", "0"), ("--duration", "0.05"), ("--no-progress",)],
-    "bench": [("--seconds", "0.05"), ("--repeats", "1"), ("--campaign-runs", "0")],
+    "bench": [
+        ("--seconds", "0.05"),
+        ("--repeats", "1"),
+        ("--campaign-runs", "0"),
+        ("--no-targets",),
+    ],
     "hdl": [("--periods", "100")],
     "sil": [("--steps", "1000")],
 }
 """What shortens each command; an option the command gives itself is kept as it is."""
 MAKE_ARGS = {
-    "bench": 'BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 0 --out {tmp}/out/bench',
+    "bench": (
+        "BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 0 --no-targets --out {tmp}/out/bench"
+    ),
     "targets": "TARGETS_ARGS=--bundle proposed",
 }
 NEEDS = {

@@ -17,6 +17,7 @@ OPTIONS = (
     "--seconds",
     "--repeats",
     "--campaign-runs",
+    "--no-targets",
     o.out("bench.json, bench.md here", default="out/bench"),
     "--json",
 )
@@ -26,7 +27,12 @@ def run(args) -> int:
     check_out_dir(args.out)
     from host_tools.experiments.bench import bench_all, markdown
 
-    res = bench_all(args.seconds, args.repeats, campaign_runs=args.campaign_runs)
+    res = bench_all(
+        args.seconds,
+        args.repeats,
+        on_targets=not args.no_targets,
+        campaign_runs=args.campaign_runs,
+    )
     md = markdown(res)
     with output_folder(args.out) as tmp:
         with open(os.path.join(tmp, "bench.json"), "w") as fh:

@@ -218,6 +218,11 @@ _LIST = [
         default=5,
     ),
     Opt(
+        "--no-targets",
+        "skip the cycle method's check on the AVR in simavr (about a minute)",
+        kind=bool,
+    ),
+    Opt(
         "--campaign-runs",
         "1 s runs of the sweep-throughput figure (0: skip it)",
         kind=_int,

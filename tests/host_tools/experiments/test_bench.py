@@ -14,6 +14,7 @@ from host_tools.design.quantize import quantize
 from host_tools.experiments.bench import HORIZONS, bench_all, markdown
 from host_tools.experiments.lean_loop import lean_run
 from host_tools.experiments.paper import HARDWARE
+from host_tools.handoff import targets
 from host_tools.handoff.cycles import CostModel, budget
 from host_tools.simulate import simulate
 
@@ -74,6 +75,13 @@ def test_cli_bench_writes_json_and_markdown(cli, tmp_path):
     res = json.loads(r.stdout)
     assert json.loads((tmp_path / "bench.json").read_text()) == res
     assert (tmp_path / "bench.md").read_text().startswith("# gpcemu bench")
+    avr = res["avr_cycles"]  # the cycle method checked on the AVR (the suite's one run)
+    if "skipped" in avr:
+        pytest.skip(avr["skipped"])
+    assert {r["bundle"] for r in avr["rows"]} == set(targets.BUNDLES)
+    for row in avr["rows"]:
+        assert row["mismatches"] == 0 and row["vectors"] > 0, row
+        assert 0.75 <= row["ratio"] <= 1.25, row  # the model within 25 % of simavr
 
 
 def test_dsp_latency_from_the_cost_model():
