@@ -17,7 +17,11 @@ def run(args) -> int:
     from host_tools.handoff.bundle import SCRATCH, write_bundle
 
     check_out_dir(args.out, SCRATCH)
-
+    if cfg.sim.controller == "float32":
+        raise UsageError(
+            "sim.controller = float32: the single-precision C handoff is not built yet "
+            "(allowed: fixed or float, whose handoff is the Q-format C)"
+        )
     quantize(cfg)  # a design that does not quantise: exit 2
     if args.prove:
         from host_tools.handoff.prove import missing_frama_c
