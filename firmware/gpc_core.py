@@ -126,3 +126,19 @@ def step_body(st, prm, rate_meas, rate_ref, p, na1, nb, mode):
         acc = mac(acc, word(prm[L.PRM_K + j], prm), err)
     du = sub(shr(acc, prm[L.PRM_SH_K]), shr(mul(word(prm[L.PRM_KC], prm), s), prm[L.PRM_SH_KC]))
     return apply(st, prm, du, s, free1, nb, ovf)
+
+
+@_inline
+def step_read_shape(st, prm, rate_meas, rate_ref):
+    """:func:`step_body` with the shape read from a floating-point ``prm`` (the float64
+    and float32 entry points)."""
+    return step_body(
+        st,
+        prm,
+        rate_meas,
+        rate_ref,
+        int(prm[L.PRM_P]),
+        int(prm[L.PRM_NA1]),
+        int(prm[L.PRM_NB]),
+        int(prm[L.PRM_MODE]),
+    )

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from firmware import layout as L
-from firmware.gpc_core import step_body
+from firmware.gpc_core import step_read_shape
 
 STEP_SIGNATURE_F32 = "float32(float32[::1], float32[::1], float32, float32)"
 
@@ -25,16 +25,7 @@ STEP_SIGNATURE_F32 = "float32(float32[::1], float32[::1], float32, float32)"
 def gpc_step_f32(st, prm, rate_meas_dps, rate_ref_dps):
     """One control period in single precision: rates in deg/s; returns the code (an
     integer value). The shape is read from ``prm``."""
-    return step_body(
-        st,
-        prm,
-        rate_meas_dps,
-        rate_ref_dps,
-        int(prm[L.PRM_P]),
-        int(prm[L.PRM_NA1]),
-        int(prm[L.PRM_NB]),
-        int(prm[L.PRM_MODE]),
-    )
+    return step_read_shape(st, prm, rate_meas_dps, rate_ref_dps)
 
 
 def new_state_f32() -> np.ndarray:

@@ -18,23 +18,14 @@ from numba import njit
 
 from firmware import layout as L
 from firmware import qp_layout as Q
-from firmware.gpc_core import apply, free, measure, step_body
+from firmware.gpc_core import apply, free, measure, step_read_shape
 from firmware.qp_solve_f64 import qp_first_move_f64
 
 
 @njit("float64(float64[::1], float64[::1], float64, float64)", cache=True, nogil=True)
 def gpc_step_f64(st, prm, rate_meas_dps, rate_ref_dps):
     """One control period in float64; returns the code (an integer value)."""
-    return step_body(
-        st,
-        prm,
-        rate_meas_dps,
-        rate_ref_dps,
-        int(prm[L.PRM_P]),
-        int(prm[L.PRM_NA1]),
-        int(prm[L.PRM_NB]),
-        int(prm[L.PRM_MODE]),
-    )
+    return step_read_shape(st, prm, rate_meas_dps, rate_ref_dps)
 
 
 @njit(inline="always", cache=True, nogil=True)

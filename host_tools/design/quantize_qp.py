@@ -131,13 +131,16 @@ def iterations(cfg: Config, qz: Quantized | None = None) -> int:
     if n > 0:
         return n
     run = design_run(cfg)
-    key = json.dumps(run.to_dict(), sort_keys=True)
+    key = json.dumps({k: run.to_dict()[k] for k in _REPLAY_SECTIONS}, sort_keys=True)
     if key not in _CHOSEN:
         _CHOSEN[key] = _choose(run, quantize(run) if qz is None else qz)
     return _CHOSEN[key]
 
 
 _CHOSEN: dict[str, int] = {}
+_REPLAY_SECTIONS = ("plant", "model", "controller", "scenario", "firmware", "sim")
+"""What the design run reads: the hardware, the gyro and the faults do not enter the
+ideal loop, so a sweep over them chooses N once."""
 
 
 def design_run(cfg: Config) -> Config:
