@@ -17,10 +17,12 @@ controller: the set-point array holds the codes). The host builds it in one plac
 
 from __future__ import annotations
 
-from typing import Literal, NamedTuple, get_args
+from typing import Any, Literal, NamedTuple, get_args
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from firmware import layout as L
 from firmware.gpc_step import gpc_qp_step, gpc_step
@@ -80,7 +82,7 @@ def control(
     prediction deg/s, correction deg/s)``. A loop unpacks the bundle once before it
     starts: a field read from the tuple inside the loop costs a reference count.
 
-    ``sil`` is None, or (FIXED only) the tuple of :func:`sil_step`: the C step then
+    ``sil`` is None, or (FIXED and FLOAT32) the tuple of :func:`sil_step`: the C step then
     computes the code, the Numba step beside it. Both steps are inlined (a call would
     take a reference count of each array per period)."""
     if kind == FLOAT:
@@ -100,7 +102,10 @@ def control(
             code = sil_step(sil, yq, sq, code, qst, qqs, n)
         return float(code), qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
     if kind == FLOAT32:
-        code = gpc_step_f32(sst, sprm, np.float32(y_dps), np.float32(sp_dps))
+        y32, sp32 = np.float32(y_dps), np.float32(sp_dps)
+        code = int(gpc_step_f32(sst, sprm, y32, sp32))
+        if sil is not None:
+            code = sil_step_f32(sil, y32, sp32, code, sst, n)
         return float(code), float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
     return sp_dps, 0.0, 0.0
 
@@ -123,6 +128,43 @@ def sil_step(sil, yq, sq, numba_code, qst, qqs, n):
             if cst[i] != qqs[k - L.ST_SIZE]:
                 same = False
         elif k >= 0 and cst[i] != qst[k]:
+            same = False
+    if not same:
+        mism[0] += 1
+        if mism[1] < 0:
+            mism[1] = n
+    return c
+
+
+@intrinsic
+def _f32_bits(typingctx, x):
+    """The IEEE bit pattern of a float32, as an int32 (a bit cast: no conversion)."""
+    if x != types.float32:
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(32))
+
+    return types.int32(types.float32), codegen
+
+
+f32_bits: Any = _f32_bits  # called as f32_bits(x) in compiled code
+
+
+@njit(cache=True, nogil=True)
+def sil_step_f32(sil, y32, sp32, numba_code, sst, n):
+    """:func:`sil_step` for the single-precision firmware: the C step (``gpc_step_bits``
+    of ``templates/f32/gpc_sil.c``) takes the rates' bit patterns; each float state word
+    is compared bit for bit, the saturation count by value."""
+    c_step, cst, cmap, mism = sil
+    c = int(c_step(cst.ctypes.data, f32_bits(y32), f32_bits(sp32)))
+    same = c == numba_code
+    for i in range(cmap.size):
+        k = cmap[i]
+        if k == L.ST_SAT:
+            if cst[i] != np.int32(sst[k]):
+                same = False
+        elif k >= 0 and cst[i] != f32_bits(sst[k]):
             same = False
     if not same:
         mism[0] += 1

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from emulator.controller import FIXED, FLOAT, FLOAT32, sil_step, to_rate_word
+from emulator.controller import FIXED, FLOAT, FLOAT32, sil_step, sil_step_f32, to_rate_word
 from emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
 from emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
 from firmware import layout as L
@@ -240,7 +240,10 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                         code = int(gpc_step_f64(fst, fprm, y, sp[n]))
                     pred, corr = fst[L.ST_PRED], fst[L.ST_CORR]
                 elif kind == FLOAT32:
-                    code = int(gpc_step_f32(sst, sprm, np.float32(y), np.float32(sp[n])))
+                    y32, sp32 = np.float32(y), np.float32(sp[n])
+                    code = int(gpc_step_f32(sst, sprm, y32, sp32))
+                    if sil is not None:
+                        code = sil_step_f32(sil, y32, sp32, code, sst, n0 + n)
                     pred, corr = float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
                 else:
                     code, pred, corr = int(sp[n]), 0.0, 0.0

@@ -66,6 +66,7 @@ NEEDS = {
         "cppcheck",
     ],
     "make -C DIR test": ["gcc"],
+    "make -C out/c-float32 test": ["gcc"],
     "make -C DIR misra": ["cppcheck"],
     "make -C out/hdl test-vectors": ["iverilog", "verilator"],
     "make -C out/hdl": ["iverilog"],

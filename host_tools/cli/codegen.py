@@ -7,22 +7,26 @@ from host_tools.cli import options as o
 from host_tools.cli.common import UsageError, check_out_dir
 from host_tools.config import resolve
 
-HELP = "C99 for the DSP: sources, test vectors, driver, Makefile"
-OPTIONS = (*o.COMMON, o.out("the handoff bundle's folder", required=True), "--prove")
+HELP = (
+    "C99 for the DSP: sources, test vectors, driver, Makefile (the Q-format step, or with "
+    "--controller float32 the single-precision step)"
+)
+OPTIONS = (
+    *o.COMMON,
+    "--controller",
+    o.out("the handoff bundle's folder", required=True),
+    "--prove",
+)
 
 
 def run(args) -> int:
-    cfg = resolve(args.preset, args.config, args.overrides)
+    cfg = resolve(args.preset, args.config, args.overrides, {"sim.controller": args.controller})
     from host_tools.design.quantize import quantize
     from host_tools.handoff.bundle import SCRATCH, write_bundle
 
     check_out_dir(args.out, SCRATCH)
-    if cfg.sim.controller == "float32":
-        raise UsageError(
-            "sim.controller = float32: the single-precision C handoff is not built yet "
-            "(allowed: fixed or float, whose handoff is the Q-format C)"
-        )
-    quantize(cfg)  # a design that does not quantise: exit 2
+    if cfg.sim.controller != "float32":
+        quantize(cfg)  # a design that does not quantise: exit 2
     if args.prove:
         from host_tools.handoff.prove import missing_frama_c
 

@@ -5,18 +5,27 @@ from __future__ import annotations
 from host_tools import strict_json
 
 HELP = "software-in-the-loop: the generated C against the firmware"
-OPTIONS = ("--steps", "--json")
+OPTIONS = ("--steps", "--controller", "--json")
 
 
 def run(args) -> int:
     from host_tools.handoff.silrun import run_sil
 
-    res = run_sil(args.steps)
+    controller = getattr(args, "controller", None) or "fixed"
+    if controller == "float":
+        from host_tools.cli.common import UsageError
+
+        raise UsageError(
+            "--controller float: the float64 reference has no C handoff (allowed: fixed, "
+            "the Q-format C, or float32, the single-precision C)"
+        )
+    res = run_sil(args.steps, controller)
     if args.json:
         print(strict_json.dumps(res))
     else:
         print(
-            f"gpcemu sil: {res['steps']} steps, {res['mismatches']} mismatches "
+            f"gpcemu sil ({res['controller']}): {res['steps']} steps, "
+            f"{res['mismatches']} mismatches "
             f"(presets {', '.join(res['presets'])}; scenarios {', '.join(res['scenarios'])}"
             f" on the {' and '.join(res['plants'])} plants; inputs at the range limits)"
         )

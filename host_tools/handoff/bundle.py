@@ -14,11 +14,14 @@ import string
 import numpy as np
 
 from firmware import layout as L
+from host_tools import build
 from host_tools.config import Config, resolve
 from host_tools.design.quantize import Quantized, quantize
 from host_tools.design.quantize_qp import QuantizedQp, quantize_qp
 from host_tools.handoff import misra
+from host_tools.handoff.bundle_f32 import vector_text_f32, vectors_f32
 from host_tools.handoff.codegen import generate, template
+from host_tools.handoff.codegen_f32 import generate_f32
 from host_tools.handoff.digest import state_digests
 from host_tools.handoff.sil import numba_states
 from host_tools.outputs import output_folder
@@ -102,39 +105,62 @@ def vector_text(segs) -> str:
     return "\n".join(lines) + "\n"
 
 
-def readme(cfg: Config, qz: Quantized, n_vectors: int) -> str:
-    """The bundle's README, from ``templates/README.md``."""
+def readme(
+    cfg: Config,
+    qz: Quantized | None,
+    n_vectors: int,
+    name: str = "README.md",
+    deviations: tuple = misra.DEVIATIONS,
+) -> str:
+    """The bundle's README, from ``templates/README.md`` (or ``name``)."""
     c = cfg.controller
-    return string.Template(template("README.md")).substitute(
+    return string.Template(template(name)).substitute(
         correction=c.correction,
         p=c.p,
         alpha=c.alpha,
         lam=f"{c.lam:g}",
         q_slope=c.q_slope,
         eps_slope=c.eps_slope,
-        rate_q=qz.qy,
-        row_q=qz.qe,
-        code_q=qz.qu,
+        rate_q=qz.qy if qz else "",
+        row_q=qz.qe if qz else "",
+        code_q=qz.qu if qz else "",
         rate_fullscale=f"{cfg.firmware.rate_fullscale_dps:g}",
         code_max=round(c.u_max_v / c.volts_per_code),
         u_max_v=f"{c.u_max_v:g}",
         volts_per_code=f"{c.volts_per_code:g}",
         n_vectors=n_vectors,
-        misra=misra.markdown(),
+        misra=misra.markdown(deviations),
     )
+
+
+def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
+    """The single-precision bundle's files (``sim.controller = "float32"``) and its
+    vector count."""
+    prm32 = build.controller(cfg).sprm
+    segs = vectors_f32(cfg, prm32, VECTOR_SCENARIOS, LIMIT_VECTORS)
+    files = generate_f32(prm32)
+    n = sum(s[0].size for s in segs)
+    files["vectors.txt"] = vector_text_f32(segs)
+    files["README.md"] = readme(cfg, None, n, "f32/README.md", misra.DEVIATIONS_F32)
+    files["misra_deviations.txt"] = misra.suppressions(files, misra.DEVIATIONS_F32)
+    return files, n
 
 
 def write_bundle(cfg: Config, folder: str) -> dict:
     """Write the bundle as the folder ``folder`` (a previous one is replaced whole, or left
-    as it was if this fails); returns a summary."""
-    qz = quantize(cfg)
-    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
-    segs = vectors(cfg, qz, qq)
-    files = generate(qz, qq)
-    n = sum(s[0].size for s in segs)
-    files["vectors.txt"] = vector_text(segs)
-    files["README.md"] = readme(cfg, qz, n)
-    files["misra_deviations.txt"] = misra.suppressions(files)
+    as it was if this fails); returns a summary. ``sim.controller = "float32"``: the
+    single-precision step's C; otherwise the Q-format step's."""
+    if cfg.sim.controller == "float32":
+        files, n = files_f32(cfg)
+    else:
+        qz = quantize(cfg)
+        qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
+        segs = vectors(cfg, qz, qq)
+        files = generate(qz, qq)
+        n = sum(s[0].size for s in segs)
+        files["vectors.txt"] = vector_text(segs)
+        files["README.md"] = readme(cfg, qz, n)
+        files["misra_deviations.txt"] = misra.suppressions(files)
     with output_folder(folder, SCRATCH) as tmp:
         for name, text in files.items():
             with open(os.path.join(tmp, name), "w") as fh:

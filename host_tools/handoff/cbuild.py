@@ -26,6 +26,8 @@ from host_tools.errors import ToolError
 from host_tools.handoff.codegen import OPS, generate, template
 
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+FLOAT_FLAGS = ("-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off")
+"""The single-precision step's further flags (its bundle's Makefile has them)."""
 
 
 class BuildError(ToolError):
@@ -94,24 +96,33 @@ class CStep:
     na1: int
     nb: int
     qp_p: int = 0  # the constrained step's horizon, 0 for the clamp step
+    single: bool = False  # the single-precision step (templates/f32): rates as bit patterns
+
+    def state_map(self) -> np.ndarray:
+        """Each C state word's index in the firmware layout (:func:`state_map`)."""
+        if self.single:
+            from host_tools.handoff.bundle_f32 import state_map_f32
+
+            return state_map_f32(self.na1, self.nb)
+        return state_map(self.na1, self.nb, self.qp_p)
 
     @property
     def step(self):
-        f = self.lib.gpc_step
+        f = self.lib.gpc_step_bits if self.single else self.lib.gpc_step
         f.argtypes = [ctypes.c_void_p, ctypes.c_int32, ctypes.c_int32]
         f.restype = ctypes.c_int32
         return f
 
     def sil_tuple(self, mismatches: np.ndarray) -> tuple:
         """``(c_step, fresh C state, state map, mismatches)`` for the SIL loops."""
-        return (self.step, self.new_state(), state_map(self.na1, self.nb, self.qp_p), mismatches)
+        return (self.step, self.new_state(), self.state_map(), mismatches)
 
     def new_state(self) -> np.ndarray:
         """A zeroed C state struct, as int32 words (every field is 4 bytes)."""
         size = self.lib.gpc_state_size
         size.restype = ctypes.c_size_t
         words = size() // 4
-        layout = state_map(self.na1, self.nb, self.qp_p).size
+        layout = self.state_map().size
         if words != layout:
             raise BuildError(f"gpc_state_t has {words} words, not the layout's {layout}")
         return np.zeros(words, dtype=np.int32)
@@ -119,7 +130,8 @@ class CStep:
     def run(
         self, cst: np.ndarray, meas: np.ndarray, ref: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """``gpc_step`` over arrays of inputs; returns (codes, one-step predictions)."""
+        """``gpc_step`` over arrays of inputs; returns (codes, one-step predictions)
+        (single precision: inputs and predictions as bit patterns)."""
         n = meas.size
         code, pred = np.zeros(n, np.int32), np.zeros(n, np.int32)
         ptr = ctypes.POINTER(ctypes.c_int32)
@@ -154,3 +166,17 @@ def build(
     lib = ctypes.CDLL(compile_library(folder, extra=extra))
     qp_p = qq.design.p if qq is not None else 0
     return CStep(lib, int(qz.prm[L.PRM_NA1]), int(qz.prm[L.PRM_NB]), qp_p)
+
+
+def build_f32(prm32: np.ndarray, folder: str | None = None, extra: tuple[str, ...] = ()) -> CStep:
+    """Generate, compile and load the single-precision C step of ``prm32`` (with the
+    float flags of its Makefile)."""
+    from host_tools.handoff.codegen_f32 import generate_f32
+
+    folder = folder or tempfile.mkdtemp(prefix="gpcemu-sil32-")
+    files = {**generate_f32(prm32), "gpc_sil.c": template("f32/gpc_sil.c")}
+    for name, text in files.items():
+        with open(os.path.join(folder, name), "w") as fh:
+            fh.write(text)
+    lib = ctypes.CDLL(compile_library(folder, extra=(*FLOAT_FLAGS, *extra)))
+    return CStep(lib, int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), 0, True)

@@ -74,16 +74,27 @@ DEVIATIONS = (
         "an interface macro for the integrating code (the rate to call the step at).",
     ),
 )
+DEVIATIONS_F32 = (
+    Deviation(
+        "8.9",
+        "gpc_params.h",
+        "static const float gpc_",
+        "the constant tables `gpc_k`, `gpc_F`, `gpc_H`",
+        DEVIATIONS[1].why,
+    ),
+    DEVIATIONS[4],
+)
+"""The single-precision step's deviations (``templates/f32``): the same two reasons."""
 CHECKED = ("gpc_ctrl.c",)
 """The translation units checked (with the headers they include)."""
 FINDING = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+):\d+: .*\[misra-c2012-(?P<rule>[\d.]+)\]")
 
 
-def suppressions(files: dict[str, str]) -> str:
+def suppressions(files: dict[str, str], deviations: tuple = DEVIATIONS) -> str:
     """The cppcheck suppressions list of :data:`DEVIATIONS` for the bundle's ``files``:
     one line per covered line, so that nothing else is suppressed."""
     out = ["# MISRA C:2012 deviations of this bundle (rules by number); see README.md"]
-    for d in DEVIATIONS:
+    for d in deviations:
         lines = [i for i, text in enumerate(files[d.file].splitlines(), 1) if d.marker in text]
         if not lines:
             raise ValueError(f"deviation {d.rule}: '{d.marker}' not in {d.file}")
@@ -91,9 +102,9 @@ def suppressions(files: dict[str, str]) -> str:
     return "\n".join(out) + "\n"
 
 
-def markdown() -> str:
+def markdown(deviations: tuple = DEVIATIONS) -> str:
     """The deviations as the bundle's README lists them."""
-    rows = [f"| {d.rule} | `{d.file}`: {d.where} | {d.why} |" for d in DEVIATIONS]
+    rows = [f"| {d.rule} | `{d.file}`: {d.where} | {d.why} |" for d in deviations]
     return "\n".join(["| rule | where | why it is safe |", "|---|---|---|", *rows])
 
 

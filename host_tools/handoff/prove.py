@@ -2,11 +2,14 @@
 
 ``gpc_step`` after ``gpc_init``, called in an unbounded loop on inputs anywhere in the
 int32 range (``targets/eva/eva_main.c``), with alarms on signed overflow, signed
-downcast and shifts of negative values, for a machine model: ``x86_16`` (16-bit ``int``,
-as the C28x and the AVR) or ``x86_64``. Zero alarms is a proof, for every input sequence,
-that no call overflows, narrows out of range or shifts a negative value. The unsigned
+downcast, shifts of negative values and non-finite floats, for a machine model:
+``x86_16`` (16-bit ``int``, as the C28x and the AVR) or ``x86_64``. Zero alarms is a
+proof, for every input sequence, that no call overflows, narrows out of range or shifts
+a negative value. The unsigned
 counters ``sat_count`` and ``ovf_count`` may wrap after 2^32 counted calls; that is
-defined in C and EVA rightly raises nothing for it.
+defined in C and EVA rightly raises nothing for it. The single-precision bundle's step
+is called on rates anywhere in the finite singles (``targets/eva/eva_main_f32.c``): zero
+alarms then proves also that no call makes an infinity or a NaN.
 
 >>> EVA_FLAGS[:2]
 ['-eva', '-eva-precision']
@@ -30,6 +33,8 @@ EVA_FLAGS = [
     "-warn-signed-downcast",
     "-warn-right-shift-negative",
     "-warn-left-shift-negative",
+    "-warn-special-float",
+    "non-finite",
 ]
 MACHDEPS = ("x86_16", "x86_64")
 
@@ -44,7 +49,9 @@ def prove(bundle: str | Path, machdep: str = "x86_16", source: str | None = None
     b = Path(bundle).resolve()
     with tempfile.TemporaryDirectory(prefix="gpcemu-eva-") as tmp:
         w = Path(tmp)
-        harness = resources.files("host_tools.handoff").joinpath("targets", "eva", "eva_main.c")
+        single = "GPC_FPU_FTZ" in (b / "gpc_ctrl.c").read_text()
+        name = "eva_main_f32.c" if single else "eva_main.c"
+        harness = resources.files("host_tools.handoff").joinpath("targets", "eva", name)
         (w / "eva_main.c").write_text(harness.read_text())
         ctrl = w / "gpc_ctrl.c"
         ctrl.write_text(source if source is not None else (b / "gpc_ctrl.c").read_text())
@@ -74,6 +81,10 @@ def prove(bundle: str | Path, machdep: str = "x86_16", source: str | None = None
         "machdep": machdep,
         "alarms": alarms,
         "seconds": dt,
-        "verdict": "proved: no run-time error" if alarms == 0 else "alarms",
+        "verdict": (
+            ("proved: no run-time error" + (", no non-finite value" if single else ""))
+            if alarms == 0
+            else "alarms"
+        ),
         "coverage_pct": int(cov.group(1)) if cov else None,
     }

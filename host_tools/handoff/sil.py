@@ -158,3 +158,31 @@ def open_loop(
     last = states[-1][words] if meas.size else np.zeros_like(final)
     bad = int(diff.size) + int(np.any(final != last))
     return (int(diff[0]) if diff.size else -1), bad
+
+
+def open_loop_f32(
+    cs: CStep, prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray
+) -> tuple[int, int]:
+    """:func:`open_loop` for the single-precision step: codes and predictions compared
+    as bit patterns, then the final state word by word."""
+    from host_tools.handoff.bundle_f32 import f32_words, numba_states_f32
+
+    meas, ref = meas.astype(np.float32), ref.astype(np.float32)
+    cst = cs.new_state()
+    code_c, pred_c = cs.run(cst, meas.view(np.int32), ref.view(np.int32))
+    code_n, states = numba_states_f32(prm32, meas, ref)
+    pred_n = states[:, L.ST_PRED].view(np.int32)
+    diff = np.nonzero((code_c != code_n) | (pred_c != pred_n))[0]
+    m = cs.state_map()
+    final = states[-1] if meas.size else np.zeros(L.ST_SIZE, np.float32)
+    want = np.array(
+        [
+            int(final[k]) if k == L.ST_SAT else int(f32_words(final[k : k + 1])[0])
+            for k in m
+            if k >= 0
+        ]
+    )
+    got = (cst[m >= 0].astype(np.int64)) & 0xFFFFFFFF
+    got = np.where(got == 0x80000000, 0, got)
+    bad = int(diff.size) + int(np.any(got != want))
+    return (int(diff[0]) if diff.size else -1), bad

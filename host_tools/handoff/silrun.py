@@ -1,14 +1,17 @@
 """``gpcemu sil``: the generated C of every preset (and of the constrained step) in the
 closed loop of every scenario, on the emulated hardware and on the ideal plant, and on
-inputs at the range limits, against the Numba firmware; tolerance 0."""
+inputs at the range limits, against the Numba firmware; tolerance 0. With
+``--controller float32``, the single-precision C against the single-precision firmware."""
 
 from __future__ import annotations
 
+from host_tools import build
 from host_tools.config import resolve
 from host_tools.design.quantize import quantize
 from host_tools.design.quantize_qp import quantize_qp
 from host_tools.handoff import cbuild, sil
 from host_tools.handoff.bundle import limit_inputs
+from host_tools.handoff.bundle_f32 import limit_inputs_f32
 
 DESIGNS = {
     "conventional": ("conventional", []),
@@ -22,18 +25,26 @@ SCENARIOS = ("step", "square", "rocking")
 PLANTS = ("emulated", "ideal")
 
 
-def run_sil(steps: int) -> dict:
-    """Spread ``steps`` over presets x scenarios x plants (90 %) and limit inputs (10 %)."""
-    n_loops = len(PRESETS) * len(SCENARIOS) * len(PLANTS)
+def run_sil(steps: int, controller: str = "fixed") -> dict:
+    """Spread ``steps`` over presets x scenarios x plants (90 %) and limit inputs (10 %);
+    ``controller = "float32"``: the single-precision C against its firmware (every preset;
+    it has no constrained step)."""
+    single = controller == "float32"
+    designs = {k: v for k, v in DESIGNS.items() if not (single and "qp" in k)}
+    n_loops = len(designs) * len(SCENARIOS) * len(PLANTS)
     per_loop = max(10, int(0.9 * steps) // n_loops)
-    left = max(10 * len(PRESETS), steps - per_loop * n_loops)
+    left = max(10 * len(designs), steps - per_loop * n_loops)
     parts = []
-    for k, name in enumerate(PRESETS):
-        preset, sets = DESIGNS[name]
-        base = resolve(preset, overrides=sets)
-        qz = quantize(base)
-        qq = quantize_qp(base, qz) if base.controller.constraints == "qp" else None
-        cs = cbuild.build(qz, qq=qq)
+    for k, name in enumerate(designs):
+        preset, sets = designs[name]
+        base = resolve(preset, overrides=sets, flags={"sim.controller": controller})
+        if single:
+            prm32 = build.controller(base).sprm
+            cs = cbuild.build_f32(prm32)
+        else:
+            qz = quantize(base)
+            qq = quantize_qp(base, qz) if base.controller.constraints == "qp" else None
+            cs = cbuild.build(qz, qq=qq)
         for plant in PLANTS:
             for scenario in SCENARIOS:
                 cfg = resolve(
@@ -42,7 +53,7 @@ def run_sil(steps: int) -> dict:
                     flags={
                         "scenario.name": scenario,
                         "sim.plant": plant,
-                        "sim.controller": "fixed",
+                        "sim.controller": "float32" if single else "fixed",
                         "scenario.duration_s": per_loop * 1e-3,
                     },
                 )
@@ -57,9 +68,13 @@ def run_sil(steps: int) -> dict:
                         "first_mismatch": first if bad else None,
                     }
                 )
-        n_lim = left // len(PRESETS) + (left % len(PRESETS) if k == len(PRESETS) - 1 else 0)
-        meas, ref = limit_inputs(n_lim, qz, seed=100 + k)
-        first, bad = sil.open_loop(cs, qz, meas, ref, qq)
+        n_lim = left // len(designs) + (left % len(designs) if k == len(designs) - 1 else 0)
+        if single:
+            meas, ref = limit_inputs_f32(n_lim, base.firmware.rate_fullscale_dps, seed=100 + k)
+            first, bad = sil.open_loop_f32(cs, prm32, meas, ref)
+        else:
+            meas, ref = limit_inputs(n_lim, qz, seed=100 + k)
+            first, bad = sil.open_loop(cs, qz, meas, ref, qq)
         parts.append(
             {
                 "preset": name,
@@ -72,7 +87,8 @@ def run_sil(steps: int) -> dict:
     return {
         "steps": sum(p["steps"] for p in parts),
         "mismatches": sum(p["mismatches"] for p in parts),
-        "presets": list(PRESETS),
+        "controller": controller,
+        "presets": list(designs),
         "scenarios": list(SCENARIOS),
         "plants": list(PLANTS),
         "parts": parts,

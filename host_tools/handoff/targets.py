@@ -198,10 +198,45 @@ def run_avr(bundle: str | Path, work: str | Path | None = None, vectors: str | N
     return res
 
 
+def is_single_precision(bundle: str | Path) -> bool:
+    """Whether the bundle is the single-precision step's (``templates/f32``)."""
+    return "GPC_FPU_FTZ" in Path(bundle, "gpc_ctrl.c").read_text()
+
+
+FPU_FLAGS = ["-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-DGPC_FPU_FTZ"]
+"""The single-precision bundle on the Cortex-M4F: hardware single precision, and the
+FPU's own flush to zero (set by ``targets/cortex_m4/startup.c``) in place of the step's."""
+FLOAT_CFLAGS = ["-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off"]
+FORBIDDEN_M4F = re.compile(r"^(vdiv|vsqrt|sdiv|udiv|bl|blx)(\.|$)|\.f64")
+"""In the step's disassembly, a mnemonic that is a division (floating or integer), a
+square root, a call (a helper), or double precision."""
+
+
+def object_check(obj: Path, work: Path) -> dict:
+    """The step's object on the Cortex-M4F: every forbidden instruction
+    (:data:`FORBIDDEN_M4F`) and the count of single-precision ones."""
+    dis = _run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", str(obj)], work).stdout
+    mnemonics = [
+        ln.split("\t")[1].strip()
+        for ln in dis.splitlines()
+        if re.match(r"\s+[0-9a-f]+:\t", ln) and len(ln.split("\t")) > 1
+    ]
+    return {
+        "forbidden": sorted({m for m in mnemonics if FORBIDDEN_M4F.search(m)}),
+        "single_precision_instructions": sum(1 for m in mnemonics if m.endswith(".f32")),
+        "instructions": len(mnemonics),
+    }
+
+
 def run_cortex_m4(
-    bundle: str | Path, work: str | Path | None = None, vectors: str | None = None
+    bundle: str | Path,
+    work: str | Path | None = None,
+    vectors: str | None = None,
+    fpu_ftz: bool = True,
 ) -> dict:
-    """Build and run the bundle's own driver on the MPS2-AN386 Cortex-M4 in QEMU."""
+    """Build and run the bundle's own driver on the MPS2-AN386 Cortex-M4 in QEMU (the
+    single-precision bundle on its FPU, flush-to-zero set unless ``fpu_ftz`` is False:
+    a planted fault)."""
     b = Path(bundle).resolve()
     w = Path(work or tempfile.mkdtemp(prefix="gpcemu-m4-"))
     w.mkdir(parents=True, exist_ok=True)
@@ -210,7 +245,10 @@ def run_cortex_m4(
     )
     for name in ("startup.c", "mps2.ld"):
         shutil.copy(_files("cortex_m4") / name, w / name)
+    single = is_single_precision(b)
     cpu = ["-mcpu=cortex-m4", "-mthumb", "-O2", *NO_LIBRARY_CALLS]
+    if single:
+        cpu += [*FPU_FLAGS, *FLOAT_CFLAGS]
     _run(
         [
             "arm-none-eabi-gcc",
@@ -225,6 +263,20 @@ def run_cortex_m4(
         w,
     )
     undefined = _run(["arm-none-eabi-nm", "-u", "gpc_ctrl.o"], w).stdout.split()
+    obj = object_check(w / "gpc_ctrl.o", w) if single else None
+    start = cpu if fpu_ftz else [f for f in cpu if f != "-DGPC_FPU_FTZ"]
+    _run(
+        [
+            "arm-none-eabi-gcc",
+            *start,
+            *CFLAGS,
+            "-c",
+            "startup.c",
+            "-o",
+            "startup.o",
+        ],
+        w,
+    )
     _run(
         [
             "arm-none-eabi-gcc",
@@ -237,7 +289,7 @@ def run_cortex_m4(
             "mps2.ld",
             "-o",
             "gpc_test.elf",
-            "startup.c",
+            "startup.o",
             "gpc_ctrl.o",
             str(b / "gpc_test_driver.c"),
         ],
@@ -267,7 +319,8 @@ def run_cortex_m4(
             f"qemu-system-arm gave no verdict (exit {r.returncode}):\n{r.stdout}{r.stderr}"
         )
     return {
-        "target": "cortex-m4-mps2-an386",
+        "target": "cortex-m4f-mps2-an386" if single else "cortex-m4-mps2-an386",
+        "object": obj,
         "passed": r.returncode == 0 and bool(m),
         "exit_code": r.returncode,
         "vectors": int(m.group(1)) if m else 0,
@@ -284,9 +337,12 @@ BUNDLES = {
     "proposed-p1": ("proposed", ["controller.p=1"]),
     "proposed-p16": ("proposed", ["controller.p=16"]),
     "proposed-qp": ("proposed", ["controller.constraints=qp", "controller.envelope=step"]),
+    "float32": ("proposed", ["sim.controller=float32"]),
+    "float32-p16": ("proposed", ["sim.controller=float32", "controller.p=16"]),
 }
-"""The bundles ``make targets`` runs: every preset, horizons 1 and 16, and the
-constrained step with the envelope."""
+"""The bundles ``make targets`` runs: every preset, horizons 1 and 16, the constrained
+step with the envelope, and the single-precision step (on the Cortex-M4F only: the AVR
+has no FPU)."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -306,15 +362,23 @@ def main(argv: list[str] | None = None) -> int:
             d = Path(tmp) / name
             cfg = resolve(preset, overrides=sets)
             write_bundle(cfg, str(d))
-            for run in (run_avr, run_cortex_m4):
+            runs = (run_cortex_m4,) if is_single_precision(d) else (run_avr, run_cortex_m4)
+            for run in runs:
                 res = run(d, Path(tmp) / f"{name}-{run.__name__}")
-                bad += 0 if res["passed"] else 1
+                obj = res.get("object")
+                bad += 0 if res["passed"] and not (obj and obj["forbidden"]) else 1
                 cyc = res.get("cycles")
                 extra = (
                     f", {cyc['mean']:.0f} cycles a call"
                     if cyc
                     else f", library calls: {res['library_calls'] or 'none'}"
                 )
+                if obj:
+                    extra += (
+                        f"; the step's object: {obj['single_precision_instructions']} of "
+                        f"{obj['instructions']} instructions single precision, division, "
+                        f"double or call: {', '.join(obj['forbidden']) or 'none'}"
+                    )
                 print(
                     f"{res['target']:<22} {name:<14} {res['vectors']} vectors compared, "
                     f"{res['mismatches']} mismatches{extra}",

@@ -305,8 +305,10 @@ def test_codegen_bad_input(cli, tmp_path):
     r = cli("codegen", "--set", "firmware.rel_tol=1e-10", "--out", str(d))
     assert r.returncode == 2 and "rel_tol" in r.stderr and not d.exists()
     assert len(r.stderr.strip().splitlines()) == 1
-    d = tmp_path / "f32"  # not the Q-format C under the single-precision firmware's name
-    r = cli("codegen", "--set", "sim.controller=float32", "--out", str(d))
+    d = tmp_path / "f32"  # the single-precision step has no constrained step (yet)
+    r = cli(
+        "codegen", "--controller", "float32", "--set", "controller.constraints=qp", "--out", str(d)
+    )
     assert r.returncode == 2 and "float32" in r.stderr and not d.exists()
     assert len(r.stderr.strip().splitlines()) == 1
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".gpcemu-")]

@@ -21,6 +21,11 @@ SHAPES = {
     **{name: (name, []) for name in PRESETS},
     "p1-no-correction": (None, ["controller.p=1", "controller.correction='none'"]),
     "p16": (None, ["controller.p=16"]),
+    "float32": (None, ["sim.controller=float32"]),
+    "float32-p1-no-correction": (
+        None,
+        ["sim.controller=float32", "controller.p=1", "controller.correction='none'"],
+    ),
 }
 
 
@@ -37,14 +42,16 @@ def _deviation_lines(folder) -> list[tuple[str, str, int]]:
 def test_the_findings_are_the_documented_deviations(tmp_path, name):
     preset, sets = SHAPES[name]
     d = tmp_path / "c"
-    write_bundle(resolve(preset, overrides=sets), str(d))
+    cfg = resolve(preset, overrides=sets)
+    write_bundle(cfg, str(d))
+    devs = misra.DEVIATIONS_F32 if cfg.sim.controller == "float32" else misra.DEVIATIONS
     assert misra.findings(d) == _deviation_lines(d)  # every deviation occurs, nothing else
-    assert {r for r, _, _ in misra.findings(d)} == {x.rule for x in misra.DEVIATIONS}
+    assert {r for r, _, _ in misra.findings(d)} == {x.rule for x in devs}
     assert misra.findings(d, suppress=True) == []
     r = subprocess.run(["make", "-C", str(d), "misra"], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     readme = (d / "README.md").read_text()
-    assert all(f"| {x.rule} | `{x.file}`" in readme for x in misra.DEVIATIONS)
+    assert all(f"| {x.rule} | `{x.file}`" in readme for x in devs)
 
 
 def test_a_new_violation_fails_make_misra(tmp_path):

@@ -69,9 +69,17 @@ def corrupt(text: str, k: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+FIXED_POINT = [n for n in targets.BUNDLES if not n.startswith("float32")]
+"""The Q-format bundles (the single-precision ones run on the Cortex-M4F only)."""
+
+
+def n_vectors(bundle) -> int:
+    return sum(1 for line in (bundle / "vectors.txt").read_text().splitlines() if line[:1] == "V")
+
+
 @needs_avr
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(targets.BUNDLES))
+@pytest.mark.parametrize("name", FIXED_POINT)
 def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
     """Every vector; the constrained step's first 300 (its 9300 take simavr minutes:
     ``make targets`` runs them all)."""
@@ -94,8 +102,29 @@ def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
 @pytest.mark.parametrize("name", list(targets.BUNDLES))
 def test_cortex_m4_runs_the_bundles_own_driver_bit_exact(bundles, tmp_path, name):
     res = targets.run_cortex_m4(bundles[name], tmp_path)
-    assert res["passed"] and res["exit_code"] == 0 and res["vectors"] == 9300
+    assert res["passed"] and res["exit_code"] == 0 and res["vectors"] == n_vectors(bundles[name])
     assert res["library_calls"] == []  # gpc_ctrl.o calls nothing
+    if name.startswith("float32"):  # on the FPU: single precision, no division, double, call
+        assert res["target"] == "cortex-m4f-mps2-an386"
+        assert (
+            res["object"]["forbidden"] == [] and res["object"]["single_precision_instructions"] > 20
+        )
+
+
+@needs_arm
+def test_the_m4f_without_flush_to_zero_fails_the_single_precision_vectors(bundles, tmp_path):
+    """The step built for an FPU that flushes (GPC_FPU_FTZ), on one that does not: the
+    vectors' subnormal results are then kept, and a state differs."""
+    res = targets.run_cortex_m4(bundles["float32"], tmp_path, fpu_ftz=False)
+    assert not res["passed"] and res["exit_code"] == 1 and res["first_mismatch"] is not None
+
+
+def test_the_object_check_sees_a_division_and_a_double(tmp_path):
+    """:func:`targets.object_check`'s pattern on the mnemonics it must refuse."""
+    bad = ["vdiv.f32", "vsqrt.f32", "vmul.f64", "vcvt.f64.f32", "bl", "sdiv", "udiv"]
+    good = ["vmul.f32", "vadd.f32", "vcvt.s32.f32", "vcmpe.f32", "bx", "ble.n", "blt.n"]
+    assert all(targets.FORBIDDEN_M4F.search(m) for m in bad)
+    assert not any(targets.FORBIDDEN_M4F.search(m) for m in good)
 
 
 @needs_avr
@@ -121,6 +150,17 @@ def test_far_flash_vectors_keep_every_vector():
 def test_eva_proves_no_run_time_error(bundles, name, machdep):
     res = prove(bundles[name], machdep)
     assert res["alarms"] == 0 and res["coverage_pct"] == 100
+
+
+@needs_frama_c
+def test_eva_catches_a_single_precision_rate_left_unclamped(bundles):
+    """The measured rate used without its clamp: the largest finite singles times the
+    free response overflow to infinity, and EVA says so (non-finite values are alarms)."""
+    src = (bundles["float32"] / "gpc_ctrl.c").read_text()
+    clamp = "y = gpc_clamp(gpc_flush(rate_meas_dps), -GPC_RATE_MAX, GPC_RATE_MAX);"
+    planted = src.replace(clamp, "y = gpc_flush(rate_meas_dps);")
+    assert planted != src
+    assert prove(bundles["float32"], "x86_16", source=planted)["alarms"] > 0
 
 
 @needs_frama_c

@@ -1,7 +1,11 @@
 /* startup.c: bare-metal start for the Cortex-M4 of QEMU's MPS2-AN386 board (gpcemu's
  * target harness, not part of the handoff). Zeroes .bss, opens the semihosting console
  * and files (newlib's rdimon), calls the bundle's own main() and exits with its code
- * through semihosting, so QEMU's exit code is the driver's. */
+ * through semihosting, so QEMU's exit code is the driver's. Built for hardware floating
+ * point (the single-precision bundle: -mfpu=fpv4-sp-d16 -mfloat-abi=hard) it first gives
+ * the code the FPU (CPACR: CP10 and CP11, full access); with GPC_FPU_FTZ it also sets
+ * flush-to-zero (FPSCR.FZ, bit 24, and FPDSCR.FZ, the default of a new floating-point
+ * context). Rounding stays to nearest (FPSCR.RMode = 0 at reset). */
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -31,6 +35,19 @@ void Reset_Handler(void)
     for (p = &__bss_start__; p < &__bss_end__; ++p) {
         *p = 0u;
     }
+#ifdef __ARM_FP
+    *(volatile uint32_t *)0xE000ED88u |= (0xFu << 20);  /* CPACR: CP10, CP11 */
+    __asm__ volatile("dsb\n\tisb" ::: "memory");
+#endif
+#ifdef GPC_FPU_FTZ
+    {
+        uint32_t fpscr;
+        *(volatile uint32_t *)0xE000EF3Cu |= (1u << 24);    /* FPDSCR.FZ */
+        __asm__ volatile("vmrs %0, fpscr" : "=r"(fpscr));
+        fpscr |= (1u << 24);                                 /* FPSCR.FZ */
+        __asm__ volatile("vmsr fpscr, %0" : : "r"(fpscr) : "memory");
+    }
+#endif
     initialise_monitor_handles();
     exit(main(1, argv));
 }

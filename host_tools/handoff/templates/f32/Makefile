@@ -1,0 +1,21 @@
+# Builds the generated single-precision GPC step with your compiler and replays the
+# emulator's vectors. -ffp-contract=off: no fused multiply-add (the C28x has none).
+# Add -DGPC_FPU_FTZ to CFLAGS when your FPU flushes subnormal results itself.
+CC ?= cc
+CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Wdouble-promotion \
+	-Wfloat-conversion -ffp-contract=off
+
+.PHONY: test misra clean
+test: gpc_test
+	./gpc_test vectors.txt
+
+gpc_test: gpc_ctrl.c gpc_ctrl.h gpc_params.h gpc_digest.h gpc_test_driver.c
+	$(CC) $(CFLAGS) -o gpc_test gpc_ctrl.c gpc_test_driver.c
+
+clean:
+	rm -f gpc_test
+
+misra:
+	cppcheck --addon=misra --std=c99 --quiet --error-exitcode=1 \
+		--suppressions-list=misra_deviations.txt gpc_ctrl.c
+	@echo "MISRA C:2012 (cppcheck): no finding beyond the deviations of misra_deviations.txt"

@@ -1,0 +1,50 @@
+/* gpc_digest.h: part of the gpcemu handoff. The 32-bit digest of the controller state
+ * each test vector carries: FNV-1a over the state's words in field order, each word as
+ * four bytes, least significant first; a float word is its IEEE bit pattern, with -0
+ * read as +0 (the sign of a zero is not state: the C28x FPU treats -0 as +0, and an FPU
+ * that flushes a negative subnormal may keep the sign); sat_count is its value. */
+#ifndef GPC_DIGEST_H
+#define GPC_DIGEST_H
+
+#include <stdint.h>
+#include <string.h>
+#include "gpc_ctrl.h"
+
+static uint32_t gpc_digest_word(uint32_t h, uint32_t w)
+{
+    uint8_t b;
+    for (b = 0; b < 4u; ++b) {
+        h ^= (uint32_t)((w >> (8u * b)) & 0xFFu);
+        h *= UINT32_C(16777619);
+    }
+    return h;
+}
+
+/* the bit pattern of x, -0 as +0 */
+static uint32_t gpc_float_bits(float x)
+{
+    uint32_t w;
+    memcpy(&w, &x, sizeof w);
+    return (w == UINT32_C(0x80000000)) ? 0u : w;
+}
+
+static uint32_t gpc_state_digest(const gpc_state_t *s)
+{
+    uint32_t h = UINT32_C(2166136261);
+    uint8_t i;
+    for (i = 0; i < (uint8_t)GPC_NA1_WORDS; ++i) {
+        h = gpc_digest_word(h, gpc_float_bits(s->yh[i]));
+    }
+    for (i = 0; i < (uint8_t)GPC_NB_WORDS; ++i) {
+        h = gpc_digest_word(h, gpc_float_bits(s->duh[i]));
+    }
+    h = gpc_digest_word(h, gpc_float_bits(s->u));
+    h = gpc_digest_word(h, gpc_float_bits(s->e_int));
+    h = gpc_digest_word(h, gpc_float_bits(s->err));
+    h = gpc_digest_word(h, gpc_float_bits(s->pred));
+    h = gpc_digest_word(h, gpc_float_bits(s->corr));
+    h = gpc_digest_word(h, s->sat_count);
+    return h;
+}
+
+#endif

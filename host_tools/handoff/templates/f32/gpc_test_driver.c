@@ -1,0 +1,71 @@
+/* gpc_test_driver.c: part of the gpcemu handoff. Replays vectors.txt through gpc_step
+ * and compares every code, and the whole state after the call, with the emulator's.
+ * Lines: "R" resets the state; "V rate_meas rate_ref code digest" is one call: the two
+ * rates as the hexadecimal bit patterns of their floats, the expected code and the
+ * expected digest of the state after it (gpc_digest.h); "#" a comment. Exit code 0:
+ * every vector matched; 1: a mismatch; 2: the file. */
+#include <inttypes.h>
+#include <stdio.h>
+#include <string.h>
+#include "gpc_ctrl.h"
+#include "gpc_digest.h"
+
+static gpc_state_t state;
+
+static float gpc_bits_float(uint32_t w)
+{
+    float x;
+    memcpy(&x, &w, sizeof x);
+    return x;
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = argc > 1 ? argv[1] : "vectors.txt";
+    FILE *fh = fopen(path, "r");
+    char kind[2];
+    uint32_t meas, ref, digest, checked = 0;
+    int32_t expect, got;
+    if (fh == NULL) {
+        printf("FAIL: cannot open %s\n", path);
+        return 2;
+    }
+    gpc_init(&state);
+    while (fscanf(fh, "%1s", kind) == 1) {
+        if (kind[0] == '#') {
+            int ch;   /* host-side driver: fgetc returns int */
+            while ((ch = fgetc(fh)) != '\n' && ch != EOF) {
+            }
+            continue;
+        }
+        if (kind[0] == 'R') {
+            gpc_init(&state);
+            continue;
+        }
+        if (fscanf(fh, "%" SCNx32 " %" SCNx32 " %" SCNd32 " %" SCNu32, &meas, &ref, &expect,
+                   &digest) != 4) {
+            printf("FAIL: malformed vector after %" PRIu32 " vectors\n", checked);
+            fclose(fh);
+            return 2;
+        }
+        got = gpc_step(&state, gpc_bits_float(meas), gpc_bits_float(ref));
+        if (got != expect) {
+            printf("FAIL at vector %" PRIu32 ": gpc_step(0x%08" PRIx32 ", 0x%08" PRIx32
+                   ") = %" PRId32 ", expected %" PRId32 "\n", checked + 1, meas, ref, got,
+                   expect);
+            fclose(fh);
+            return 1;
+        }
+        if (gpc_state_digest(&state) != digest) {
+            printf("FAIL at vector %" PRIu32 ": the state after gpc_step(0x%08" PRIx32
+                   ", 0x%08" PRIx32 ") has digest %" PRIu32 ", expected %" PRIu32 "\n",
+                   checked + 1, meas, ref, gpc_state_digest(&state), digest);
+            fclose(fh);
+            return 1;
+        }
+        checked++;
+    }
+    fclose(fh);
+    printf("PASS: %" PRIu32 " vectors (codes and states)\n", checked);
+    return 0;
+}
