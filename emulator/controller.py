@@ -26,7 +26,7 @@ from numba.extending import intrinsic
 
 from firmware import layout as L
 from firmware.gpc_step import gpc_qp_step, gpc_step
-from firmware.gpc_step_f32 import gpc_step_f32
+from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
 from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 
 ControllerName = Literal["float", "fixed", "float32"]
@@ -55,6 +55,8 @@ class Controller(NamedTuple):
     # the single-precision firmware's arrays, empty for the others
     sst: np.ndarray  # float32[ST_SIZE]
     sprm: np.ndarray  # float32[PRM_SIZE]
+    sqs: np.ndarray  # float32[QS_SIZE]: its problem state (empty for its clamp step)
+    sqp: np.ndarray  # float32[QP_PRM_SIZE]
 
 
 def no_qp() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -62,9 +64,9 @@ def no_qp() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return np.zeros(0), np.zeros(0), np.zeros(0, np.int32), np.zeros(0, np.int32)
 
 
-def no_f32() -> tuple[np.ndarray, np.ndarray]:
-    """The single-precision firmware's two arrays of another controller: empty."""
-    return np.zeros(0, np.float32), np.zeros(0, np.float32)
+def no_f32() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The single-precision firmware's four arrays of another controller: empty."""
+    return tuple(np.zeros(0, np.float32) for _ in range(4))  # type: ignore[return-value]
 
 
 @njit("int32(float64, float64)", cache=True, nogil=True)
@@ -76,7 +78,24 @@ def to_rate_word(x_dps, scale):
 
 @njit(inline="always", cache=True, nogil=True)
 def control(
-    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, y_dps, sp_dps, sil, n
+    kind,
+    fst,
+    fprm,
+    qst,
+    qprm,
+    rate_frac,
+    fqs,
+    fqp,
+    qqs,
+    qqp,
+    sst,
+    sprm,
+    sqs,
+    sqp,
+    y_dps,
+    sp_dps,
+    sil,
+    n,
 ):
     """Controller call ``n`` on the fields of a :class:`Controller`: ``(code, one-step
     prediction deg/s, correction deg/s)``. A loop unpacks the bundle once before it
@@ -103,7 +122,10 @@ def control(
         return float(code), qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
     if kind == FLOAT32:
         y32, sp32 = np.float32(y_dps), np.float32(sp_dps)
-        code = int(gpc_step_f32(sst, sprm, y32, sp32))
+        if sqp.size > 0:
+            code = int(gpc_qp_step_f32(sst, sprm, sqs, sqp, y32, sp32))
+        else:
+            code = int(gpc_step_f32(sst, sprm, y32, sp32))
         if sil is not None:
             code = sil_step_f32(sil, y32, sp32, code, sst, n)
         return float(code), float(sst[L.ST_PRED]), float(sst[L.ST_CORR])

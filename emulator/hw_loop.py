@@ -38,7 +38,7 @@ from emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
 from emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
 from firmware import layout as L
 from firmware.gpc_step import gpc_qp_step, gpc_step
-from firmware.gpc_step_f32 import gpc_step_f32
+from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
 from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
@@ -148,7 +148,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
     gyro_mode, gyro_value, skip_write, bus_v = faults
     with_faults = gyro_mode.size > 0
     seg_n, seg_m, seg_legs, vtab = tabs
-    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm = ctrl
+    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, sqs, sqp = ctrl
     scale = float(1 << rate_frac)
     meas_dps, inertial_dps, plant_dps, current_a, code_out, pred_dps, corr_dps = out
     moving_base = base_carrier.size > 0
@@ -241,7 +241,10 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                     pred, corr = fst[L.ST_PRED], fst[L.ST_CORR]
                 elif kind == FLOAT32:
                     y32, sp32 = np.float32(y), np.float32(sp[n])
-                    code = int(gpc_step_f32(sst, sprm, y32, sp32))
+                    if sqp.size > 0:
+                        code = int(gpc_qp_step_f32(sst, sprm, sqs, sqp, y32, sp32))
+                    else:
+                        code = int(gpc_step_f32(sst, sprm, y32, sp32))
                     if sil is not None:
                         code = sil_step_f32(sil, y32, sp32, code, sst, n0 + n)
                     pred, corr = float(sst[L.ST_PRED]), float(sst[L.ST_CORR])

@@ -35,7 +35,7 @@ def run_ideal(ctrl, ad, bd, sp_dps, base_dps, out, sil):
     """Run ``len(sp_dps)`` periods of ``ctrl`` (:class:`emulator.controller.Controller`)
     on the plant ``x <- ad x + bd code``; write the traces into ``out``; ``sil`` as in
     :func:`emulator.controller.control`."""
-    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm = (
+    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, sqs, sqp = (
         ctrl  # unpacked once: no refcount per period
     )
     meas_dps, plant_dps, code, pred_dps, corr_dps = out
@@ -56,6 +56,8 @@ def run_ideal(ctrl, ad, bd, sp_dps, base_dps, out, sil):
             qqp,
             sst,
             sprm,
+            sqs,
+            sqp,
             y,
             sp_dps[n],
             sil,

@@ -33,7 +33,7 @@ QP_STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32[::1], int32[::1], int32
 
 @njit(inline="always", cache=True, nogil=True)
 def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter):
-    """The constrained step (``firmware.gpc_step_f64.qp_step_body_f64``): steps 1-3 as
+    """The constrained step (``firmware.qp_solve_float.qp_step_body_float``): steps 1-3 as
     :func:`step_body`, the row errors kept for the problem, its first move as the
     increment, steps 4-6 as :func:`step_body`."""
     y, sp, s, ovf = measure(st, prm, rate_meas, rate_ref, na1, mode)

@@ -17,6 +17,7 @@ from numba import njit
 
 from firmware import layout as L
 from firmware.gpc_core import step_read_shape
+from firmware.qp_solve_float import qp_step_body_float
 
 STEP_SIGNATURE_F32 = "float32(float32[::1], float32[::1], float32, float32)"
 
@@ -31,3 +32,17 @@ def gpc_step_f32(st, prm, rate_meas_dps, rate_ref_dps):
 def new_state_f32() -> np.ndarray:
     """A zeroed single-precision state array."""
     return np.zeros(L.ST_SIZE, dtype=np.float32)
+
+
+QP_STEP_SIGNATURE_F32 = (
+    "float32(float32[::1], float32[::1], float32[::1], float32[::1], float32, float32)"
+)
+
+
+@njit(QP_STEP_SIGNATURE_F32, cache=True, nogil=True)
+def gpc_qp_step_f32(st, prm, qs, qp, rate_meas_dps, rate_ref_dps):
+    """One control period of the constrained controller in single precision: the clamp
+    step's arrays ``st``, ``prm`` and the problem's ``qs``, ``qp``
+    (:mod:`firmware.qp_layout`), all float32; the solver is
+    :mod:`firmware.qp_solve_float`."""
+    return qp_step_body_float(st, prm, qs, qp, rate_meas_dps, rate_ref_dps)

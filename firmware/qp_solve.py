@@ -1,4 +1,4 @@
-"""The constrained step's solver in fixed point: :mod:`firmware.qp_solve_f64` line for
+"""The constrained step's solver in fixed point: :mod:`firmware.qp_solve_float` line for
 line, on int32 words with int64 products, no division, no float.
 
 Formats (chosen by ``host_tools.design.quantize_qp``, carried in ``qp`` as shifts):

@@ -107,7 +107,11 @@ def controller(cfg: Config) -> Controller:
     qp = (fqs, fqp, qqs, qqp)
     if cfg.sim.controller == "float32":
         sst = np.zeros(L.ST_SIZE, dtype=np.float32)
-        return Controller(FLOAT32, new_state(), fprm, qst, none, 0, *qp, sst, params_f32(fprm))
+        sqs, sqp = no_f32()[2:]
+        if cfg.controller.constraints == "qp":
+            sqs, sqp = np.zeros(Q.QS_SIZE, dtype=np.float32), params_f32(fqp)
+        f32 = (sst, params_f32(fprm), sqs, sqp)
+        return Controller(FLOAT32, new_state(), fprm, qst, none, 0, *qp, *f32)
     return Controller(FLOAT, new_state(), fprm, qst, none, 0, *qp, *no_f32())
 
 

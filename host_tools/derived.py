@@ -149,13 +149,6 @@ def _run(cfg: Config) -> None:
             "fewer than 2^24 control periods with sim.controller = float32 (its count of "
             "saturations is a single, exact up to 2^24)",
         )
-        _ok(
-            cfg.controller.constraints == "clamp",
-            "controller.constraints",
-            cfg.controller.constraints,
-            '"clamp" with sim.controller = float32 (the single-precision firmware has no '
-            'constrained step yet: "qp" runs on fixed or float)',
-        )
 
 
 def _scenario(cfg: Config) -> None:

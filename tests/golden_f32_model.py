@@ -52,9 +52,14 @@ class GoldenF32Gpc:
         self.st = [F32(0.0)] * L.ST_SIZE
         self.flush = flush
 
-    def step(self, rate_meas, rate_ref) -> np.float32:
+    def shape(self) -> tuple[int, int, int, int]:
+        P = self.prm
+        return int(P[L.PRM_P]), int(P[L.PRM_NA1]), int(P[L.PRM_NB]), int(P[L.PRM_MODE])
+
+    def measure(self, rate_meas, rate_ref):
+        """The inputs, the history, the prediction error and its integral: (y, sp, s)."""
         P, S, fl = self.prm, self.st, self.flush
-        p, na1, nb, mode = (int(P[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
+        _, na1, _, mode = self.shape()
         ymax, emax = P[L.PRM_RATE_MAX], P[L.PRM_E_MAX]
         y = clamp(fl(rate_meas), -ymax, ymax)
         sp = clamp(fl(rate_ref), -ymax, ymax)
@@ -64,18 +69,23 @@ class GoldenF32Gpc:
         S[L.ST_ERR], S[L.ST_E] = e, big_e
         s = {L.MODE_NONE: F32(0.0), L.MODE_ERROR: e, L.MODE_INTEGRAL: big_e}[mode]
         S[L.ST_CORR] = s
-        acc, w, free1 = F32(0.0), y, F32(0.0)
-        for j in range(p):
-            f = F32(0.0)
-            for i in range(na1):
-                f = fl(f + fl(P[L.PRM_F + j * L.NA1_MAX + i] * S[L.ST_YH + i]))
-            for i in range(nb):
-                f = fl(f + fl(P[L.PRM_H + j * L.NB_MAX + i] * S[L.ST_DUH + i]))
-            if j == 0:
-                free1 = f
-            w = fl(fl(P[L.PRM_ALPHA] * w) + fl(P[L.PRM_OMA] * sp))
-            acc = fl(acc + fl(P[L.PRM_K + j] * fl(w - f)))
-        du = fl(acc - fl(P[L.PRM_KC] * s))
+        return y, sp, s
+
+    def free(self, j):
+        """Row j of the free response, one running sum."""
+        P, S, fl = self.prm, self.st, self.flush
+        _, na1, nb, _ = self.shape()
+        f = F32(0.0)
+        for i in range(na1):
+            f = fl(f + fl(P[L.PRM_F + j * L.NA1_MAX + i] * S[L.ST_YH + i]))
+        for i in range(nb):
+            f = fl(f + fl(P[L.PRM_H + j * L.NB_MAX + i] * S[L.ST_DUH + i]))
+        return f
+
+    def finish(self, du, s, free1) -> np.float32:
+        """The clamps, the histories, the prediction and the code for the increment."""
+        P, S, fl = self.prm, self.st, self.flush
+        nb = self.shape()[2]
         du_max, u_max, u_prev = P[L.PRM_DU_MAX], P[L.PRM_U_MAX], S[L.ST_U]
         du_c = clamp(du, -du_max, du_max)
         u_raw = fl(u_prev + du_c)
@@ -88,3 +98,17 @@ class GoldenF32Gpc:
         S[L.ST_U] = u
         S[L.ST_PRED] = fl(fl(free1 + fl(P[L.PRM_G1] * du)) + fl(P[L.PRM_C1] * s))
         return rne(u)
+
+    def step(self, rate_meas, rate_ref) -> np.float32:
+        P, fl = self.prm, self.flush
+        p = self.shape()[0]
+        y, sp, s = self.measure(rate_meas, rate_ref)
+        acc, w, free1 = F32(0.0), y, F32(0.0)
+        for j in range(p):
+            f = self.free(j)
+            if j == 0:
+                free1 = f
+            w = fl(fl(P[L.PRM_ALPHA] * w) + fl(P[L.PRM_OMA] * sp))
+            acc = fl(acc + fl(P[L.PRM_K + j] * fl(w - f)))
+        du = fl(acc - fl(P[L.PRM_KC] * s))
+        return self.finish(du, s, free1)

@@ -1,6 +1,6 @@
 """The constrained step in plain Python ints: slow, obvious, independent.
 
-Written from the specification in firmware/qp_layout.py and firmware/qp_solve_f64.py's
+Written from the specification in firmware/qp_layout.py and firmware/qp_solve_float.py's
 docstrings (the problem, the scaled interval rows, the proximal step, the momentum, the
 warm start) and the formats of firmware/qp_solve.py, with the clamp step's parts from
 tests/golden_model.py. Lists instead of the layout's scratch: only the state that

@@ -2,7 +2,7 @@
 the multipliers' bound, and the a priori certificate of the solver after N iterations.
 
 The problem is stated in :mod:`firmware.qp_layout`; the solver in
-:mod:`firmware.qp_solve_f64`. Everything here is float64 and exact to its rounding.
+:mod:`firmware.qp_solve_float`. Everything here is float64 and exact to its rounding.
 
 The certificate (exact arithmetic; the fixed-point terms are added by
 ``host_tools.design.quantize_qp``):

@@ -24,6 +24,8 @@ from host_tools.design.quantize import quantize
 from host_tools.design.quantize_qp import quantize_qp
 from host_tools.experiments.bench_campaign import markdown as campaign_markdown
 from host_tools.experiments.bench_campaign import sweep_throughput
+from host_tools.experiments.bench_f32 import bench_f32
+from host_tools.experiments.bench_f32 import markdown as f32_markdown
 from host_tools.experiments.bench_loop import markdown as loop_markdown
 from host_tools.experiments.bench_loop import setup_per_run, startup, yardstick
 from host_tools.experiments.paper import HARDWARE
@@ -287,6 +289,7 @@ def bench_all(
         "cost_model_library_multiply": {
             k: {"cycles": lib.ops[k].cycles, "source": lib.ops[k].source} for k in ("mac", "mul")
         },
+        "float32": bench_f32(steps, repeats),
         "avr_cycles": avr_cycles() if on_targets else {"skipped": "not asked for"},
         "emulated_loop": bench_loops(seconds, repeats),
         "loop_yardstick": [
@@ -363,6 +366,7 @@ def markdown(res: dict) -> str:
         f"- library {k}: {v['cycles']:g} cycles; {v['source']}"
         for k, v in res["cost_model_library_multiply"].items()
     ]
+    out += f32_markdown(res["float32"])
     avr = res["avr_cycles"]
     out += ["", "## The cycle method checked on an AVR (ATmega2560 in simavr, -Os)", ""]
     if "rows" in avr:

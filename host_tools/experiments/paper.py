@@ -1,10 +1,12 @@
 """``gpcemu paper``: every experiment of the paper's Section IV, reproduced.
 
 Each run is the fixed-point firmware on the emulated hardware, with the float64
-reference on the same hardware beside it. Each experiment's table sets our numbers
-next to the paper's (``PAPER``: the values that survive, ``docs/paper-notes.md``,
-"What the paper gives") with the ratio; a value the paper lost is shown as "lost". No number in the
-report is typed in: every one comes from a run or from ``PAPER``.
+reference and the single-precision firmware on the same hardware beside it
+(:mod:`host_tools.experiments.paper_f32` weighs the two firmwares against the reference).
+Each experiment's table sets our numbers next to the paper's (``PAPER``: the values that
+survive, ``docs/paper-notes.md``, "What the paper gives") with the ratio; a value the
+paper lost is shown as "lost". No number in the report is typed in: every one comes from
+a run or from ``PAPER``.
 """
 
 from __future__ import annotations
@@ -15,8 +17,9 @@ import time
 from dataclasses import dataclass, field
 
 from emulator.gyro import noise_sigma_dps
-from host_tools import strict_json
+from host_tools import derived, strict_json
 from host_tools.config import resolve
+from host_tools.experiments.paper_f32 import section
 from host_tools.experiments.paper_plots import plot_experiment
 from host_tools.simulate import Run, simulate
 
@@ -66,6 +69,7 @@ class Case:
     flags: dict = field(default_factory=dict)
     fixed: Run | None = None
     ref: Run | None = None
+    f32: Run | None = None  # the single-precision firmware (None: the constrained step)
 
 
 @dataclass
@@ -186,7 +190,8 @@ def experiments() -> list[Experiment]:
 
 
 def run_case(c: Case) -> None:
-    for controller in ("fixed", "float"):
+    constrained = any(s.startswith("controller.constraints") for s in c.sets)
+    for controller in ("fixed", "float") + (() if constrained else ("float32",)):
         cfg = resolve(
             c.preset,
             overrides=c.sets,
@@ -195,8 +200,10 @@ def run_case(c: Case) -> None:
         run = simulate(cfg)
         if controller == "fixed":
             c.fixed = run
-        else:
+        elif controller == "float":
             c.ref = run
+        else:
+            c.f32 = run
 
 
 READINGS = [
@@ -261,14 +268,16 @@ def table(exp: Experiment) -> list[str]:
     kept = {m for c in exp.cases for m in PAPER.get((exp.key, c.label), {})}
     head = ["configuration"]
     for m in exp.metrics:
-        head += [f"{m} (fixed)", "(float64)"] + (["paper", "ratio"] if m in kept else [])
+        head += [f"{m} (fixed)", "(float64)", "(float32)"]
+        head += ["paper", "ratio"] if m in kept else []
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for c in exp.cases:
         row = [c.label]
         paper = PAPER.get((exp.key, c.label), {})
         for m in exp.metrics:
             ours = c.fixed.metrics.get(m)
-            row += [_fmt(ours), _fmt(c.ref.metrics.get(m))]
+            f32 = "-" if c.f32 is None else _fmt(c.f32.metrics.get(m))
+            row += [_fmt(ours), _fmt(c.ref.metrics.get(m)), f32]
             if m in kept:
                 pv = paper.get(m)
                 row.append("lost" if pv is None else _fmt(pv))
@@ -398,13 +407,15 @@ def constrained_claims(exps: dict) -> list[str]:
     return out
 
 
-def report(exps: list[Experiment], readings: list[dict], elapsed_s: float) -> str:
+def report(exps: list[Experiment], readings: list[dict], elapsed_s: float, arith: list[str]) -> str:
     byk = {e.key: e for e in exps}
     out = [
         "# The paper's experiments, reproduced",
         "",
         "Fixed-point firmware on the emulated hardware (20 kHz PWM, DC torque motor, gyro); "
-        "the float64 reference on the same hardware beside it. The paper's values are those "
+        "the float64 reference and the single-precision firmware (float32, the C28x FPU's "
+        "arithmetic; - where it has no variant: the constrained step) on the same hardware "
+        "beside it. The paper's values are those "
         "that survive in its text (docs/paper-notes.md in the gpcemu repository); "
         '"lost" marks a value that did not survive; ratio = ours (fixed) / paper.',
         "",
@@ -414,6 +425,7 @@ def report(exps: list[Experiment], readings: list[dict], elapsed_s: float) -> st
         "",
     ]
     out += claims(byk)
+    out += arith
     for e in exps:
         out += ["", f"## {e.title}", ""] + table(e) + noise_note(e)
     out += [
@@ -461,9 +473,10 @@ def run_paper(out_dir: str, progress=None) -> dict:
     os.makedirs(out_dir, exist_ok=True)
     for e in exps:
         plot_experiment(e, os.path.join(out_dir, f"{e.key}.png"))
+    arith, arith_data = section(exps, derived.design_shape(resolve("proposed")))
     elapsed = time.perf_counter() - t0
     with open(os.path.join(out_dir, "report.md"), "w") as fh:
-        fh.write(report(exps, readings, elapsed))
+        fh.write(report(exps, readings, elapsed, arith))
     data = {
         "experiments": [
             {
@@ -475,6 +488,7 @@ def run_paper(out_dir: str, progress=None) -> dict:
                         "config": c.fixed.config.to_dict(),
                         "metrics_fixed": c.fixed.metrics,
                         "metrics_float": c.ref.metrics,
+                        "metrics_float32": None if c.f32 is None else c.f32.metrics,
                         "paper": PAPER.get((e.key, c.label)),
                     }
                     for c in e.cases
@@ -483,6 +497,7 @@ def run_paper(out_dir: str, progress=None) -> dict:
             for e in exps
         ],
         "readings": readings,
+        "fixed_against_float32": arith_data,
         "elapsed_s": elapsed,
     }
     with open(os.path.join(out_dir, "paper.json"), "w") as fh:

@@ -149,9 +149,12 @@ class CStep:
 
     def counts(self, reset: bool = True) -> dict[str, int]:
         """Operation counts of an instrumented build (``-DGPC_COUNT_OPS``)."""
-        out = (ctypes.c_uint32 * len(OPS))()
+        from host_tools.design.fpu_cost import OPS_F32
+
+        ops = OPS_F32 if self.single else OPS
+        out = (ctypes.c_uint32 * len(ops))()
         self.lib.gpc_counts(out, ctypes.c_int32(1 if reset else 0))
-        return dict(zip(OPS, (int(v) for v in out)))
+        return dict(zip(ops, (int(v) for v in out)))
 
 
 def build(

@@ -10,7 +10,8 @@ libm and no library call, static storage, no fused multiply-add
 design gives byte-identical files.
 
 Operation counting: built with ``-DGPC_COUNT_OPS`` every primitive increments
-``gpc_op_counts[]`` (:data:`OPS_F32`); ``host_tools.design.fpu_cost`` prices them.
+``gpc_op_counts[]`` (:data:`OPS_F32`); :mod:`host_tools.design.fpu_cost` prices them on
+the C28x FPU.
 """
 
 from __future__ import annotations
@@ -20,10 +21,8 @@ import string
 import numpy as np
 
 from firmware import layout as L
+from host_tools.design.fpu_cost import OPS_F32
 from host_tools.handoff.codegen import template
-
-OPS_F32 = ("fmac", "fmpy", "fadd", "fclamp", "fconv", "flush", "load", "store", "branch")
-"""Operation classes of the single-precision step's instrumented build."""
 
 
 def hex_float(v: float | np.floating) -> str:

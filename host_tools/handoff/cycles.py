@@ -65,3 +65,38 @@ def budget(
         "budget_pct": 100.0 * total / BUDGET_CYCLES,
         "write_latency_us": model.write_cycles(step) / SYSCLK_HZ * 1e6,
     }
+
+
+def budget_f32(prm32: np.ndarray, meas32: np.ndarray, ref32: np.ndarray, model=None) -> dict:
+    """:func:`budget` for the single-precision step on the C28x FPU: the counts of its C
+    built as the C28x builds it (``-DGPC_FPU_FTZ``), the cost model of
+    :mod:`host_tools.design.fpu_cost`."""
+    from host_tools.design.fpu_cost import FpuCostModel
+
+    model = model or FpuCostModel()
+    cs = cbuild.build_f32(prm32, extra=("-DGPC_COUNT_OPS", "-DGPC_FPU_FTZ"))
+    cst = cs.new_state()
+    meas_w = np.ascontiguousarray(meas32, np.float32).view(np.int32)
+    ref_w = np.ascontiguousarray(ref32, np.float32).view(np.int32)
+    per_call = None
+    for i in range(min(meas_w.size, 200)):
+        cs.run(cst, meas_w[i : i + 1], ref_w[i : i + 1])
+        c = cs.counts(reset=True)
+        if per_call is None:
+            per_call = c
+        elif c != per_call:
+            raise cbuild.BuildError(f"operation counts vary between calls: {per_call} vs {c}")
+    if per_call is None:
+        raise cbuild.BuildError("no inputs to count the operations of")
+    counts = {k: float(v) for k, v in per_call.items()}
+    step = model.step_cycles(counts)
+    total = step + model.isr_cycles()
+    return {
+        "counts": counts,
+        "step_cycles": step,
+        "isr_overhead_cycles": model.isr_cycles(),
+        "cycles": total,
+        "us_at_150MHz": total / SYSCLK_HZ * 1e6,
+        "budget_pct": 100.0 * total / BUDGET_CYCLES,
+        "write_latency_us": model.write_cycles(step) / SYSCLK_HZ * 1e6,
+    }

@@ -19,6 +19,7 @@ from emulator.ideal_plant import zoh_matrices
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
+from firmware.gpc_step_f32 import gpc_step_f32
 from host_tools import build
 from host_tools.config import Config
 from host_tools.design.model import plant_tf
@@ -186,3 +187,11 @@ def open_loop_f32(
     got = np.where(got == 0x80000000, 0, got)
     bad = int(diff.size) + int(np.any(got != want))
     return (int(diff[0]) if diff.size else -1), bad
+
+
+@njit(cache=True, nogil=True)
+def numba_run_f32(sst, sprm, meas, ref, code, pred):
+    """The single-precision step over arrays (its shape read at run time)."""
+    for i in range(meas.size):
+        code[i] = np.int32(gpc_step_f32(sst, sprm, meas[i], ref[i]))
+        pred[i] = sst[L.ST_PRED]

@@ -126,3 +126,48 @@ def test_single_precision_is_near_the_reference(scenario):
         for c in ("float", "float32")
     }
     assert np.abs(runs["float32"].code - runs["float"].code).max() <= 1.0
+
+
+QP_CASES = [
+    ("proposed", ["controller.constraints='qp'", "controller.envelope='step'"]),
+    ("proposed", ["controller.constraints='qp'"]),
+    (
+        "proposed",
+        [
+            "controller.constraints='qp'",
+            "controller.p=3",
+            "controller.rate_limit_dps=20",
+            "controller.qp_iterations=12",
+        ],
+    ),
+    ("conventional", ["controller.constraints='qp'", "controller.envelope='step'"]),
+]
+
+
+@pytest.mark.parametrize("preset,sets", QP_CASES, ids=str)
+def test_the_constrained_step_is_its_float32_model(preset, sets):
+    """The constrained step in single precision against tests/golden_f32_qp_model.py:
+    the code, the clamp step's state and the multipliers, bit for bit, over set-point
+    steps of both signs (the envelope on either side), large errors and the clamps."""
+    from firmware import qp_layout as Q
+    from firmware.gpc_step_f32 import gpc_qp_step_f32
+    from host_tools import build
+    from tests.golden_f32_qp_model import GoldenF32QpGpc
+
+    cfg = resolve(preset, overrides=[*sets, "sim.controller=float32"])
+    c = build.controller(cfg)
+    prm, qp = c.sprm, c.sqp
+    gold = GoldenF32QpGpc(prm, qp)
+    st, qs = new_state_f32(), np.zeros(Q.QS_SIZE, np.float32)
+    p = int(prm[L.PRM_P])
+    rng = np.random.default_rng(5)
+    y = 0.0
+    for n in range(240):
+        sp = [5.0, -20.0, 0.0, 300.0][(n // 60) % 4]
+        y = 0.8 * y + 0.2 * sp + float(rng.normal(0, 0.3))
+        code = gpc_qp_step_f32(st, prm, qs, qp, F32(y), F32(sp))
+        ref = gold.step(F32(y), F32(sp))
+        assert bits(code) == bits(ref), n
+        assert np.array_equal(bits(st), bits(gold.st)), n
+        mult = [qs[Q.QS_Y + g * L.P_MAX + i] for g in range(Q.GROUPS) for i in range(p)]
+        assert np.array_equal(bits(mult), bits([v for g in gold.y for v in g])), n

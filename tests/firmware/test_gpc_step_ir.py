@@ -8,7 +8,12 @@ import pytest
 from numba import njit
 
 from firmware.gpc_step import QP_STEP_SIGNATURE, STEP_SIGNATURE, gpc_qp_step, gpc_step, shaped_step
-from firmware.gpc_step_f32 import STEP_SIGNATURE_F32, gpc_step_f32
+from firmware.gpc_step_f32 import (
+    QP_STEP_SIGNATURE_F32,
+    STEP_SIGNATURE_F32,
+    gpc_qp_step_f32,
+    gpc_step_f32,
+)
 
 FORBIDDEN_FLOAT = re.compile(
     r"\b(fadd|fsub|fmul|fdiv|frem|fneg|fcmp|fptosi|fptoui|sitofp|uitofp|"
@@ -92,12 +97,21 @@ FORBIDDEN_DOUBLE = re.compile(
     r"\b(double|half|fp128|x86_fp80|fpext|fptrunc|fdiv|frem)\b|"  # wider types, division
     r"llvm\.(fma|fmuladd)\.|\b(contract|fast|reassoc|afn|arcp)\b"  # fusion, fast-math
 )
-SINGLE_INTRINSICS = r"llvm\.(fabs|minnum|maxnum)\.f32"
+SINGLE_INTRINSICS = r"llvm\.(fabs|minnum|maxnum)\.f32|llvm\.[su](min|max)\.i(32|64)"
+"""The intrinsics a single-precision step may call: single-precision ones, and integer
+min / max (a loop's trip count over the horizon)."""
 
 
-@pytest.fixture(scope="module")
-def f32_ir() -> str:
-    return function_ir(gpc_step_f32, "_ZN8firmware12gpc_step_f3212gpc_step_f32", STEP_SIGNATURE_F32)
+@pytest.fixture(scope="module", params=["clamp", "constrained"])
+def f32_ir(request) -> str:
+    """The single-precision step's IR, and its constrained step's."""
+    if request.param == "clamp":
+        return function_ir(
+            gpc_step_f32, "_ZN8firmware12gpc_step_f3212gpc_step_f32", STEP_SIGNATURE_F32
+        )
+    return function_ir(
+        gpc_qp_step_f32, "_ZN8firmware12gpc_step_f3215gpc_qp_step_f32", QP_STEP_SIGNATURE_F32
+    )
 
 
 def test_the_single_step_uses_single_precision_only(f32_ir):

@@ -12,7 +12,7 @@ import pytest
 from firmware import qp_layout as Q
 from firmware.layout import P_MAX
 from firmware.qp_solve import qp_first_move
-from firmware.qp_solve_f64 import qp_first_move_f64
+from firmware.qp_solve_float import qp_first_move_float
 from host_tools.config import resolve
 from host_tools.design import model
 from host_tools.design.qp import certificate, design_qp, feasible_plan, pack_qp, posterior
@@ -114,7 +114,7 @@ def shifted(y_last, p):
 
 def _solve_float(q, pb, y_last):
     qs = _qs_float(q, pb, y_last)
-    z0 = qp_first_move_f64(qs, pack_qp(q), q.p, q.n_iter, pb.u_prev, pb.du_max, pb.u_max, pb.sp)
+    z0 = qp_first_move_float(qs, pack_qp(q), q.p, q.n_iter, pb.u_prev, pb.du_max, pb.u_max, pb.sp)
     y = qs[Q.QS_Y : Q.QS_Y + Q.ROWS_MAX].reshape(Q.GROUPS, P_MAX)[:, : q.p]
     return z0, y, qs
 

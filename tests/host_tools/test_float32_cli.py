@@ -18,18 +18,25 @@ def test_simulate_runs_the_single_precision_firmware(cli):
     assert out["metrics"]["overflows"] is None  # no Q-format words to saturate
 
 
-@pytest.mark.parametrize(
-    "sets, key",
-    [
-        (["controller.constraints=qp"], "controller.constraints"),
-        (["scenario.duration_s=20000"], "scenario.duration_s"),
-    ],
-)
-def test_what_the_single_firmware_cannot_run_is_refused(cli, sets, key):
-    args = [a for s in sets for a in ("--set", s)]
-    r = cli("simulate", "--controller", "float32", *args)
+def test_what_the_single_firmware_cannot_run_is_refused(cli):
+    r = cli("simulate", "--controller", "float32", "--set", "scenario.duration_s=20000")
     assert r.returncode == 2 and r.stdout == ""
-    assert r.stderr.count("\n") == 1 and key in r.stderr and "float32" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1 and "scenario.duration_s" in r.stderr, r.stderr
+    assert "float32" in r.stderr
+
+
+def test_simulate_runs_the_single_precision_constrained_step(cli):
+    """Its closed loop on the paper's step with the envelope: what the float64
+    reference's gives, to the printed digits of the overshoot and the settling time."""
+    args = ["--set", "controller.constraints=qp", "--set", "controller.envelope=step", "--json"]
+    runs = {}
+    for controller in ("float32", "float"):
+        r = cli("simulate", "--controller", controller, *args)
+        assert r.returncode == 0, r.stderr
+        runs[controller] = json.loads(r.stdout)["metrics"]
+    m32, m64 = runs["float32"], runs["float"]
+    assert m32["overshoot_pct"] < 2.0 and m32["qp_iterations"] == m64["qp_iterations"]
+    assert m32["settling_time_2pct_ms"] == pytest.approx(m64["settling_time_2pct_ms"], abs=0.1)
 
 
 def test_a_sweep_takes_the_single_firmware(cli, tmp_path):

@@ -53,7 +53,21 @@ def test_bench_reports_every_figure():
     assert c["speedup_2_over_1"]["min_of_walls"] > 0
     md = markdown(res)
     assert "## Campaign throughput" in md and "- validation of each run's configuration" in md
-    assert md.count("| proposed |") == 2 * len(HORIZONS) + 1  # host row, budget and range
+    f32 = res["float32"]  # the single-precision step: p = 1, 6, 16 and the host rows
+    rows = {(r["preset"], r["p"]): r for r in f32["cycles"]}
+    assert [rows[("proposed", p)]["cycles"] for p in (1, 6, 16)] == sorted(
+        rows[("proposed", p)]["cycles"] for p in (1, 6, 16)
+    )
+    for r in f32["cycles"]:
+        step = sum(r["counts"][k] * f32["cost_model"][k]["cycles"] for k in r["counts"])
+        assert (
+            r["step_cycles"] == step and r["float32_over_fixed"] == r["cycles"] / r["fixed_cycles"]
+        )
+    assert [r["preset"] for r in f32["host_step"]] == presets[:3]
+    assert all(r["numba_over_c"] > 0 for r in f32["host_step"])
+    assert "## The single-precision step" in md
+    # host row, budget and range; float32: three horizons and a host row
+    assert md.count("| proposed |") == 2 * len(HORIZONS) + 1 + 4
     json.dumps(res)
 
 

@@ -107,3 +107,17 @@ def test_gpcemu_paper_writes_the_report_from_its_runs(cli, tmp_path):
     assert len(constrained) == 5
     assert "(floor 2 %: met)" in claims and "(floor 0.6: met)" in claims
     assert "lost" in report
+    for e in data["experiments"]:  # the float32 column: every run but the constrained ones
+        for run in e["runs"]:
+            constrained = run["config"]["controller"]["constraints"] == "qp"
+            assert (run["metrics_float32"] is None) == constrained, run["label"]
+    assert "| settling_time_2pct_ms (fixed) | (float64) | (float32) |" in report
+    arith = data["fixed_against_float32"]
+    assert arith["comparison"]["runs"] == sum(
+        1 for e in data["experiments"] for r in e["runs"] if r["metrics_float32"] is not None
+    )
+    section = report.split("## Fixed point against single precision")[1].split("\n## ")[0]
+    for firmware in ("fixed", "f32"):
+        m = arith["comparison"][firmware]
+        assert 0 < m["rms_code_diff"] <= m["max_code_diff"]
+        assert f"| {m['max_code_diff']:.0f} | {m['where']} | {m['rms_code_diff']:.4g} |" in section

@@ -15,6 +15,7 @@ import pytest
 from firmware import layout as L
 from host_tools import build
 from host_tools.config import resolve
+from host_tools.design import fpu_cost
 from host_tools.handoff import cbuild, sil
 from host_tools.handoff.bundle_f32 import (
     TINY,
@@ -24,6 +25,7 @@ from host_tools.handoff.bundle_f32 import (
     state_digests_f32,
 )
 from host_tools.handoff.codegen_f32 import generate_f32, hex_float
+from host_tools.handoff.cycles import budget_f32
 from host_tools.handoff.silrun import run_sil
 from tests.conftest import run_cli
 
@@ -191,3 +193,19 @@ def test_the_vectors_are_the_float32_firmware_from_reset():
     for i in range(3):
         assert gpc_step_f32(st, prm, meas[i], np.float32(10.0)) == code[i]
     assert np.array_equal(st.view(np.uint32), states[-1].view(np.uint32))
+
+
+@needs_gcc
+@pytest.mark.parametrize("name", ["proposed", "p1", "p16", "none"])
+def test_the_fpu_counts_are_the_c_built_for_the_c28x(name):
+    """The instrumented C (GPC_FPU_FTZ, as the C28x builds it) counts what
+    :func:`fpu_cost.step_op_counts_f32` states, the same on every call."""
+    prm = prm_of(name)
+    meas, ref = limit_inputs_f32(50, 1000.0, seed=11)
+    row = budget_f32(prm, meas, ref)
+    shape = (int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]))
+    assert row["counts"] == fpu_cost.step_op_counts_f32(*shape)
+    assert row["counts"]["flush"] == 2  # only the inputs: the FPU flushes the results
+    model = fpu_cost.FpuCostModel()
+    assert row["cycles"] == model.step_cycles(row["counts"]) + model.isr_cycles()
+    assert all(c.source for c in {**model.ops, **model.isr}.values())

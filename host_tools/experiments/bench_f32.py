@@ -1,0 +1,164 @@
+"""``gpcemu bench``'s single-precision part: the float32 step's C28x FPU cycles beside the
+Q-format step's, and its host time per step, Numba against the generated C, side by side.
+
+* Cycles: operation counts of the generated single-precision C built as the C28x builds
+  it (``-DGPC_FPU_FTZ``), times :class:`host_tools.design.fpu_cost.FpuCostModel` (every
+  figure with its source); beside each, the Q-format step's cycles of the same shape
+  (``host_tools.design.dsp_cost``), and the ratio.
+* Host time: the float32 step compiled for its shape and inlined in its loop, the
+  generic float32 step (shape read at run time), and the generated C (-O2, the float
+  flags), on the same closed-loop inputs, alternating; min and median of the repeats;
+  every variant's codes checked equal.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from firmware import layout as L
+from host_tools import build
+from host_tools.config import resolve
+from host_tools.design.dsp_cost import CostModel, step_op_counts
+from host_tools.design.fpu_cost import FpuCostModel
+from host_tools.handoff import cbuild, sil
+from host_tools.handoff.cycles import budget_f32
+from host_tools.simulate import simulate
+
+HORIZONS_F32 = (1, 6, 16)
+
+
+def inputs_f32(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Closed-loop float32 inputs (the square wave on the ideal plant under the float32
+    firmware), tiled to ``n`` steps."""
+    run = simulate(
+        resolve(
+            flags={
+                "scenario.name": "square",
+                "sim.plant": "ideal",
+                "sim.controller": "float32",
+                "scenario.duration_s": 4.0,
+            }
+        )
+    )
+    reps = -(-n // run.t_s.size)
+    meas = np.tile(run.rate_meas_dps.astype(np.float32), reps)[:n]
+    ref = np.tile(run.rate_ref_dps.astype(np.float32), reps)[:n]
+    return np.ascontiguousarray(meas), np.ascontiguousarray(ref)
+
+
+def host_step_times_f32(prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray, repeats: int) -> dict:
+    """Host ns per step of the float32 step: shaped Numba, generic Numba, C."""
+    cs = cbuild.build_f32(prm32)
+    shape = (int(prm32[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
+    shaped_loop = sil.shaped_run(*shape)
+    n = meas.size
+    codes = {k: np.zeros(n, np.int32) for k in ("shaped", "generic")}
+    pred = np.zeros(n, np.float32)
+    mw, rw = meas.view(np.int32), ref.view(np.int32)
+    t: dict[str, list[float]] = {"shaped": [], "generic": [], "c": []}
+    code_c = np.zeros(0, np.int32)
+    for i in range(repeats + 1):
+        t0 = time.perf_counter()
+        shaped_loop(np.zeros(L.ST_SIZE, np.float32), prm32, meas, ref, codes["shaped"], pred)
+        t1 = time.perf_counter()
+        sil.numba_run_f32(np.zeros(L.ST_SIZE, np.float32), prm32, meas, ref, codes["generic"], pred)
+        t2 = time.perf_counter()
+        code_c, _ = cs.run(cs.new_state(), mw, rw)
+        t3 = time.perf_counter()
+        if i > 0:  # the first round is the warm-up
+            t["shaped"].append(t1 - t0)
+            t["generic"].append(t2 - t1)
+            t["c"].append(t3 - t2)
+    if not (np.array_equal(codes["shaped"], code_c) and np.array_equal(codes["generic"], code_c)):
+        raise RuntimeError("the bench's float32 step variants disagree")
+    ns = {k: [1e9 * x / n for x in v] for k, v in t.items()}
+    return {
+        "steps": n,
+        "numba_ns_per_step": min(ns["shaped"]),
+        "numba_ns_per_step_median": statistics.median(ns["shaped"]),
+        "numba_generic_ns_per_step": min(ns["generic"]),
+        "numba_generic_ns_per_step_median": statistics.median(ns["generic"]),
+        "c_ns_per_step": min(ns["c"]),
+        "c_ns_per_step_median": statistics.median(ns["c"]),
+        "numba_over_c": min(ns["shaped"]) / min(ns["c"]),
+        "numba_over_c_median": statistics.median(ns["shaped"]) / statistics.median(ns["c"]),
+        "numba_generic_over_c": min(ns["generic"]) / min(ns["c"]),
+    }
+
+
+def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
+    """The single-precision rows of ``gpcemu bench``."""
+    fpu, fixed = FpuCostModel(), CostModel()
+    meas, ref = inputs_f32(steps)
+    rows, host = [], []
+    shapes = [(name, 6) for name in ("conventional", "eps1.7", "proposed")]
+    shapes += [("proposed", p) for p in HORIZONS_F32 if p != 6]
+    for preset, p in shapes:
+        cfg = resolve(preset, overrides=[f"controller.p={p}", "sim.controller=float32"])
+        prm32 = build.controller(cfg).sprm
+        row = budget_f32(prm32, meas[:200], ref[:200], fpu)
+        na1, nb = int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB])
+        q_cycles = fixed.step_cycles(step_op_counts(p, na1, nb)) + fixed.isr_cycles()
+        rows.append(
+            {
+                "preset": preset,
+                "p": p,
+                **row,
+                "fixed_cycles": q_cycles,
+                "float32_over_fixed": row["cycles"] / q_cycles,
+            }
+        )
+        if p == 6:
+            host.append({"preset": preset, **host_step_times_f32(prm32, meas, ref, repeats)})
+    return {
+        "cycles": rows,
+        "host_step": host,
+        "cost_model": {
+            k: {"cycles": c.cycles, "source": c.source} for k, c in {**fpu.ops, **fpu.isr}.items()
+        },
+    }
+
+
+def markdown(res: dict) -> list[str]:
+    """The single-precision section of ``bench.md``."""
+    out = [
+        "",
+        "## The single-precision step (float32 on the C28x FPU)",
+        "",
+        "C28x FPU cycles per ISR (cost model x counts of the generated C built with "
+        "GPC_FPU_FTZ), beside the Q-format step's of the same shape:",
+        "",
+        "| preset | p | fmac | fmpy | fadd | fclamp | fconv | flush | load | store | branch | "
+        "step cycles | ISR cycles | % of 1 ms | Q-format ISR cycles | float32 / Q-format |",
+        "|" + "---|" * 16,
+    ]
+    for r in res["cycles"]:
+        c = r["counts"]
+        out.append(
+            f"| {r['preset']} | {r['p']} | "
+            + " | ".join(f"{v:.0f}" for v in c.values())
+            + f" | {r['step_cycles']:.0f} | {r['cycles']:.0f} | {r['budget_pct']:.3f} | "
+            f"{r['fixed_cycles']:.0f} | {r['float32_over_fixed']:.3f} |"
+        )
+    out += ["", "FPU cost model:", ""]
+    out += [f"- {k}: {v['cycles']:g} cycles; {v['source']}" for k, v in res["cost_model"].items()]
+    out += [
+        "",
+        "Host time per step, min / median ns (shaped: compiled for its shape, inlined; "
+        "generic: the shape read at run time):",
+        "",
+        "| preset | steps | Numba shaped | Numba generic | C -O2 | shaped / C | generic / C |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in res["host_step"]:
+        out.append(
+            f"| {r['preset']} | {r['steps']} | {r['numba_ns_per_step']:.1f} / "
+            f"{r['numba_ns_per_step_median']:.1f} | {r['numba_generic_ns_per_step']:.1f} / "
+            f"{r['numba_generic_ns_per_step_median']:.1f} | {r['c_ns_per_step']:.1f} / "
+            f"{r['c_ns_per_step_median']:.1f} | {r['numba_over_c']:.3f} | "
+            f"{r['numba_generic_over_c']:.2f} |"
+        )
+    return out
