@@ -127,7 +127,7 @@ def control(
         else:
             code = int(gpc_step_f32(sst, sprm, y32, sp32))
         if sil is not None:
-            code = sil_step_f32(sil, y32, sp32, code, sst, n)
+            code = sil_step_f32(sil, y32, sp32, code, sst, sqs, n)
         return float(code), float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
     return sp_dps, 0.0, 0.0
 
@@ -174,16 +174,20 @@ f32_bits: Any = _f32_bits  # called as f32_bits(x) in compiled code
 
 
 @njit(cache=True, nogil=True)
-def sil_step_f32(sil, y32, sp32, numba_code, sst, n):
+def sil_step_f32(sil, y32, sp32, numba_code, sst, sqs, n):
     """:func:`sil_step` for the single-precision firmware: the C step (``gpc_step_bits``
     of ``templates/f32/gpc_sil.c``) takes the rates' bit patterns; each float state word
-    is compared bit for bit, the saturation count by value."""
+    (from ``ST_SIZE`` on, the constrained step's ``sqs``) is compared bit for bit, the
+    saturation count by value."""
     c_step, cst, cmap, mism = sil
     c = int(c_step(cst.ctypes.data, f32_bits(y32), f32_bits(sp32)))
     same = c == numba_code
     for i in range(cmap.size):
         k = cmap[i]
-        if k == L.ST_SAT:
+        if k >= L.ST_SIZE:
+            if cst[i] != f32_bits(sqs[k - L.ST_SIZE]):
+                same = False
+        elif k == L.ST_SAT:
             if cst[i] != np.int32(sst[k]):
                 same = False
         elif k >= 0 and cst[i] != f32_bits(sst[k]):

@@ -246,7 +246,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                     else:
                         code = int(gpc_step_f32(sst, sprm, y32, sp32))
                     if sil is not None:
-                        code = sil_step_f32(sil, y32, sp32, code, sst, n0 + n)
+                        code = sil_step_f32(sil, y32, sp32, code, sst, sqs, n0 + n)
                     pred, corr = float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
                 else:
                     code, pred, corr = int(sp[n]), 0.0, 0.0

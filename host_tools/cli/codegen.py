@@ -27,11 +27,7 @@ def run(args) -> int:
     check_out_dir(args.out, SCRATCH)
     if cfg.sim.controller != "float32":
         quantize(cfg)  # a design that does not quantise: exit 2
-    elif cfg.controller.constraints == "qp":
-        raise UsageError(
-            "controller.constraints = qp with --controller float32: the single-precision "
-            "constrained step's C is not built yet (allowed: clamp, or --controller fixed)"
-        )
+
     if args.prove:
         from host_tools.handoff.prove import missing_frama_c
 

@@ -188,8 +188,9 @@ QP_N_FIXED = 12
 
 def avr_cycles() -> dict:
     """The cycle method checked where cycles can be measured: each bundle of ``make
-    targets`` on the ATmega2560 in simavr, predicted (counts x AVR cost model) against
-    measured; skipped, with the reason, when the AVR tools are absent."""
+    targets`` but the single-precision ones on the ATmega2560 in simavr, predicted
+    (counts x AVR cost model) against measured; skipped, with the reason, when the AVR
+    tools are absent."""
     gaps = targets.missing(targets.AVR_TOOLS)
     if gaps:
         return {"skipped": f"AVR tools not installed ({', '.join(gaps)}): make setup-tools"}
@@ -197,6 +198,8 @@ def avr_cycles() -> dict:
     with tempfile.TemporaryDirectory(prefix="gpcemu-bench-avr-") as tmp:
         for name, (preset, sets) in targets.BUNDLES.items():
             cfg = resolve(preset, overrides=sets)
+            if cfg.sim.controller == "float32":
+                continue  # no FPU on the AVR: the single-precision bundles run on the M4F
             d = Path(tmp) / name
             write_bundle(cfg, str(d))
             qp = cfg.controller.constraints == "qp"

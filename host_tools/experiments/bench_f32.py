@@ -19,15 +19,19 @@ import time
 import numpy as np
 
 from firmware import layout as L
+from firmware import qp_layout as Q
 from host_tools import build
 from host_tools.config import resolve
 from host_tools.design.dsp_cost import CostModel, step_op_counts
 from host_tools.design.fpu_cost import FpuCostModel
+from host_tools.design.quantize import quantize
+from host_tools.design.quantize_qp import quantize_qp
 from host_tools.handoff import cbuild, sil
-from host_tools.handoff.cycles import budget_f32
+from host_tools.handoff.cycles import budget, budget_f32
 from host_tools.simulate import simulate
 
 HORIZONS_F32 = (1, 6, 16)
+QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
 
 
 def inputs_f32(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -49,22 +53,38 @@ def inputs_f32(n: int) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(meas), np.ascontiguousarray(ref)
 
 
-def host_step_times_f32(prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray, repeats: int) -> dict:
-    """Host ns per step of the float32 step: shaped Numba, generic Numba, C."""
-    cs = cbuild.build_f32(prm32)
+def host_step_times_f32(
+    prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray, repeats: int, qp32=None
+) -> dict:
+    """Host ns per step of the float32 step: shaped Numba, generic Numba, C. The
+    constrained step (``qp32``) has no shaped variant: its "shaped" time is the generic
+    step's, timed again."""
+    cs = cbuild.build_f32(prm32, qp32=qp32)
     shape = (int(prm32[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
-    shaped_loop = sil.shaped_run(*shape)
     n = meas.size
     codes = {k: np.zeros(n, np.int32) for k in ("shaped", "generic")}
     pred = np.zeros(n, np.float32)
     mw, rw = meas.view(np.int32), ref.view(np.int32)
+    st = lambda: np.zeros(L.ST_SIZE, np.float32)
+    if qp32 is None:
+        shaped_loop = sil.shaped_run(*shape)
+        shaped = lambda: shaped_loop(st(), prm32, meas, ref, codes["shaped"], pred)
+        generic = lambda: sil.numba_run_f32(st(), prm32, meas, ref, codes["generic"], pred)
+    else:
+        qs = lambda: np.zeros(Q.QS_SIZE, np.float32)
+        shaped = lambda: sil.numba_qp_run_f32(
+            st(), prm32, qs(), qp32, meas, ref, codes["shaped"], pred
+        )
+        generic = lambda: sil.numba_qp_run_f32(
+            st(), prm32, qs(), qp32, meas, ref, codes["generic"], pred
+        )
     t: dict[str, list[float]] = {"shaped": [], "generic": [], "c": []}
     code_c = np.zeros(0, np.int32)
     for i in range(repeats + 1):
         t0 = time.perf_counter()
-        shaped_loop(np.zeros(L.ST_SIZE, np.float32), prm32, meas, ref, codes["shaped"], pred)
+        shaped()
         t1 = time.perf_counter()
-        sil.numba_run_f32(np.zeros(L.ST_SIZE, np.float32), prm32, meas, ref, codes["generic"], pred)
+        generic()
         t2 = time.perf_counter()
         code_c, _ = cs.run(cs.new_state(), mw, rw)
         t3 = time.perf_counter()
@@ -113,6 +133,30 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
         )
         if p == 6:
             host.append({"preset": preset, **host_step_times_f32(prm32, meas, ref, repeats)})
+    # the constrained step with the envelope at p = 6, with the N its quantiser chooses
+    cfg = resolve("proposed", overrides=[*QP_SETS, "sim.controller=float32"])
+    ctrl = build.controller(cfg)
+    row = budget_f32(ctrl.sprm, meas[:200], ref[:200], fpu, ctrl.sqp)
+    qcfg = resolve("proposed", overrides=QP_SETS)
+    qz = quantize(qcfg)
+    z = np.zeros(4, np.int32)
+    q_cycles = budget(qz, z, z, fixed, quantize_qp(qcfg, qz))["cycles"]
+    qp_meas, qp_ref = meas[: min(steps, 20_000)], ref[: min(steps, 20_000)]
+    host.append(
+        {
+            "preset": "proposed-qp",
+            **host_step_times_f32(ctrl.sprm, qp_meas, qp_ref, repeats, ctrl.sqp),
+        }
+    )
+    rows.append(
+        {
+            "preset": f"proposed-qp N={int(ctrl.sqp[Q.QP_N])}",
+            "p": 6,
+            **row,
+            "fixed_cycles": q_cycles,
+            "float32_over_fixed": row["cycles"] / q_cycles,
+        }
+    )
     return {
         "cycles": rows,
         "host_step": host,
@@ -148,7 +192,8 @@ def markdown(res: dict) -> list[str]:
     out += [
         "",
         "Host time per step, min / median ns (shaped: compiled for its shape, inlined; "
-        "generic: the shape read at run time):",
+        "generic: the shape read at run time; the constrained step has the generic one "
+        "only, timed in both columns):",
         "",
         "| preset | steps | Numba shaped | Numba generic | C -O2 | shaped / C | generic / C |",
         "|---|---|---|---|---|---|---|",

@@ -136,9 +136,10 @@ def readme(
 def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
     """The single-precision bundle's files (``sim.controller = "float32"``) and its
     vector count."""
-    prm32 = build.controller(cfg).sprm
-    segs = vectors_f32(cfg, prm32, VECTOR_SCENARIOS, LIMIT_VECTORS)
-    files = generate_f32(prm32)
+    ctrl = build.controller(cfg)
+    prm32, qp32 = ctrl.sprm, ctrl.sqp
+    segs = vectors_f32(cfg, prm32, VECTOR_SCENARIOS, LIMIT_VECTORS, qp32)
+    files = generate_f32(prm32, qp32)
     n = sum(s[0].size for s in segs)
     files["vectors.txt"] = vector_text_f32(segs)
     files["README.md"] = readme(cfg, None, n, "f32/README.md", misra.DEVIATIONS_F32)

@@ -13,8 +13,10 @@ import numpy as np
 from numba import njit
 
 from firmware import layout as L
-from firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
+from firmware import qp_layout as Q
+from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32, new_state_f32
 from host_tools.config import Config, resolve
+from host_tools.handoff.cbuild import state_map_f32
 from host_tools.handoff.digest import digest_words
 from host_tools.simulate import simulate
 
@@ -95,30 +97,37 @@ def run_f32_with_states(sst, sprm, meas, ref, code, states):
         states[i, :] = sst
 
 
+@njit(cache=True, nogil=True)
+def run_f32_qp_with_states(sst, sprm, sqs, sqp, meas, ref, code, states):
+    """The single-precision constrained step over arrays, keeping the state and the
+    problem state after every call, side by side (``ST_SIZE`` words, then ``QS_SIZE``)."""
+    for i in range(meas.size):
+        code[i] = np.int32(gpc_qp_step_f32(sst, sprm, sqs, sqp, meas[i], ref[i]))
+        states[i, : L.ST_SIZE] = sst
+        states[i, L.ST_SIZE :] = sqs
+
+
 def numba_states_f32(
-    prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray
+    prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray, qp32: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(codes, the state after every call)`` of the float32 step from reset."""
+    """``(codes, the state after every call)`` of the float32 step from reset (the
+    constrained step's with its problem's ``qp32``: the problem state beside it)."""
     code = np.zeros(meas.size, np.int32)
-    states = np.zeros((meas.size, L.ST_SIZE), np.float32)
-    run_f32_with_states(
-        new_state_f32(), prm32, meas.astype(np.float32), ref.astype(np.float32), code, states
-    )
+    meas, ref = meas.astype(np.float32), ref.astype(np.float32)
+    if qp32 is None or qp32.size == 0:
+        states = np.zeros((meas.size, L.ST_SIZE), np.float32)
+        run_f32_with_states(new_state_f32(), prm32, meas, ref, code, states)
+    else:
+        states = np.zeros((meas.size, L.ST_SIZE + Q.QS_SIZE), np.float32)
+        sqs = np.zeros(Q.QS_SIZE, np.float32)
+        run_f32_qp_with_states(new_state_f32(), prm32, sqs, qp32, meas, ref, code, states)
     return code, states
 
 
-def state_map_f32(na1: int, nb: int) -> np.ndarray:
-    """For each word of the C ``gpc_state_t``, its index in the firmware layout (-1: the
-    unused increment word when ``nb = 0``); ``sat_count`` last, no overflow count."""
-    m = [L.ST_YH + i for i in range(na1)]
-    m += [L.ST_DUH + i for i in range(nb)] + ([-1] if nb == 0 else [])
-    m += [L.ST_U, L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR, L.ST_SAT]
-    return np.array(m, dtype=np.int64)
-
-
-def state_digests_f32(states: np.ndarray, prm32: np.ndarray) -> np.ndarray:
-    """The digest (``templates/f32/gpc_digest.h``) of each float32 state row."""
-    m = state_map_f32(int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]))
+def state_digests_f32(states: np.ndarray, prm32: np.ndarray, qp_p: int = 0) -> np.ndarray:
+    """The digest (``templates/f32/gpc_digest.h``) of each float32 state row (with the
+    constrained step's problem state beside it when ``qp_p``)."""
+    m = state_map_f32(int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), qp_p)
     words = np.zeros((states.shape[0], m.size), dtype=np.int64)
     for j, idx in enumerate(m):
         if idx == L.ST_SAT:
@@ -128,9 +137,12 @@ def state_digests_f32(states: np.ndarray, prm32: np.ndarray) -> np.ndarray:
     return digest_words(words)
 
 
-def vectors_f32(cfg: Config, prm32: np.ndarray, scenarios: dict, n_limits: int):
+def vectors_f32(
+    cfg: Config, prm32: np.ndarray, scenarios: dict, n_limits: int, qp32: np.ndarray | None = None
+):
     """Segments of (meas, ref, code, digest): each scenario's emulated closed loop under
-    the float32 firmware, then inputs at the limits; each from a reset state."""
+    the float32 firmware, then inputs at the limits and tiny ones; each from a reset
+    state (the constrained step's with ``qp32``)."""
     flat = {f"{s}.{k}": v for s, vals in cfg.to_dict().items() for k, v in vals.items()}
     segs = []
     for name, dur in scenarios.items():
@@ -148,9 +160,10 @@ def vectors_f32(cfg: Config, prm32: np.ndarray, scenarios: dict, n_limits: int):
     segs.append(limit_inputs_f32(n_limits, float(prm32[L.PRM_RATE_MAX]), seed=7))
     segs += tiny_segments(TINY_SEGMENTS, TINY_CALLS, seed=8)
     out = []
+    qp_p = int(prm32[L.PRM_P]) if qp32 is not None and qp32.size else 0
     for meas, ref in segs:
-        code, states = numba_states_f32(prm32, meas, ref)
-        out.append((meas, ref, code, state_digests_f32(states, prm32)))
+        code, states = numba_states_f32(prm32, meas, ref, qp32)
+        out.append((meas, ref, code, state_digests_f32(states, prm32, qp_p)))
     return out
 
 

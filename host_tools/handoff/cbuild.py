@@ -20,10 +20,12 @@ import numpy as np
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.layout import P_MAX
+from host_tools.design.fpu_cost import OPS_F32
 from host_tools.design.quantize import Quantized
 from host_tools.design.quantize_qp import QuantizedQp
 from host_tools.errors import ToolError
 from host_tools.handoff.codegen import OPS, generate, template
+from host_tools.handoff.codegen_f32 import generate_f32
 
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 FLOAT_FLAGS = ("-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off")
@@ -78,6 +80,20 @@ def state_map(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
     return np.array(m, dtype=np.int64)
 
 
+def state_map_f32(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
+    """For each word of the C ``gpc_state_t``, its index in the firmware layout (-1: the
+    unused increment word when ``nb = 0``); ``sat_count`` after the floats, no overflow
+    count; with the constrained step (``qp_p`` its horizon) its problem state's words
+    follow, at ``L.ST_SIZE +`` their index in :mod:`firmware.qp_layout`."""
+    m = [L.ST_YH + i for i in range(na1)]
+    m += [L.ST_DUH + i for i in range(nb)] + ([-1] if nb == 0 else [])
+    m += [L.ST_U, L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR, L.ST_SAT]
+    if qp_p:
+        m += [L.ST_SIZE + Q.QS_SP, L.ST_SIZE + Q.QS_STEP]
+        m += [L.ST_SIZE + Q.QS_Y + g * P_MAX + i for g in range(Q.GROUPS) for i in range(qp_p)]
+    return np.array(m, dtype=np.int64)
+
+
 def c_state_as_layout(cst: np.ndarray, na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
     """The C struct's words in the firmware layout (firmware.layout ST_*, then with the
     constrained step firmware.qp_layout QS_*)."""
@@ -101,9 +117,7 @@ class CStep:
     def state_map(self) -> np.ndarray:
         """Each C state word's index in the firmware layout (:func:`state_map`)."""
         if self.single:
-            from host_tools.handoff.bundle_f32 import state_map_f32
-
-            return state_map_f32(self.na1, self.nb)
+            return state_map_f32(self.na1, self.nb, self.qp_p)
         return state_map(self.na1, self.nb, self.qp_p)
 
     @property
@@ -149,8 +163,6 @@ class CStep:
 
     def counts(self, reset: bool = True) -> dict[str, int]:
         """Operation counts of an instrumented build (``-DGPC_COUNT_OPS``)."""
-        from host_tools.design.fpu_cost import OPS_F32
-
         ops = OPS_F32 if self.single else OPS
         out = (ctypes.c_uint32 * len(ops))()
         self.lib.gpc_counts(out, ctypes.c_int32(1 if reset else 0))
@@ -171,15 +183,21 @@ def build(
     return CStep(lib, int(qz.prm[L.PRM_NA1]), int(qz.prm[L.PRM_NB]), qp_p)
 
 
-def build_f32(prm32: np.ndarray, folder: str | None = None, extra: tuple[str, ...] = ()) -> CStep:
-    """Generate, compile and load the single-precision C step of ``prm32`` (with the
-    float flags of its Makefile)."""
-    from host_tools.handoff.codegen_f32 import generate_f32
-
+def build_f32(
+    prm32: np.ndarray,
+    folder: str | None = None,
+    extra: tuple[str, ...] = (),
+    qp32: np.ndarray | None = None,
+) -> CStep:
+    """Generate, compile and load the single-precision C step of ``prm32`` (constrained:
+    its problem's ``qp32``), with the float flags of its Makefile."""
     folder = folder or tempfile.mkdtemp(prefix="gpcemu-sil32-")
-    files = {**generate_f32(prm32), "gpc_sil.c": template("f32/gpc_sil.c")}
+    if qp32 is not None and qp32.size == 0:
+        qp32 = None
+    files = {**generate_f32(prm32, qp32), "gpc_sil.c": template("f32/gpc_sil.c")}
     for name, text in files.items():
         with open(os.path.join(folder, name), "w") as fh:
             fh.write(text)
     lib = ctypes.CDLL(compile_library(folder, extra=(*FLOAT_FLAGS, *extra)))
-    return CStep(lib, int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), 0, True)
+    qp_p = int(prm32[L.PRM_P]) if qp32 is not None else 0
+    return CStep(lib, int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), qp_p, True)

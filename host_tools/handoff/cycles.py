@@ -18,6 +18,7 @@ from host_tools.design.dsp_cost import (  # noqa: F401  (re-exported)
     Cost,
     CostModel,
 )
+from host_tools.design.fpu_cost import FpuCostModel
 from host_tools.design.quantize import Quantized
 from host_tools.design.quantize_qp import QuantizedQp
 from host_tools.handoff import cbuild
@@ -67,14 +68,18 @@ def budget(
     }
 
 
-def budget_f32(prm32: np.ndarray, meas32: np.ndarray, ref32: np.ndarray, model=None) -> dict:
-    """:func:`budget` for the single-precision step on the C28x FPU: the counts of its C
-    built as the C28x builds it (``-DGPC_FPU_FTZ``), the cost model of
-    :mod:`host_tools.design.fpu_cost`."""
-    from host_tools.design.fpu_cost import FpuCostModel
-
+def budget_f32(
+    prm32: np.ndarray,
+    meas32: np.ndarray,
+    ref32: np.ndarray,
+    model=None,
+    qp32: np.ndarray | None = None,
+) -> dict:
+    """:func:`budget` for the single-precision step (constrained: its problem's ``qp32``)
+    on the C28x FPU: the counts of its C built as the C28x builds it (``-DGPC_FPU_FTZ``),
+    the cost model of :mod:`host_tools.design.fpu_cost`."""
     model = model or FpuCostModel()
-    cs = cbuild.build_f32(prm32, extra=("-DGPC_COUNT_OPS", "-DGPC_FPU_FTZ"))
+    cs = cbuild.build_f32(prm32, extra=("-DGPC_COUNT_OPS", "-DGPC_FPU_FTZ"), qp32=qp32)
     cst = cs.new_state()
     meas_w = np.ascontiguousarray(meas32, np.float32).view(np.int32)
     ref_w = np.ascontiguousarray(ref32, np.float32).view(np.int32)

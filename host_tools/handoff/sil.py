@@ -19,12 +19,13 @@ from emulator.ideal_plant import zoh_matrices
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
-from firmware.gpc_step_f32 import gpc_step_f32
+from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
 from host_tools import build
 from host_tools.config import Config
 from host_tools.design.model import plant_tf
 from host_tools.design.quantize import Quantized
 from host_tools.design.quantize_qp import QuantizedQp
+from host_tools.handoff.bundle_f32 import numba_states_f32
 from host_tools.handoff.cbuild import CStep, c_state_as_layout, state_map
 
 
@@ -162,30 +163,26 @@ def open_loop(
 
 
 def open_loop_f32(
-    cs: CStep, prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray
+    cs: CStep,
+    prm32: np.ndarray,
+    meas: np.ndarray,
+    ref: np.ndarray,
+    qp32: np.ndarray | None = None,
 ) -> tuple[int, int]:
-    """:func:`open_loop` for the single-precision step: codes and predictions compared
-    as bit patterns, then the final state word by word."""
-    from host_tools.handoff.bundle_f32 import f32_words, numba_states_f32
-
+    """:func:`open_loop` for the single-precision step (constrained with ``qp32``): codes
+    and predictions compared as bit patterns, then the final state word by word, every
+    float by its bits (the sign of a zero included), the saturation count by value."""
     meas, ref = meas.astype(np.float32), ref.astype(np.float32)
     cst = cs.new_state()
     code_c, pred_c = cs.run(cst, meas.view(np.int32), ref.view(np.int32))
-    code_n, states = numba_states_f32(prm32, meas, ref)
+    code_n, states = numba_states_f32(prm32, meas, ref, qp32)
     pred_n = states[:, L.ST_PRED].view(np.int32)
     diff = np.nonzero((code_c != code_n) | (pred_c != pred_n))[0]
     m = cs.state_map()
-    final = states[-1] if meas.size else np.zeros(L.ST_SIZE, np.float32)
-    want = np.array(
-        [
-            int(final[k]) if k == L.ST_SAT else int(f32_words(final[k : k + 1])[0])
-            for k in m
-            if k >= 0
-        ]
-    )
-    got = (cst[m >= 0].astype(np.int64)) & 0xFFFFFFFF
-    got = np.where(got == 0x80000000, 0, got)
-    bad = int(diff.size) + int(np.any(got != want))
+    final = states[-1] if meas.size else np.zeros(states.shape[1], np.float32)
+    bits = final.view(np.int32)
+    want = np.array([int(final[k]) if k == L.ST_SAT else int(bits[k]) for k in m if k >= 0])
+    bad = int(diff.size) + int(np.any(cst[m >= 0] != want))
     return (int(diff[0]) if diff.size else -1), bad
 
 
@@ -194,4 +191,12 @@ def numba_run_f32(sst, sprm, meas, ref, code, pred):
     """The single-precision step over arrays (its shape read at run time)."""
     for i in range(meas.size):
         code[i] = np.int32(gpc_step_f32(sst, sprm, meas[i], ref[i]))
+        pred[i] = sst[L.ST_PRED]
+
+
+@njit(cache=True, nogil=True)
+def numba_qp_run_f32(sst, sprm, sqs, sqp, meas, ref, code, pred):
+    """The single-precision constrained step over arrays (its shape read at run time)."""
+    for i in range(meas.size):
+        code[i] = np.int32(gpc_qp_step_f32(sst, sprm, sqs, sqp, meas[i], ref[i]))
         pred[i] = sst[L.ST_PRED]

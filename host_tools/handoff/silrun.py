@@ -27,10 +27,9 @@ PLANTS = ("emulated", "ideal")
 
 def run_sil(steps: int, controller: str = "fixed") -> dict:
     """Spread ``steps`` over presets x scenarios x plants (90 %) and limit inputs (10 %);
-    ``controller = "float32"``: the single-precision C against its firmware (every preset;
-    it has no constrained step)."""
+    ``controller = "float32"``: the single-precision C against its firmware."""
     single = controller == "float32"
-    designs = {k: v for k, v in DESIGNS.items() if not (single and "qp" in k)}
+    designs = DESIGNS
     n_loops = len(designs) * len(SCENARIOS) * len(PLANTS)
     per_loop = max(10, int(0.9 * steps) // n_loops)
     left = max(10 * len(designs), steps - per_loop * n_loops)
@@ -39,8 +38,9 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
         preset, sets = designs[name]
         base = resolve(preset, overrides=sets, flags={"sim.controller": controller})
         if single:
-            prm32 = build.controller(base).sprm
-            cs = cbuild.build_f32(prm32)
+            ctrl = build.controller(base)
+            prm32, qp32 = ctrl.sprm, ctrl.sqp
+            cs = cbuild.build_f32(prm32, qp32=qp32)
         else:
             qz = quantize(base)
             qq = quantize_qp(base, qz) if base.controller.constraints == "qp" else None
@@ -71,7 +71,7 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
         n_lim = left // len(designs) + (left % len(designs) if k == len(designs) - 1 else 0)
         if single:
             meas, ref = limit_inputs_f32(n_lim, base.firmware.rate_fullscale_dps, seed=100 + k)
-            first, bad = sil.open_loop_f32(cs, prm32, meas, ref)
+            first, bad = sil.open_loop_f32(cs, prm32, meas, ref, qp32)
         else:
             meas, ref = limit_inputs(n_lim, qz, seed=100 + k)
             first, bad = sil.open_loop(cs, qz, meas, ref, qq)

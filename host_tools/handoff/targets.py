@@ -207,9 +207,11 @@ FPU_FLAGS = ["-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-DGPC_FPU_FTZ"]
 """The single-precision bundle on the Cortex-M4F: hardware single precision, and the
 FPU's own flush to zero (set by ``targets/cortex_m4/startup.c``) in place of the step's."""
 FLOAT_CFLAGS = ["-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off"]
-FORBIDDEN_M4F = re.compile(r"^(vdiv|vsqrt|sdiv|udiv|bl|blx)(\.|$)|\.f64")
+FORBIDDEN_M4F = re.compile(r"^(vdiv|vsqrt|sdiv|udiv)(\.|$)|\.f64")
 """In the step's disassembly, a mnemonic that is a division (floating or integer), a
-square root, a call (a helper), or double precision."""
+square root, or double precision. A call of a helper or of the library shows as an
+undefined symbol of the object (``library_calls``); a call of the step's own functions
+is not one."""
 
 
 def object_check(obj: Path, work: Path) -> dict:
@@ -339,6 +341,10 @@ BUNDLES = {
     "proposed-qp": ("proposed", ["controller.constraints=qp", "controller.envelope=step"]),
     "float32": ("proposed", ["sim.controller=float32"]),
     "float32-p16": ("proposed", ["sim.controller=float32", "controller.p=16"]),
+    "float32-qp": (
+        "proposed",
+        ["sim.controller=float32", "controller.constraints=qp", "controller.envelope=step"],
+    ),
 }
 """The bundles ``make targets`` runs: every preset, horizons 1 and 16, the constrained
 step with the envelope, and the single-precision step (on the Cortex-M4F only: the AVR
@@ -376,8 +382,8 @@ def main(argv: list[str] | None = None) -> int:
                 if obj:
                     extra += (
                         f"; the step's object: {obj['single_precision_instructions']} of "
-                        f"{obj['instructions']} instructions single precision, division, "
-                        f"double or call: {', '.join(obj['forbidden']) or 'none'}"
+                        f"{obj['instructions']} instructions single precision, division "
+                        f"or double: {', '.join(obj['forbidden']) or 'none'}"
                     )
                 print(
                     f"{res['target']:<22} {name:<14} {res['vectors']} vectors compared, "

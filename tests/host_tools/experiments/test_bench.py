@@ -63,7 +63,7 @@ def test_bench_reports_every_figure():
         assert (
             r["step_cycles"] == step and r["float32_over_fixed"] == r["cycles"] / r["fixed_cycles"]
         )
-    assert [r["preset"] for r in f32["host_step"]] == presets[:3]
+    assert [r["preset"] for r in f32["host_step"]] == presets
     assert all(r["numba_over_c"] > 0 for r in f32["host_step"])
     assert "## The single-precision step" in md
     # host row, budget and range; float32: three horizons and a host row
@@ -92,7 +92,8 @@ def test_cli_bench_writes_json_and_markdown(cli, tmp_path):
     avr = res["avr_cycles"]  # the cycle method checked on the AVR (the suite's one run)
     if "skipped" in avr:
         pytest.skip(avr["skipped"])
-    assert {r["bundle"] for r in avr["rows"]} == set(targets.BUNDLES)
+    fixed_point = {n for n in targets.BUNDLES if not n.startswith("float32")}  # no AVR FPU
+    assert {r["bundle"] for r in avr["rows"]} == fixed_point
     for row in avr["rows"]:
         assert row["mismatches"] == 0 and row["vectors"] > 0, row
         assert 0.75 <= row["ratio"] <= 1.25, row  # the model within 25 % of simavr

@@ -305,9 +305,9 @@ def test_codegen_bad_input(cli, tmp_path):
     r = cli("codegen", "--set", "firmware.rel_tol=1e-10", "--out", str(d))
     assert r.returncode == 2 and "rel_tol" in r.stderr and not d.exists()
     assert len(r.stderr.strip().splitlines()) == 1
-    d = tmp_path / "f32"  # the single-precision step has no constrained step (yet)
+    d = tmp_path / "f32"  # its saturation count is a single: 2^24 periods are refused
     r = cli(
-        "codegen", "--controller", "float32", "--set", "controller.constraints=qp", "--out", str(d)
+        "codegen", "--controller", "float32", "--set", "scenario.duration_s=20000", "--out", str(d)
     )
     assert r.returncode == 2 and "float32" in r.stderr and not d.exists()
     assert len(r.stderr.strip().splitlines()) == 1

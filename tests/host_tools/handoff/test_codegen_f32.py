@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from firmware import layout as L
+from firmware import qp_layout as Q
 from host_tools import build
 from host_tools.config import resolve
 from host_tools.design import fpu_cost
@@ -177,7 +178,7 @@ def test_sil_closed_loop_and_a_constant_one_ulp_off_is_caught(plant):
 def test_gpcemu_sil_float32_and_its_refusal_of_float():
     res = run_sil(2100, "float32")
     assert res["mismatches"] == 0 and res["controller"] == "float32"
-    assert res["presets"] == ["conventional", "eps1.7", "proposed"]
+    assert res["presets"] == ["conventional", "eps1.7", "proposed", "proposed-qp"]
     r = run_cli("sil", "--controller", "float", "--steps", "1000")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "float32" in r.stderr
 
@@ -209,3 +210,40 @@ def test_the_fpu_counts_are_the_c_built_for_the_c28x(name):
     model = fpu_cost.FpuCostModel()
     assert row["cycles"] == model.step_cycles(row["counts"]) + model.isr_cycles()
     assert all(c.source for c in {**model.ops, **model.isr}.values())
+
+
+QP_DESIGN = ["controller.constraints='qp'", "controller.envelope='step'"]
+
+
+@needs_gcc
+def test_the_constrained_step_in_c_closed_loop_and_a_multiplier_constant_off_is_caught():
+    """The single-precision constrained C in the closed loop against gpc_qp_step_f32, the
+    multipliers compared too; a momentum constant one ulp off in the C (planted) is seen."""
+    cfg = resolve(
+        "proposed",
+        overrides=[*QP_DESIGN, "sim.controller=float32"],
+        flags={"scenario.duration_s": 0.2},
+    )
+    ctrl = build.controller(cfg)
+    cs = cbuild.build_f32(ctrl.sprm, qp32=ctrl.sqp)
+    assert cs.qp_p == 6 and cs.state_map().size == 3 + 2 + 6 + 2 + 18
+    _, bad, codes = sil.emulated_closed_loop(cs, cfg)
+    assert bad == 0 and codes.size == 200
+    meas, ref = limit_inputs_f32(1500, 1000.0, seed=4)
+    assert sil.open_loop_f32(cs, ctrl.sprm, meas, ref, ctrl.sqp)[1] == 0
+    off = ctrl.sqp.copy()
+    off[Q.QP_BETA + 5] = np.nextafter(off[Q.QP_BETA + 5], np.float32(1.0))
+    _, bad, _ = sil.emulated_closed_loop(cbuild.build_f32(ctrl.sprm, qp32=off), cfg)
+    assert bad > 0
+
+
+@needs_gcc
+def test_the_constrained_bundle_passes_its_own_test(tmp_path):
+    out = tmp_path / "b32qp"
+    args = ["--set", "controller.constraints=qp", "--set", "controller.envelope=step"]
+    r = run_cli("codegen", "--controller", "float32", *args, "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    params = (out / "gpc_params.h").read_text()
+    assert "#define GPC_QP 1" in params and "gpc_k[" not in params  # no clamp gain row
+    m = subprocess.run(["make", "-C", str(out), "test"], capture_output=True, text=True)
+    assert m.returncode == 0 and "PASS: 9660 vectors" in m.stdout, m.stdout + m.stderr

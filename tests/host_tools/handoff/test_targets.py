@@ -40,11 +40,18 @@ QP_P1 = (
 )
 """The constrained step at p = 1: EVA proves it in about a minute a machine model, where
 the p = 6 bundle of ``make targets`` takes about eight (make targets proves that one)."""
+QP_P1_F32 = ("proposed", [*QP_P1[1], "sim.controller=float32"])
+"""The same in single precision (its p = 6 bundle takes EVA about two and a half minutes
+a machine model: make targets proves that one)."""
 EVA_CASES = [
     (name, machdep)
-    for name in [n for n in targets.BUNDLES if n != "proposed-qp"] + ["proposed-qp-p1"]
+    for name in [n for n in targets.BUNDLES if not n.endswith("qp")]
+    + [
+        "proposed-qp-p1",
+        "float32-qp-p1",
+    ]
     for machdep in MACHDEPS
-    if not (name == "proposed-qp-p1" and machdep == "x86_64")  # make targets proves both
+    if not (name.endswith("qp-p1") and machdep == "x86_64")  # make targets proves both
 ]
 
 
@@ -53,7 +60,8 @@ def bundles(tmp_path_factory):
     """Every bundle ``make targets`` runs, and the constrained one at p = 1, written once
     for this module."""
     out = {}
-    for name, (preset, sets) in {**targets.BUNDLES, "proposed-qp-p1": QP_P1}.items():
+    extra = {"proposed-qp-p1": QP_P1, "float32-qp-p1": QP_P1_F32}
+    for name, (preset, sets) in {**targets.BUNDLES, **extra}.items():
         d = tmp_path_factory.mktemp("bundles") / name
         write_bundle(resolve(preset, overrides=sets), str(d))
         out[name] = d
@@ -121,8 +129,8 @@ def test_the_m4f_without_flush_to_zero_fails_the_single_precision_vectors(bundle
 
 def test_the_object_check_sees_a_division_and_a_double(tmp_path):
     """:func:`targets.object_check`'s pattern on the mnemonics it must refuse."""
-    bad = ["vdiv.f32", "vsqrt.f32", "vmul.f64", "vcvt.f64.f32", "bl", "sdiv", "udiv"]
-    good = ["vmul.f32", "vadd.f32", "vcvt.s32.f32", "vcmpe.f32", "bx", "ble.n", "blt.n"]
+    bad = ["vdiv.f32", "vsqrt.f32", "vmul.f64", "vcvt.f64.f32", "sdiv", "udiv"]
+    good = ["vmul.f32", "vadd.f32", "vcvt.s32.f32", "vcmpe.f32", "bx", "ble.n", "bl", "vmov"]
     assert all(targets.FORBIDDEN_M4F.search(m) for m in bad)
     assert not any(targets.FORBIDDEN_M4F.search(m) for m in good)
 

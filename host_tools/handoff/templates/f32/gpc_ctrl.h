@@ -8,7 +8,7 @@
 #define GPC_OP_N ${n_ops}
 #define GPC_NA1_WORDS ${na1}   /* words of the measured-rate history */
 #define GPC_NB_WORDS ${nb_words}    /* words of the increment history (at least one) */
-
+${qp_defines}
 typedef struct {
     float yh[GPC_NA1_WORDS];     /* y(t), y(t-1), ...: deg/s */
     float duh[GPC_NB_WORDS];    /* du(t-1), du(t-2), ...: code */
@@ -18,7 +18,7 @@ typedef struct {
     float pred;      /* corrected one-step prediction y'(t+1|t): deg/s */
     float corr;      /* correction scalar s(t): deg/s */
     uint32_t sat_count;  /* steps whose increment or code was clamped */
-} gpc_state_t;
+${qp_fields}} gpc_state_t;
 
 void gpc_init(gpc_state_t *s);
 /* rate_meas_dps, rate_ref_dps: finite (a NaN or an infinity is outside the contract) */

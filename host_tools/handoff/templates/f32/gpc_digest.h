@@ -44,6 +44,13 @@ static uint32_t gpc_state_digest(const gpc_state_t *s)
     h = gpc_digest_word(h, gpc_float_bits(s->pred));
     h = gpc_digest_word(h, gpc_float_bits(s->corr));
     h = gpc_digest_word(h, s->sat_count);
+#ifdef GPC_QP_ROWS
+    h = gpc_digest_word(h, gpc_float_bits(s->qp_sp));
+    h = gpc_digest_word(h, gpc_float_bits(s->qp_step));
+    for (i = 0; i < (uint8_t)GPC_QP_ROWS; ++i) {
+        h = gpc_digest_word(h, gpc_float_bits(s->qp_y[i]));
+    }
+#endif
     return h;
 }
 
