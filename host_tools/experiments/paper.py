@@ -69,7 +69,7 @@ class Case:
     flags: dict = field(default_factory=dict)
     fixed: Run | None = None
     ref: Run | None = None
-    f32: Run | None = None  # the single-precision firmware (None: the constrained step)
+    f32: Run | None = None  # the single-precision firmware
 
 
 @dataclass
@@ -190,8 +190,7 @@ def experiments() -> list[Experiment]:
 
 
 def run_case(c: Case) -> None:
-    constrained = any(s.startswith("controller.constraints") for s in c.sets)
-    for controller in ("fixed", "float") + (() if constrained else ("float32",)):
+    for controller in ("fixed", "float", "float32"):
         cfg = resolve(
             c.preset,
             overrides=c.sets,
@@ -414,8 +413,7 @@ def report(exps: list[Experiment], readings: list[dict], elapsed_s: float, arith
         "",
         "Fixed-point firmware on the emulated hardware (20 kHz PWM, DC torque motor, gyro); "
         "the float64 reference and the single-precision firmware (float32, the C28x FPU's "
-        "arithmetic; - where it has no variant: the constrained step) on the same hardware "
-        "beside it. The paper's values are those "
+        "arithmetic) on the same hardware beside it. The paper's values are those "
         "that survive in its text (docs/paper-notes.md in the gpcemu repository); "
         '"lost" marks a value that did not survive; ratio = ours (fixed) / paper.',
         "",

@@ -1,13 +1,13 @@
 """``gpcemu paper``'s section on the firmware's arithmetic: the Q-format step and the
 single-precision step, each against the float64 reference, over the paper's runs.
 
-For every configuration both firmwares ran (the constrained step has no float32 variant
-yet), each firmware's closed loop and the reference's run on the same emulated hardware
-(the same gyro noise realisation); the code each writes to the FPGA is compared period by
-period: the largest difference, where it occurred, and the RMS over every period of
-every run. The costs beside them are the C28x models' (``host_tools.design.dsp_cost`` and
-``fpu_cost``: cycles per ISR at the paper's shape) and the data each step keeps
-(parameter and state words, 32 bits each, exact from the C's layout).
+For every configuration of the paper's runs, each firmware's closed loop and the
+reference's run on the same emulated hardware (the same gyro noise realisation); the
+code each writes to the FPGA is compared period by period: the largest difference,
+where it occurred, and the RMS over every period of every run. Beside them: the
+Q-format step's 32-bit saturations over the runs, the C28x models' cycles per ISR at the
+paper's shape (``host_tools.design.dsp_cost`` and ``fpu_cost``) and the data each
+step's C keeps (table and state words, 32 bits each, exact from the C's layout).
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ def comparison(exps: list) -> dict:
             n += d.size
         out[attr] = {"max_code_diff": worst, "where": where, "rms_code_diff": math.sqrt(sq / n)}
         out["periods"] = n
+    out["fixed"]["overflows"] = sum(int(c.fixed.metrics.get("overflows") or 0) for _, c in cases)
     return out
 
 
@@ -71,21 +72,23 @@ def section(exps: list, shape: tuple[int, int, int]) -> tuple[list[str], dict]:
         "## Fixed point against single precision",
         "",
         f"Each firmware's code against the float64 reference's, period by period, over the "
-        f"{cmp['runs']} configurations both ran ({cmp['periods']} periods; the constrained "
-        f"step has no float32 variant yet), each in its own closed loop on the same emulated "
-        f"hardware. Costs at the paper's shape (p = {shape[0]}, na + 1 = {shape[1]}, "
-        f"nb = {shape[2]}) on the C28x models of `gpcemu bench`; data in 32-bit words of "
-        "each step's C (program size needs a C28x compiler, which is not here).",
+        f"{cmp['runs']} configurations ({cmp['periods']} periods, the constrained ones "
+        "included), each in its own closed loop on the same emulated hardware; the "
+        "Q-format step's 32-bit saturations (words outside the range its formats were "
+        "chosen for) summed over the runs. Costs at the paper's shape "
+        f"(p = {shape[0]}, na + 1 = {shape[1]}, nb = {shape[2]}) on the C28x models of "
+        "`gpcemu bench`; data in 32-bit words of each step's C (program size needs a C28x "
+        "compiler, which is not here).",
         "",
         "| firmware | largest code difference | where | RMS code difference | "
-        "ISR cycles | % of 1 ms | table words | state words |",
-        "|---|---|---|---|---|---|---|---|",
+        "32-bit saturations | ISR cycles | % of 1 ms | table words | state words |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for attr, name in FIRMWARES:
         m, c = cmp[attr], cost[attr]
         lines.append(
             f"| {name} | {m['max_code_diff']:.0f} | {m['where']} | {m['rms_code_diff']:.4g} | "
-            f"{c['isr_cycles']:.0f} | {c['budget_pct']:.3f} | {c['table_words']} | "
-            f"{c['state_words']} |"
+            f"{m.get('overflows', '-')} | {c['isr_cycles']:.0f} | {c['budget_pct']:.3f} | "
+            f"{c['table_words']} | {c['state_words']} |"
         )
     return lines, {"comparison": cmp, "costs": cost}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import subprocess
 
 import pytest
 
@@ -65,3 +66,10 @@ def test_a_tune_takes_the_single_firmware(cli, tmp_path):
     r = cli(*args, "--workers", "0", "--max-overshoot", "50", "--no-progress", "--out", str(out))
     assert r.returncode == 0, r.stderr
     assert 'controller = "float32"' in (out / "best.toml").read_text()
+    # the tuned TOML is a handoff's input as it is: the single-precision bundle
+    d = tmp_path / "c"
+    r = cli("codegen", "--config", str(out / "best.toml"), "--out", str(d))
+    assert r.returncode == 0, r.stderr
+    assert "GPC_FPU_FTZ" in (d / "gpc_ctrl.c").read_text()
+    m = subprocess.run(["make", "-C", str(d), "test"], capture_output=True, text=True)
+    assert m.returncode == 0 and "PASS: 9660 vectors" in m.stdout, m.stdout + m.stderr

@@ -107,15 +107,12 @@ def test_gpcemu_paper_writes_the_report_from_its_runs(cli, tmp_path):
     assert len(constrained) == 5
     assert "(floor 2 %: met)" in claims and "(floor 0.6: met)" in claims
     assert "lost" in report
-    for e in data["experiments"]:  # the float32 column: every run but the constrained ones
+    for e in data["experiments"]:  # the float32 column: every run, the constrained ones too
         for run in e["runs"]:
-            constrained = run["config"]["controller"]["constraints"] == "qp"
-            assert (run["metrics_float32"] is None) == constrained, run["label"]
+            assert set(run["metrics_float32"]) == set(run["metrics_fixed"]), run["label"]
     assert "| settling_time_2pct_ms (fixed) | (float64) | (float32) |" in report
     arith = data["fixed_against_float32"]
-    assert arith["comparison"]["runs"] == sum(
-        1 for e in data["experiments"] for r in e["runs"] if r["metrics_float32"] is not None
-    )
+    assert arith["comparison"]["runs"] == sum(len(e["runs"]) for e in data["experiments"])
     section = report.split("## Fixed point against single precision")[1].split("\n## ")[0]
     for firmware in ("fixed", "f32"):
         m = arith["comparison"][firmware]
