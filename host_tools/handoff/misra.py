@@ -21,8 +21,8 @@ from pathlib import Path
 
 @dataclass(frozen=True)
 class Deviation:
-    """One deliberate deviation: the rule, the file, the lines it covers (those holding
-    ``marker``) and why it is safe."""
+    """One deliberate deviation: the rule, the file, the lines it covers (those that
+    ``marker``, a regular expression, matches) and why it is safe."""
 
     rule: str
     file: str
@@ -31,11 +31,16 @@ class Deviation:
     why: str
 
 
+ONE_READER = r"gpc_(k|F|H|qp_(sm|eps|ub_soft|beta|kf|hinv))\["
+"""The tables of ``gpc_params.h`` that one function of the step reads (rule 8.9 asks for
+block scope); the constrained step's ``gpc_qp_sa``, ``_sc`` and ``_gs`` are read by
+several and are no deviation."""
+
 DEVIATIONS = (
     Deviation(
         "10.1",
         "gpc_ctrl.c",
-        "return (x < 0) ? ~((~x) >> s) : (x >> s);",
+        re.escape("return (x < 0) ? ~((~x) >> s) : (x >> s);"),
         "`gpc_floor_shift`",
         "a right shift and a complement of a signed 64-bit value: the floor division by "
         "2^s that IQmath-style rounding needs. Only a non-negative value is shifted (the "
@@ -45,16 +50,17 @@ DEVIATIONS = (
     Deviation(
         "8.9",
         "gpc_params.h",
-        "static const int32_t gpc_",
-        "the constant tables `gpc_k`, `gpc_F`, `gpc_H`",
+        r"static const int32_t " + ONE_READER,
+        "the constant tables one function reads: `gpc_k`, `gpc_F`, `gpc_H` (and the "
+        "constrained step's `gpc_qp_sm`, `_eps`, `_ub_soft`, `_beta`, `_kf`, `_hinv`)",
         "defined at file scope in the generated parameters header, although one function "
-        "reads them: the design's numbers stay in the one file a reviewer compares with "
+        "reads each: the design's numbers stay in the one file a reviewer compares with "
         "`gpcemu quantize`; they are `static const` and so private to the step.",
     ),
     Deviation(
         "2.5",
         "gpc_ctrl.h",
-        "#define GPC_RATE_Q ",
+        re.escape("#define GPC_RATE_Q "),
         "`GPC_RATE_Q`",
         "an interface macro for the integrating code (the Q format of the rate words), "
         "unused by the step itself.",
@@ -62,14 +68,14 @@ DEVIATIONS = (
     Deviation(
         "2.5",
         "gpc_ctrl.h",
-        "#define GPC_CODE_Q ",
+        re.escape("#define GPC_CODE_Q "),
         "`GPC_CODE_Q`",
         "an interface macro for the integrating code (the internal code's Q format).",
     ),
     Deviation(
         "2.5",
         "gpc_ctrl.h",
-        "#define GPC_CALL_HZ ",
+        re.escape("#define GPC_CALL_HZ "),
         "`GPC_CALL_HZ`",
         "an interface macro for the integrating code (the rate to call the step at).",
     ),
@@ -78,8 +84,8 @@ DEVIATIONS_F32 = (
     Deviation(
         "8.9",
         "gpc_params.h",
-        "static const float gpc_",
-        "the constant tables `gpc_k`, `gpc_F`, `gpc_H`",
+        r"static const float " + ONE_READER,
+        DEVIATIONS[1].where,
         DEVIATIONS[1].why,
     ),
     DEVIATIONS[4],
@@ -95,7 +101,9 @@ def suppressions(files: dict[str, str], deviations: tuple = DEVIATIONS) -> str:
     one line per covered line, so that nothing else is suppressed."""
     out = ["# MISRA C:2012 deviations of this bundle (rules by number); see README.md"]
     for d in deviations:
-        lines = [i for i, text in enumerate(files[d.file].splitlines(), 1) if d.marker in text]
+        lines = [
+            i for i, text in enumerate(files[d.file].splitlines(), 1) if re.search(d.marker, text)
+        ]
         if not lines:
             raise ValueError(f"deviation {d.rule}: '{d.marker}' not in {d.file}")
         out += [f"misra-c2012-{d.rule}:*{d.file}:{i}" for i in lines]

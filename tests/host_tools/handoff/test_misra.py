@@ -21,7 +21,12 @@ SHAPES = {
     **{name: (name, []) for name in PRESETS},
     "p1-no-correction": (None, ["controller.p=1", "controller.correction='none'"]),
     "p16": (None, ["controller.p=16"]),
+    "qp": (None, ["controller.constraints=qp", "controller.envelope=step"]),
     "float32": (None, ["sim.controller=float32"]),
+    "float32-qp": (
+        None,
+        ["sim.controller=float32", "controller.constraints=qp", "controller.envelope=step"],
+    ),
     "float32-p1-no-correction": (
         None,
         ["sim.controller=float32", "controller.p=1", "controller.correction='none'"],
