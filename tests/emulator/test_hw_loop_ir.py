@@ -25,6 +25,7 @@ ALLOWED_CALLS = (
     "_ZN8firmware12gpc_step_f3212gpc_step_f32",
     "_ZN8firmware8gpc_step11gpc_qp_step",  # the constrained steps
     "_ZN8firmware12gpc_step_f6415gpc_qp_step_f64",
+    "_ZN8firmware12gpc_step_f3215gpc_qp_step_f32",
     "llvm.",
 )
 
