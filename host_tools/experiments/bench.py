@@ -8,7 +8,6 @@ counted.
 
 from __future__ import annotations
 
-import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -29,6 +28,7 @@ from host_tools.experiments.bench_f32 import markdown as f32_markdown
 from host_tools.experiments.bench_loop import markdown as loop_markdown
 from host_tools.experiments.bench_loop import setup_per_run, startup, yardstick
 from host_tools.experiments.paper import HARDWARE
+from host_tools.experiments.timing import side_by_side
 from host_tools.handoff import cbuild, sil, targets
 from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
@@ -112,34 +112,16 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=
             codes["generic"],
             pred,
         )
-    t: dict[str, list[float]] = {"shaped": [], "generic": [], "c": []}
-    for i in range(repeats + 1):
-        t0 = time.perf_counter()
-        shaped()
-        t1 = time.perf_counter()
-        generic()
-        t2 = time.perf_counter()
-        code_c, _ = cs.run(cs.new_state(), meas, ref)
-        t3 = time.perf_counter()
-        if i > 0:  # the first round is the warm-up
-            t["shaped"].append(t1 - t0)
-            t["generic"].append(t2 - t1)
-            t["c"].append(t3 - t2)
+    out: dict = {}
+
+    def c_run() -> None:
+        out["code"], _ = cs.run(cs.new_state(), meas, ref)
+
+    res = side_by_side(shaped, generic, c_run, n, repeats)
+    code_c = out["code"]
     if not (np.array_equal(codes["shaped"], code_c) and np.array_equal(codes["generic"], code_c)):
         raise RuntimeError("the bench's step variants disagree")
-    ns = {k: [1e9 * x / n for x in v] for k, v in t.items()}
-    return {
-        "steps": n,
-        "numba_ns_per_step": min(ns["shaped"]),
-        "numba_ns_per_step_median": statistics.median(ns["shaped"]),
-        "numba_generic_ns_per_step": min(ns["generic"]),
-        "numba_generic_ns_per_step_median": statistics.median(ns["generic"]),
-        "c_ns_per_step": min(ns["c"]),
-        "c_ns_per_step_median": statistics.median(ns["c"]),
-        "numba_over_c": min(ns["shaped"]) / min(ns["c"]),
-        "numba_over_c_median": statistics.median(ns["shaped"]) / statistics.median(ns["c"]),
-        "numba_generic_over_c": min(ns["generic"]) / min(ns["c"]),
-    }
+    return res
 
 
 def bench_inputs(qz, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -13,9 +13,6 @@ Q-format step's, and its host time per step, Numba against the generated C, side
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import numpy as np
 
 from firmware import layout as L
@@ -26,6 +23,7 @@ from host_tools.design.dsp_cost import CostModel, step_op_counts
 from host_tools.design.fpu_cost import FpuCostModel
 from host_tools.design.quantize import quantize
 from host_tools.design.quantize_qp import quantize_qp
+from host_tools.experiments.timing import side_by_side
 from host_tools.handoff import cbuild, sil
 from host_tools.handoff.cycles import budget, budget_f32
 from host_tools.simulate import simulate
@@ -78,35 +76,16 @@ def host_step_times_f32(
         generic = lambda: sil.numba_qp_run_f32(
             st(), prm32, qs(), qp32, meas, ref, codes["generic"], pred
         )
-    t: dict[str, list[float]] = {"shaped": [], "generic": [], "c": []}
-    code_c = np.zeros(0, np.int32)
-    for i in range(repeats + 1):
-        t0 = time.perf_counter()
-        shaped()
-        t1 = time.perf_counter()
-        generic()
-        t2 = time.perf_counter()
-        code_c, _ = cs.run(cs.new_state(), mw, rw)
-        t3 = time.perf_counter()
-        if i > 0:  # the first round is the warm-up
-            t["shaped"].append(t1 - t0)
-            t["generic"].append(t2 - t1)
-            t["c"].append(t3 - t2)
+    out: dict = {}
+
+    def c_run() -> None:
+        out["code"], _ = cs.run(cs.new_state(), mw, rw)
+
+    res = side_by_side(shaped, generic, c_run, n, repeats)
+    code_c = out["code"]
     if not (np.array_equal(codes["shaped"], code_c) and np.array_equal(codes["generic"], code_c)):
         raise RuntimeError("the bench's float32 step variants disagree")
-    ns = {k: [1e9 * x / n for x in v] for k, v in t.items()}
-    return {
-        "steps": n,
-        "numba_ns_per_step": min(ns["shaped"]),
-        "numba_ns_per_step_median": statistics.median(ns["shaped"]),
-        "numba_generic_ns_per_step": min(ns["generic"]),
-        "numba_generic_ns_per_step_median": statistics.median(ns["generic"]),
-        "c_ns_per_step": min(ns["c"]),
-        "c_ns_per_step_median": statistics.median(ns["c"]),
-        "numba_over_c": min(ns["shaped"]) / min(ns["c"]),
-        "numba_over_c_median": statistics.median(ns["shaped"]) / statistics.median(ns["c"]),
-        "numba_generic_over_c": min(ns["generic"]) / min(ns["c"]),
-    }
+    return res
 
 
 def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:

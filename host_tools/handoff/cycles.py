@@ -30,7 +30,12 @@ def count_ops(
     """Operation counts per call of the instrumented generated C (constrained: ``qq``)
     over the inputs; raises if any call's counts differ from the first's (no
     data-dependent path)."""
-    cs = cbuild.build(qz, extra=("-DGPC_COUNT_OPS",), qq=qq)
+    return per_call_counts(cbuild.build(qz, extra=("-DGPC_COUNT_OPS",), qq=qq), meas, ref)
+
+
+def per_call_counts(cs: cbuild.CStep, meas: np.ndarray, ref: np.ndarray) -> dict[str, float]:
+    """The counts of one call of the instrumented step ``cs`` over the input words (up to
+    200 calls); raises if any call's counts differ from the first's."""
     cst = cs.new_state()
     per_call = None
     for i in range(min(meas.size, 200)):
@@ -45,16 +50,9 @@ def count_ops(
     return {k: float(v) for k, v in per_call.items()}
 
 
-def budget(
-    qz: Quantized,
-    meas: np.ndarray,
-    ref: np.ndarray,
-    model: CostModel | None = None,
-    qq: QuantizedQp | None = None,
-) -> dict:
-    """Cycles, microseconds and share of the 1 ms budget of one ISR running the step."""
-    model = model or CostModel()
-    counts = count_ops(qz, meas, ref, qq)
+def budget_row(counts: dict[str, float], model) -> dict:
+    """Cycles, microseconds and share of the 1 ms budget of one ISR running a step whose
+    operation counts are ``counts``, on the cost ``model``."""
     step = model.step_cycles(counts)
     total = step + model.isr_cycles()
     return {
@@ -66,6 +64,18 @@ def budget(
         "budget_pct": 100.0 * total / BUDGET_CYCLES,
         "write_latency_us": model.write_cycles(step) / SYSCLK_HZ * 1e6,
     }
+
+
+def budget(
+    qz: Quantized,
+    meas: np.ndarray,
+    ref: np.ndarray,
+    model: CostModel | None = None,
+    qq: QuantizedQp | None = None,
+) -> dict:
+    """Cycles, microseconds and share of the 1 ms budget of one ISR running the step."""
+    model = model or CostModel()
+    return budget_row(count_ops(qz, meas, ref, qq), model)
 
 
 def budget_f32(
@@ -80,28 +90,6 @@ def budget_f32(
     the cost model of :mod:`host_tools.design.fpu_cost`."""
     model = model or FpuCostModel()
     cs = cbuild.build_f32(prm32, extra=("-DGPC_COUNT_OPS", "-DGPC_FPU_FTZ"), qp32=qp32)
-    cst = cs.new_state()
     meas_w = np.ascontiguousarray(meas32, np.float32).view(np.int32)
     ref_w = np.ascontiguousarray(ref32, np.float32).view(np.int32)
-    per_call = None
-    for i in range(min(meas_w.size, 200)):
-        cs.run(cst, meas_w[i : i + 1], ref_w[i : i + 1])
-        c = cs.counts(reset=True)
-        if per_call is None:
-            per_call = c
-        elif c != per_call:
-            raise cbuild.BuildError(f"operation counts vary between calls: {per_call} vs {c}")
-    if per_call is None:
-        raise cbuild.BuildError("no inputs to count the operations of")
-    counts = {k: float(v) for k, v in per_call.items()}
-    step = model.step_cycles(counts)
-    total = step + model.isr_cycles()
-    return {
-        "counts": counts,
-        "step_cycles": step,
-        "isr_overhead_cycles": model.isr_cycles(),
-        "cycles": total,
-        "us_at_150MHz": total / SYSCLK_HZ * 1e6,
-        "budget_pct": 100.0 * total / BUDGET_CYCLES,
-        "write_latency_us": model.write_cycles(step) / SYSCLK_HZ * 1e6,
-    }
+    return budget_row(per_call_counts(cs, meas_w, ref_w), model)
