@@ -151,11 +151,17 @@ def sil_step(sil, yq, sq, numba_code, qst, qqs, n):
                 same = False
         elif k >= 0 and cst[i] != qst[k]:
             same = False
+    _tally_mismatch(mism, same, n)
+    return c
+
+
+@njit(inline="always", cache=True, nogil=True)
+def _tally_mismatch(mism, same, n):
+    """Count period ``n`` in ``mism`` (``[count, first period]``) unless ``same``."""
     if not same:
         mism[0] += 1
         if mism[1] < 0:
             mism[1] = n
-    return c
 
 
 @intrinsic
@@ -192,8 +198,5 @@ def sil_step_f32(sil, y32, sp32, numba_code, sst, sqs, n):
                 same = False
         elif k >= 0 and cst[i] != f32_bits(sst[k]):
             same = False
-    if not same:
-        mism[0] += 1
-        if mism[1] < 0:
-            mism[1] = n
+    _tally_mismatch(mism, same, n)
     return c

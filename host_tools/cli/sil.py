@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from host_tools import strict_json
+from host_tools.cli.common import UsageError
 
 HELP = "software-in-the-loop: the generated C against the firmware"
 OPTIONS = ("--steps", "--controller", "--json")
@@ -11,10 +12,8 @@ OPTIONS = ("--steps", "--controller", "--json")
 def run(args) -> int:
     from host_tools.handoff.silrun import run_sil
 
-    controller = getattr(args, "controller", None) or "fixed"
+    controller = args.controller or "fixed"
     if controller == "float":
-        from host_tools.cli.common import UsageError
-
         raise UsageError(
             "--controller float: the float64 reference has no C handoff (allowed: fixed, "
             "the Q-format C, or float32, the single-precision C)"

@@ -18,6 +18,7 @@ the simulation's source for ``dsp.latency_source = "cost_model"``: no compiler r
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 OPS = ("mac", "mul", "shift", "clamp", "add", "load", "store", "branch")
 """Operation classes counted by the instrumented build."""
@@ -105,10 +106,13 @@ class CostModel:
     def isr_cycles(self) -> float:
         return sum(c.cycles for c in self.isr.values())
 
+    WRITE_PATH: ClassVar[tuple[str, ...]] = ("entry", "context_save", "call")
+    """The ISR's costs paid before the step writes its code."""
+
     def write_cycles(self, step_cycles: float) -> float:
-        """Cycles from the ISR's start to the code's write: interrupt entry, context save,
-        the call and the step."""
-        return step_cycles + sum(self.isr[k].cycles for k in ("entry", "context_save", "call"))
+        """Cycles from the ISR's start to the code's write: :data:`WRITE_PATH` (interrupt
+        entry, context save, the call) and the step."""
+        return step_cycles + sum(self.isr[k].cycles for k in self.WRITE_PATH)
 
 
 def step_op_counts(p: int, na1: int, nb: int) -> dict[str, float]:

@@ -20,6 +20,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from host_tools.design.dsp_cost import Cost, CostModel
 
@@ -30,8 +31,10 @@ SPRUEO2 = "TI SPRUEO2 (C28x FPU instruction set), pipeline chapter"
 
 
 @dataclass(frozen=True)
-class FpuCostModel:
-    """Cycles per operation class of the single-precision step on the C28x FPU."""
+class FpuCostModel(CostModel):
+    """Cycles per operation class of the single-precision step on the C28x FPU (the
+    interrupt's costs are the Q-format model's, and the FPU registers' save and
+    restore)."""
 
     ops: dict = field(
         default_factory=lambda: {
@@ -70,16 +73,7 @@ class FpuCostModel:
         }
     )
 
-    def step_cycles(self, counts: dict[str, float]) -> float:
-        return sum(counts[k] * c.cycles for k, c in self.ops.items())
-
-    def isr_cycles(self) -> float:
-        return sum(c.cycles for c in self.isr.values())
-
-    def write_cycles(self, step_cycles: float) -> float:
-        """Cycles from the ISR's start to the code's write."""
-        keys = ("entry", "context_save", "fpu_save", "call")
-        return step_cycles + sum(self.isr[k].cycles for k in keys)
+    WRITE_PATH: ClassVar[tuple[str, ...]] = ("entry", "context_save", "fpu_save", "call")
 
 
 def step_op_counts_f32(p: int, na1: int, nb: int) -> dict[str, float]:

@@ -28,11 +28,10 @@ from host_tools.experiments.bench_f32 import markdown as f32_markdown
 from host_tools.experiments.bench_loop import markdown as loop_markdown
 from host_tools.experiments.bench_loop import setup_per_run, startup, yardstick
 from host_tools.experiments.paper import HARDWARE
-from host_tools.experiments.timing import side_by_side
+from host_tools.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
 from host_tools.handoff import cbuild, sil, targets
 from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
-from host_tools.simulate import simulate
 
 
 def loop_realtime_factor(cfg: Config, repeats: int = 5) -> dict:
@@ -126,20 +125,8 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=
 
 def bench_inputs(qz, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Closed-loop inputs (the square wave on the ideal plant), tiled to ``n`` steps."""
-    run = simulate(
-        resolve(
-            flags={
-                "scenario.name": "square",
-                "sim.plant": "ideal",
-                "sim.controller": "fixed",
-                "scenario.duration_s": 4.0,
-            }
-        )
-    )
-    reps = -(-n // run.t_s.size)
-    meas = np.tile(qz.rate_to_q(run.rate_meas_dps), reps)[:n]
-    ref = np.tile(qz.rate_to_q(run.rate_ref_dps), reps)[:n]
-    return np.ascontiguousarray(meas), np.ascontiguousarray(ref)
+    meas, ref = square_wave_inputs("fixed", n)
+    return np.ascontiguousarray(qz.rate_to_q(meas)), np.ascontiguousarray(qz.rate_to_q(ref))
 
 
 HORIZONS = (1, 2, 4, 6, 8, 12, 16)
@@ -301,17 +288,9 @@ def markdown(res: dict) -> str:
         "Min / median of the repeats, ns per step. Numba shaped: the step compiled for its"
         " shape, inlined in its loop; generic: the shape read at run time, called.",
         "",
-        "| preset | steps | Numba shaped | Numba generic | C -O2 | shaped / C | generic / C |",
-        "|---|---|---|---|---|---|---|",
+        *HOST_TABLE,
+        *host_rows(res["host_step"]),
     ]
-    for r in res["host_step"]:
-        out.append(
-            f"| {r['preset']} | {r['steps']} | {r['numba_ns_per_step']:.1f} / "
-            f"{r['numba_ns_per_step_median']:.1f} | {r['numba_generic_ns_per_step']:.1f} / "
-            f"{r['numba_generic_ns_per_step_median']:.1f} | {r['c_ns_per_step']:.1f} / "
-            f"{r['c_ns_per_step_median']:.1f} | {r['numba_over_c']:.3f} | "
-            f"{r['numba_generic_over_c']:.2f} |"
-        )
     out += [
         "",
         "## DSP28335 cycles per ISR (cost model x counts of the generated C)",

@@ -23,10 +23,9 @@ from host_tools.design.dsp_cost import CostModel, step_op_counts
 from host_tools.design.fpu_cost import FpuCostModel
 from host_tools.design.quantize import quantize
 from host_tools.design.quantize_qp import quantize_qp
-from host_tools.experiments.timing import side_by_side
+from host_tools.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
 from host_tools.handoff import cbuild, sil
 from host_tools.handoff.cycles import budget, budget_f32
-from host_tools.simulate import simulate
 
 HORIZONS_F32 = (1, 6, 16)
 QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
@@ -35,20 +34,8 @@ QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
 def inputs_f32(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Closed-loop float32 inputs (the square wave on the ideal plant under the float32
     firmware), tiled to ``n`` steps."""
-    run = simulate(
-        resolve(
-            flags={
-                "scenario.name": "square",
-                "sim.plant": "ideal",
-                "sim.controller": "float32",
-                "scenario.duration_s": 4.0,
-            }
-        )
-    )
-    reps = -(-n // run.t_s.size)
-    meas = np.tile(run.rate_meas_dps.astype(np.float32), reps)[:n]
-    ref = np.tile(run.rate_ref_dps.astype(np.float32), reps)[:n]
-    return np.ascontiguousarray(meas), np.ascontiguousarray(ref)
+    meas, ref = square_wave_inputs("float32", n)
+    return meas.astype(np.float32), ref.astype(np.float32)
 
 
 def host_step_times_f32(
@@ -174,15 +161,7 @@ def markdown(res: dict) -> list[str]:
         "generic: the shape read at run time; the constrained step has the generic one "
         "only, timed in both columns):",
         "",
-        "| preset | steps | Numba shaped | Numba generic | C -O2 | shaped / C | generic / C |",
-        "|---|---|---|---|---|---|---|",
+        *HOST_TABLE,
+        *host_rows(res["host_step"]),
     ]
-    for r in res["host_step"]:
-        out.append(
-            f"| {r['preset']} | {r['steps']} | {r['numba_ns_per_step']:.1f} / "
-            f"{r['numba_ns_per_step_median']:.1f} | {r['numba_generic_ns_per_step']:.1f} / "
-            f"{r['numba_generic_ns_per_step_median']:.1f} | {r['c_ns_per_step']:.1f} / "
-            f"{r['c_ns_per_step_median']:.1f} | {r['numba_over_c']:.3f} | "
-            f"{r['numba_generic_over_c']:.2f} |"
-        )
     return out

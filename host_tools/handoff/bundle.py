@@ -19,7 +19,14 @@ from host_tools.config import Config, resolve
 from host_tools.design.quantize import Quantized, quantize
 from host_tools.design.quantize_qp import QuantizedQp, quantize_qp
 from host_tools.handoff import misra
-from host_tools.handoff.bundle_f32 import vector_text_f32, vectors_f32
+from host_tools.handoff.bundle_f32 import (
+    TINY_CALLS,
+    TINY_SEGMENTS,
+    limit_inputs_f32,
+    segment_vectors_f32,
+    tiny_segments,
+    vector_text_f32,
+)
 from host_tools.handoff.codegen import generate, template
 from host_tools.handoff.codegen_f32 import generate_f32
 from host_tools.handoff.digest import state_digests
@@ -64,19 +71,10 @@ def vectors(
     """Segments of (rate_meas, rate_ref, expected code, digest of the state after the
     call), each from a reset state: the emulated closed loop of every scenario, then
     inputs at the range limits."""
-    segs = []
-    for name, dur in VECTOR_SCENARIOS.items():
-        run = simulate(
-            resolve(
-                flags={
-                    **_flags(cfg),
-                    "scenario.name": name,
-                    "scenario.duration_s": dur,
-                    "sim.controller": "fixed",
-                }
-            )
-        )
-        segs.append((qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps)))
+    segs = [
+        (qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps))
+        for run in scenario_runs(cfg, "fixed")
+    ]
     segs.append(limit_inputs(LIMIT_VECTORS, qz, seed=7))
     out = []
     qp_p = qq.design.p if qq is not None else 0
@@ -86,9 +84,36 @@ def vectors(
     return out
 
 
-def _flags(cfg: Config) -> dict:
-    """``cfg`` as flat key/value flags (to re-resolve it with another scenario)."""
-    return {f"{sec}.{k}": v for sec, vals in cfg.to_dict().items() for k, v in vals.items()}
+def vectors_f32(cfg: Config, prm32: np.ndarray, qp32: np.ndarray | None = None) -> list:
+    """:func:`vectors` for the single-precision step: the closed loops under the float32
+    firmware, then finite inputs at the limits of single precision, then short runs on
+    tiny inputs (``host_tools.handoff.bundle_f32``)."""
+    segs = [
+        (run.rate_meas_dps.astype(np.float32), run.rate_ref_dps.astype(np.float32))
+        for run in scenario_runs(cfg, "float32")
+    ]
+    segs.append(limit_inputs_f32(LIMIT_VECTORS, float(prm32[L.PRM_RATE_MAX]), seed=7))
+    segs += tiny_segments(TINY_SEGMENTS, TINY_CALLS, seed=8)
+    return segment_vectors_f32(segs, prm32, qp32)
+
+
+def scenario_runs(cfg: Config, controller: str) -> list:
+    """The emulated closed loop of each of :data:`VECTOR_SCENARIOS` under ``controller``,
+    the rest of ``cfg`` as it is."""
+    flat = {f"{sec}.{k}": v for sec, vals in cfg.to_dict().items() for k, v in vals.items()}
+    return [
+        simulate(
+            resolve(
+                flags={
+                    **flat,
+                    "scenario.name": name,
+                    "scenario.duration_s": dur,
+                    "sim.controller": controller,
+                }
+            )
+        )
+        for name, dur in VECTOR_SCENARIOS.items()
+    ]
 
 
 def vector_text(segs) -> str:
@@ -138,7 +163,7 @@ def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
     vector count."""
     ctrl = build.controller(cfg)
     prm32, qp32 = ctrl.sprm, ctrl.sqp
-    segs = vectors_f32(cfg, prm32, VECTOR_SCENARIOS, LIMIT_VECTORS, qp32)
+    segs = vectors_f32(cfg, prm32, qp32)
     files = generate_f32(prm32, qp32)
     n = sum(s[0].size for s in segs)
     files["vectors.txt"] = vector_text_f32(segs)

@@ -1,6 +1,7 @@
 """The single-precision handoff bundle's vectors: the emulator's float32 step
-(``firmware/gpc_step_f32.py``) over the closed loop of every scenario and over inputs at
-the limits of single precision, with the state digest over the floats' bit patterns.
+(``firmware/gpc_step_f32.py``) over input segments (``host_tools.handoff.bundle`` gives
+the closed loops; inputs at the limits of single precision and tiny ones are here), with
+the state digest over the floats' bit patterns.
 
 >>> w = f32_words(np.array([1.0, -0.0, 2.0**-149], np.float32))
 >>> [hex(int(x) & 0xFFFFFFFF) for x in w]
@@ -15,10 +16,8 @@ from numba import njit
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32, new_state_f32
-from host_tools.config import Config, resolve
 from host_tools.handoff.cbuild import state_map_f32
 from host_tools.handoff.digest import digest_words
-from host_tools.simulate import simulate
 
 F32_MAX = float(np.finfo(np.float32).max)
 TINY = 2.0**-126  # the smallest normal single
@@ -137,28 +136,9 @@ def state_digests_f32(states: np.ndarray, prm32: np.ndarray, qp_p: int = 0) -> n
     return digest_words(words)
 
 
-def vectors_f32(
-    cfg: Config, prm32: np.ndarray, scenarios: dict, n_limits: int, qp32: np.ndarray | None = None
-):
-    """Segments of (meas, ref, code, digest): each scenario's emulated closed loop under
-    the float32 firmware, then inputs at the limits and tiny ones; each from a reset
-    state (the constrained step's with ``qp32``)."""
-    flat = {f"{s}.{k}": v for s, vals in cfg.to_dict().items() for k, v in vals.items()}
-    segs = []
-    for name, dur in scenarios.items():
-        run = simulate(
-            resolve(
-                flags={
-                    **flat,
-                    "scenario.name": name,
-                    "scenario.duration_s": dur,
-                    "sim.controller": "float32",
-                }
-            )
-        )
-        segs.append((run.rate_meas_dps.astype(np.float32), run.rate_ref_dps.astype(np.float32)))
-    segs.append(limit_inputs_f32(n_limits, float(prm32[L.PRM_RATE_MAX]), seed=7))
-    segs += tiny_segments(TINY_SEGMENTS, TINY_CALLS, seed=8)
+def segment_vectors_f32(segs, prm32: np.ndarray, qp32: np.ndarray | None = None) -> list:
+    """(meas, ref, code, digest) of each input segment (float32 rates), each from a reset
+    state: the float32 step (the constrained step's with ``qp32``)."""
     out = []
     qp_p = int(prm32[L.PRM_P]) if qp32 is not None and qp32.size else 0
     for meas, ref in segs:

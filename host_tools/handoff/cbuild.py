@@ -38,7 +38,10 @@ class BuildError(ToolError):
 
 def write_sources(qz: Quantized, folder: str, qq: QuantizedQp | None = None) -> None:
     """The bundle's C and the SIL harness, into ``folder``."""
-    files = {**generate(qz, qq), "gpc_sil.c": template("gpc_sil.c")}
+    _write({**generate(qz, qq), "gpc_sil.c": template("gpc_sil.c")}, folder)
+
+
+def _write(files: dict[str, str], folder: str) -> None:
     for name, text in files.items():
         with open(os.path.join(folder, name), "w") as fh:
             fh.write(text)
@@ -81,17 +84,10 @@ def state_map(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
 
 
 def state_map_f32(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
-    """For each word of the C ``gpc_state_t``, its index in the firmware layout (-1: the
-    unused increment word when ``nb = 0``); ``sat_count`` after the floats, no overflow
-    count; with the constrained step (``qp_p`` its horizon) its problem state's words
-    follow, at ``L.ST_SIZE +`` their index in :mod:`firmware.qp_layout`."""
-    m = [L.ST_YH + i for i in range(na1)]
-    m += [L.ST_DUH + i for i in range(nb)] + ([-1] if nb == 0 else [])
-    m += [L.ST_U, L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR, L.ST_SAT]
-    if qp_p:
-        m += [L.ST_SIZE + Q.QS_SP, L.ST_SIZE + Q.QS_STEP]
-        m += [L.ST_SIZE + Q.QS_Y + g * P_MAX + i for g in range(Q.GROUPS) for i in range(qp_p)]
-    return np.array(m, dtype=np.int64)
+    """:func:`state_map` for the single-precision C ``gpc_state_t``: the same words but
+    the overflow count, which the float step has not."""
+    m = state_map(na1, nb, qp_p)
+    return m[m != L.ST_OVF]
 
 
 def c_state_as_layout(cst: np.ndarray, na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
@@ -194,10 +190,7 @@ def build_f32(
     folder = folder or tempfile.mkdtemp(prefix="gpcemu-sil32-")
     if qp32 is not None and qp32.size == 0:
         qp32 = None
-    files = {**generate_f32(prm32, qp32), "gpc_sil.c": template("f32/gpc_sil.c")}
-    for name, text in files.items():
-        with open(os.path.join(folder, name), "w") as fh:
-            fh.write(text)
+    _write({**generate_f32(prm32, qp32), "gpc_sil.c": template("f32/gpc_sil.c")}, folder)
     lib = ctypes.CDLL(compile_library(folder, extra=(*FLOAT_FLAGS, *extra)))
     qp_p = int(prm32[L.PRM_P]) if qp32 is not None else 0
     return CStep(lib, int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), qp_p, True)

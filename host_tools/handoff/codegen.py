@@ -48,29 +48,43 @@ def _i32(v: int) -> str:
     return f"(-INT32_C({-v}))" if v < 0 else f"INT32_C({v})"
 
 
-def _array(
-    name: str, rows: np.ndarray, real: np.ndarray, q: int, unit: str, matrix: bool = False
+def c_table(
+    ctype: str,
+    literal,
+    name: str,
+    rows: np.ndarray,
+    real: np.ndarray,
+    what: str,
+    matrix: bool = False,
 ) -> str:
+    """A ``static const`` table of ``gpc_params.h``: each value as ``literal(v)``, the
+    real values beside it in a comment (a vector, or with ``matrix`` one row a line)."""
     rows = np.atleast_2d(rows)
     real = np.atleast_2d(real)
-    lines = [f"/* {name}: Q{q}, {unit} */"]
+    lines = [f"/* {name}: {what} */"]
     if not matrix:
-        vals = ", ".join(_i32(v) for v in rows[0])
+        vals = ", ".join(literal(v) for v in rows[0])
         reals = ", ".join(f"{x:.9g}" for x in real[0])
-        lines.append(f"static const int32_t {name}[{rows.shape[1]}] = {{{vals}}};")
+        lines.append(f"static const {ctype} {name}[{rows.shape[1]}] = {{{vals}}};")
         lines.append(f"/*   = {{{reals}}} */")
         return "\n".join(lines)
-    lines.append(f"static const int32_t {name}[{rows.shape[0]}][{rows.shape[1]}] = {{")
+    lines.append(f"static const {ctype} {name}[{rows.shape[0]}][{rows.shape[1]}] = {{")
     for r, x in zip(rows, real):
         lines.append(
             "    {"
-            + ", ".join(_i32(v) for v in r)
+            + ", ".join(literal(v) for v in r)
             + "},  /* "
             + ", ".join(f"{v:.9g}" for v in x)
             + " */"
         )
     lines.append("};")
     return "\n".join(lines)
+
+
+def _array(
+    name: str, rows: np.ndarray, real: np.ndarray, q: int, unit: str, matrix: bool = False
+) -> str:
+    return c_table("int32_t", _i32, name, rows, real, f"Q{q}, {unit}", matrix)
 
 
 def params_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:

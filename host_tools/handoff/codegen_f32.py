@@ -17,6 +17,7 @@ the C28x FPU.
 from __future__ import annotations
 
 import string
+from pathlib import Path
 
 import numpy as np
 
@@ -24,7 +25,7 @@ from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.layout import P_MAX
 from host_tools.design.fpu_cost import OPS_F32
-from host_tools.handoff.codegen import template
+from host_tools.handoff.codegen import c_table, template
 
 
 def hex_float(v: float | np.floating) -> str:
@@ -46,26 +47,7 @@ def hex_float(v: float | np.floating) -> str:
 
 
 def _array(name: str, rows: np.ndarray, what: str, matrix: bool = False) -> str:
-    rows = np.atleast_2d(rows)
-    lines = [f"/* {name}: {what} */"]
-    if not matrix:
-        lines.append(
-            f"static const float {name}[{rows.shape[1]}] = "
-            f"{{{', '.join(hex_float(v) for v in rows[0])}}};"
-        )
-        lines.append(f"/*   = {{{', '.join(f'{v:.9g}' for v in rows[0])}}} */")
-        return "\n".join(lines)
-    lines.append(f"static const float {name}[{rows.shape[0]}][{rows.shape[1]}] = {{")
-    for r in rows:
-        lines.append(
-            "    {"
-            + ", ".join(hex_float(v) for v in r)
-            + "},  /* "
-            + ", ".join(f"{v:.9g}" for v in r)
-            + " */"
-        )
-    lines.append("};")
-    return "\n".join(lines)
+    return c_table("float", hex_float, name, rows, rows, what, matrix)
 
 
 SCALARS = (
@@ -175,6 +157,12 @@ def ctrl_header_f32(prm: np.ndarray, qp: np.ndarray | None = None) -> str:
         na1=int(prm[L.PRM_NA1]),
         ops=", ".join(OPS_F32),
     )
+
+
+def is_single_precision(bundle: str | Path) -> bool:
+    """Whether the bundle in the folder ``bundle`` is the single-precision step's (its
+    ``gpc_ctrl.c`` is ``templates/f32``'s, which names ``GPC_FPU_FTZ``)."""
+    return "GPC_FPU_FTZ" in Path(bundle, "gpc_ctrl.c").read_text()
 
 
 STATIC_FILES_F32 = ("gpc_ctrl.c", "gpc_digest.h", "gpc_test_driver.c", "Makefile")

@@ -50,7 +50,7 @@ DEVIATIONS = (
     Deviation(
         "8.9",
         "gpc_params.h",
-        r"static const int32_t " + ONE_READER,
+        r"static const (int32_t|float) " + ONE_READER,
         "the constant tables one function reads: `gpc_k`, `gpc_F`, `gpc_H` (and the "
         "constrained step's `gpc_qp_sm`, `_eps`, `_ub_soft`, `_beta`, `_kf`, `_hinv`)",
         "defined at file scope in the generated parameters header, although one function "
@@ -80,17 +80,9 @@ DEVIATIONS = (
         "an interface macro for the integrating code (the rate to call the step at).",
     ),
 )
-DEVIATIONS_F32 = (
-    Deviation(
-        "8.9",
-        "gpc_params.h",
-        r"static const float " + ONE_READER,
-        DEVIATIONS[1].where,
-        DEVIATIONS[1].why,
-    ),
-    DEVIATIONS[4],
-)
-"""The single-precision step's deviations (``templates/f32``): the same two reasons."""
+DEVIATIONS_F32 = (DEVIATIONS[1], DEVIATIONS[4])
+"""The single-precision step's deviations (``templates/f32``): the constant tables and
+``GPC_CALL_HZ``; it has no floor shift and no Q-format macros."""
 CHECKED = ("gpc_ctrl.c",)
 """The translation units checked (with the headers they include)."""
 FINDING = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+):\d+: .*\[misra-c2012-(?P<rule>[\d.]+)\]")

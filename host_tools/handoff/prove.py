@@ -25,6 +25,8 @@ import time
 from importlib import resources
 from pathlib import Path
 
+from host_tools.handoff.codegen_f32 import is_single_precision
+
 EVA_FLAGS = [
     "-eva",
     "-eva-precision",
@@ -49,7 +51,7 @@ def prove(bundle: str | Path, machdep: str = "x86_16", source: str | None = None
     b = Path(bundle).resolve()
     with tempfile.TemporaryDirectory(prefix="gpcemu-eva-") as tmp:
         w = Path(tmp)
-        single = "GPC_FPU_FTZ" in (b / "gpc_ctrl.c").read_text()
+        single = is_single_precision(b)
         name = "eva_main_f32.c" if single else "eva_main.c"
         harness = resources.files("host_tools.handoff").joinpath("targets", "eva", name)
         (w / "eva_main.c").write_text(harness.read_text())

@@ -29,13 +29,12 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
     """Spread ``steps`` over presets x scenarios x plants (90 %) and limit inputs (10 %);
     ``controller = "float32"``: the single-precision C against its firmware."""
     single = controller == "float32"
-    designs = DESIGNS
-    n_loops = len(designs) * len(SCENARIOS) * len(PLANTS)
+    n_loops = len(DESIGNS) * len(SCENARIOS) * len(PLANTS)
     per_loop = max(10, int(0.9 * steps) // n_loops)
-    left = max(10 * len(designs), steps - per_loop * n_loops)
+    left = max(10 * len(DESIGNS), steps - per_loop * n_loops)
     parts = []
-    for k, name in enumerate(designs):
-        preset, sets = designs[name]
+    for k, name in enumerate(DESIGNS):
+        preset, sets = DESIGNS[name]
         base = resolve(preset, overrides=sets, flags={"sim.controller": controller})
         if single:
             ctrl = build.controller(base)
@@ -68,7 +67,7 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
                         "first_mismatch": first if bad else None,
                     }
                 )
-        n_lim = left // len(designs) + (left % len(designs) if k == len(designs) - 1 else 0)
+        n_lim = left // len(DESIGNS) + (left % len(DESIGNS) if k == len(DESIGNS) - 1 else 0)
         if single:
             meas, ref = limit_inputs_f32(n_lim, base.firmware.rate_fullscale_dps, seed=100 + k)
             first, bad = sil.open_loop_f32(cs, prm32, meas, ref, qp32)
@@ -88,7 +87,7 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
         "steps": sum(p["steps"] for p in parts),
         "mismatches": sum(p["mismatches"] for p in parts),
         "controller": controller,
-        "presets": list(designs),
+        "presets": list(DESIGNS),
         "scenarios": list(SCENARIOS),
         "plants": list(PLANTS),
         "parts": parts,

@@ -34,6 +34,7 @@ from host_tools.design.quantize_qp import quantize_qp
 from host_tools.errors import ToolError
 from host_tools.handoff import misra
 from host_tools.handoff.bundle import write_bundle
+from host_tools.handoff.codegen_f32 import is_single_precision
 from host_tools.handoff.cycles import count_ops
 from host_tools.handoff.prove import prove
 
@@ -196,11 +197,6 @@ def run_avr(bundle: str | Path, work: str | Path | None = None, vectors: str | N
     if not m and not f:
         raise TargetError(f"simavr gave no verdict:\n{out}")
     return res
-
-
-def is_single_precision(bundle: str | Path) -> bool:
-    """Whether the bundle is the single-precision step's (``templates/f32``)."""
-    return "GPC_FPU_FTZ" in Path(bundle, "gpc_ctrl.c").read_text()
 
 
 FPU_FLAGS = ["-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-DGPC_FPU_FTZ"]
