@@ -6,22 +6,30 @@ command finishes, the temporary folder replaces the target (the previous one is 
 aside, then removed). If the command fails or is interrupted, the temporary folder is
 removed and the previous output is left exactly as it was.
 
-* **Ownership.** Every folder written here carries :data:`MANIFEST` (the command, the
-  version, every file it wrote). An existing target is replaced only if it is empty or
-  every file in it is one its manifest lists (or a product of the bundle's own
-  ``make``, which its ``make clean`` removes); otherwise the command exits 2 naming the
-  folder and the entries gpcemu did not write, and nothing is touched. There is no
+* **Ownership, judged by content.** Every folder written here carries :data:`MANIFEST`
+  (the command, the version, every file it wrote with its size and SHA-256). An existing
+  target is replaced only if it is empty or every file in it is one its manifest lists,
+  unchanged since (or a product of the bundle's own ``make``, which its ``make clean``
+  removes); otherwise the command exits 2 naming the folder and the entries gpcemu did
+  not write (or that changed), and nothing is touched. It is judged before the work and
+  again at the swap: the old folder is moved aside first and judged where it lies, so a
+  file a user adds while the command runs puts the old folder back, whole. There is no
   ``--force``: a folder holding a user's file is the user's to empty.
 * **Paths resolved first.** ``..`` and symbolic links are resolved before anything is
   checked: a link's target is the folder judged and replaced (the link stays).
 * **One writer.** While it runs, the command holds an exclusive lock on ``.<name>.lock``
   beside the target: a second command writing the same folder is refused at once (exit
   2), never interleaved. The lock file stays: removing a lock file another command may be
-  opening would let two writers in. Holding the lock, the command removes the
-  temporaries (``.<name>.new-*``, ``.<name>.old-*``) that a killed writer left.
+  opening would let two writers in. It is opened without following a link and without
+  truncating: a link, a FIFO or a folder there is refused. Holding the lock, the
+  command removes the temporaries that a killed writer left, matched exactly
+  (``.<name>.new-`` or ``.<name>.old-`` and eight hex digits; no user text is a pattern).
+* **Names that fit.** A target's name leaves room for its hidden companions (lock,
+  temporaries, a campaign's journal) within the file system's name length.
 * **One line on failure.** Every ``OSError`` on the way (a path under a file, a folder
-  that cannot be written, a full disk) is an :class:`OutputError` naming the path:
-  exit 2. The new folder gets the user's umask.
+  that cannot be written, a full disk, a name too long), the command's own writes into
+  the temporary folder included, is an :class:`OutputError` naming the path: exit 2.
+  The new folder gets the user's umask.
 
 >>> import os, tempfile
 >>> d = os.path.join(tempfile.mkdtemp(), "out")
@@ -34,11 +42,16 @@ removed and the previous output is left exactly as it was.
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
+import hashlib
 import json
 import os
+import re
+import secrets
 import shutil
 import signal
+import stat
 import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -81,7 +94,12 @@ def _raise_if_signalled() -> None:
 
 MANIFEST = ".gpcemu-manifest.json"
 """The marker inside every folder gpcemu writes: ``{"gpcemu": version, "command": ...,
-"files": [relative paths]}``."""
+"files": {relative path: {"size": bytes, "sha256": hex}}}`` (a manifest of an earlier
+version lists the paths alone; those are judged by name)."""
+COMPANION_MAX = len("..journal.jsonl")
+"""The longest hidden companion of a target named N: ``.N.journal.jsonl`` (a campaign's
+journal; the lock ``.N.lock``, the temporaries ``.N.new-XXXXXXXX`` are shorter)."""
+_TEMP = re.compile(r"\.(?P<name>.+)\.(?:new|old)-[0-9a-f]{8}\Z", re.DOTALL)
 FOREIGN_SHOWN = 5
 """A refusal names at most this many of the entries gpcemu did not write."""
 _command = ["gpcemu"]
@@ -129,26 +147,82 @@ def _files(folder: Path) -> list[str]:
     return sorted(out)
 
 
-def foreign_entries(folder: Path, scratch: Iterable[str] = ()) -> list[str]:
-    """The files under an existing ``folder`` that gpcemu did not write there: all of
-    them without a readable manifest; else those its manifest does not list, apart from
-    the ``scratch`` names (top-level entries a bundle's own make produces)."""
+def _fingerprint(path: Path) -> dict | None:
+    """What an entry is: a regular file's size and SHA-256, a link's target, an empty
+    folder (None: anything else, a FIFO or a device)."""
+    p = str(path).rstrip("/")
+    st = os.lstat(p)
+    if stat.S_ISLNK(st.st_mode):
+        return {"link": os.readlink(p)}
+    if stat.S_ISDIR(st.st_mode):
+        return {"folder": True}
+    if not stat.S_ISREG(st.st_mode):
+        return None
+    h = hashlib.sha256()
+    with open(p, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return {"size": st.st_size, "sha256": h.hexdigest()}
+
+
+def _unchanged(folder: Path, rel: str, was) -> bool:
+    """Whether ``rel`` is as the manifest entry ``was`` says gpcemu wrote it (``True``:
+    an earlier version's manifest, which lists names alone)."""
+    if was is True:
+        return True
+    if not isinstance(was, dict):
+        return False
+    try:
+        if "size" in was and os.lstat(folder / rel).st_size != was["size"]:  # cheap first
+            return False
+        return _fingerprint(folder / rel) == was
+    except OSError:
+        return False
+
+
+def _listed(folder: Path) -> dict:
     try:
         with open(folder / MANIFEST) as fh:
-            listed = set(json.load(fh)["files"])
+            files = json.load(fh)["files"]
     except (OSError, ValueError, KeyError, TypeError):
-        listed = set()
+        return {}
+    if isinstance(files, list):  # an earlier version's manifest: names alone
+        return {f: True for f in files if isinstance(f, str)}
+    return files if isinstance(files, dict) else {}
+
+
+def foreign_entries(folder: Path, scratch: Iterable[str] = ()) -> list[str]:
+    """The files under an existing ``folder`` that gpcemu did not write there, or that
+    changed since it did: all of them without a readable manifest; else those its
+    manifest does not list, and those it lists with another size, hash or kind (named
+    ``NAME (changed)``), apart from the ``scratch`` names (top-level entries a bundle's
+    own make produces)."""
+    listed = _listed(folder)
     scratch = tuple(scratch)
-    return [
-        f
-        for f in _files(folder)
-        if f != MANIFEST and f not in listed and f.split("/")[0] not in scratch
-    ]
+    out = []
+    for f in _files(folder):
+        if f == MANIFEST or f.split("/")[0] in scratch:
+            continue
+        if f not in listed:
+            out.append(f)
+        elif not _unchanged(folder, f, listed[f]):
+            out.append(f"{f} (changed)")
+    return out
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return 255
 
 
 def check_writable(target: str | os.PathLike, scratch: Iterable[str] = ()) -> None:
     """Refuse, before any work, a target that is a file, whose folder cannot be written,
-    or that holds files gpcemu did not write."""
+    whose name leaves no room for its companions, or that holds files gpcemu did not
+    write."""
+    if not str(target):
+        raise OutputError("--out '' is empty (allowed: a folder path)")
     t = _resolved(target)
     if t.exists() and not t.is_dir():
         raise OutputError(f"--out '{target}' is a file (allowed: a directory, new or existing)")
@@ -164,11 +238,17 @@ def check_writable(target: str | os.PathLike, scratch: Iterable[str] = ()) -> No
         raise OutputError(
             f"--out '{target}': {parent} cannot be written (allowed: a folder you can write)"
         )
+    longest = _name_max(parent) - COMPANION_MAX
+    if len(os.fsencode(t.name)) > longest:
+        raise OutputError(
+            f"--out '{target}': the name is {len(os.fsencode(t.name))} bytes long "
+            f"(allowed: at most {longest}, room for its hidden companions)"
+        )
     if t.is_dir():
         _check_owned(target, t, scratch)
 
 
-def _check_owned(target, t: Path, scratch: Iterable[str]) -> None:
+def _check_owned(target, t: Path, scratch: Iterable[str], shown_as: Path | None = None) -> None:
     try:
         foreign = foreign_entries(t, scratch)
     except OSError as exc:
@@ -180,22 +260,68 @@ def _check_owned(target, t: Path, scratch: Iterable[str]) -> None:
             ", ..." if len(foreign) > FOREIGN_SHOWN else ""
         )
         raise OutputError(
-            f"--out '{target}' ({t}) holds {len(foreign)} entries gpcemu did not write "
-            f"({shown}; allowed: a new or empty folder, or one gpcemu wrote; "
-            f"move them away or choose another --out)"
+            f"--out '{target}' ({shown_as or t}) holds {len(foreign)} entries gpcemu did not "
+            f"write ({shown}; allowed: a new or empty folder, or one gpcemu wrote and nobody "
+            f"changed since; move them away or choose another --out)"
         )
 
 
+def open_companion(path: str | os.PathLike, what: str, flags: int, mode: str):
+    """Open a command's own hidden file (a lock, a journal) at ``path`` as a file object
+    of ``mode``: never through a symbolic link, never blocking (a FIFO), never a folder
+    or a device; ``flags`` are the ``os.open`` flags beyond those. One line naming
+    ``what`` and the path otherwise."""
+    base = os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
+    try:
+        fd = os.open(path, flags | base, 0o666)
+    except OSError as exc:
+        if exc.errno in (errno.ELOOP, errno.EMLINK) or os.path.islink(path):
+            why = "is a symbolic link"
+        elif exc.errno == errno.EISDIR:
+            why = "is a folder"
+        else:
+            why = _why(exc)
+        raise OutputError(
+            f"{what} '{path}': {why} (allowed: a regular file gpcemu writes, or nothing there)"
+        ) from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        raise OutputError(
+            f"{what} '{path}': is not a regular file (a FIFO, a device or a socket; "
+            f"allowed: a regular file gpcemu writes, or nothing there)"
+        )
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, mode)
+
+
 def _remove_stale(t: Path) -> None:
-    """Under the lock: the temporaries of this target that a killed writer left."""
-    for p in t.parent.glob(f".{t.name}.new-*"):
-        shutil.rmtree(p, ignore_errors=True)
-    for p in t.parent.glob(f".{t.name}.old-*"):
-        shutil.rmtree(p, ignore_errors=True)
+    """Under the lock: the temporaries of this target that a killed writer left, matched
+    by name exactly."""
+    for name in os.listdir(t.parent):
+        m = _TEMP.match(name)
+        if m and m["name"] == t.name:
+            p = t.parent / name
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p, ignore_errors=True)
+            else:
+                with contextlib.suppress(OSError):
+                    os.remove(p)
+
+
+def _temp_dir(t: Path, kind: str) -> Path:
+    """A fresh temporary folder ``.<name>.<kind>-XXXXXXXX`` beside the target."""
+    while True:
+        p = t.parent / f".{t.name}.{kind}-{secrets.token_hex(4)}"
+        try:
+            os.mkdir(p, 0o700)
+            return p
+        except FileExistsError:
+            continue
 
 
 def _write_manifest(tmp: Path) -> None:
-    files = [f for f in _files(tmp) if f != MANIFEST]
+    files = {f: _fingerprint(tmp / f) for f in _files(tmp) if f != MANIFEST}
     doc = {"gpcemu": _version(), "command": " ".join(_command), "files": files}
     with open(tmp / MANIFEST, "w") as fh:
         json.dump(doc, fh, indent=1)
@@ -211,11 +337,11 @@ def output_folder(target: str | os.PathLike, scratch: Iterable[str] = ()) -> Ite
     t = _resolved(target)
     try:
         t.parent.mkdir(parents=True, exist_ok=True)
-        lock = open(t.parent / f".{t.name}.lock", "w")  # noqa: SIM115 (closed below)
     except OSError as exc:
-        raise OutputError(
-            f"--out '{target}': {_why(exc)} (allowed: a folder you can write)"
-        ) from None
+        raise _os_error(target, exc, "allowed: a folder you can write") from None
+    lock = open_companion(
+        t.parent / f".{t.name}.lock", "--out's lock", os.O_RDWR | os.O_CREAT, "r+"
+    )
     with lock:
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -224,20 +350,25 @@ def output_folder(target: str | os.PathLike, scratch: Iterable[str] = ()) -> Ite
                 f"--out '{target}' is being written by another gpcemu command "
                 f"(allowed: a folder no other command is writing)"
             ) from None
-        _remove_stale(t)
+        try:
+            _remove_stale(t)
+            tmp = _temp_dir(t, "new")
+        except OSError as exc:
+            raise _os_error(target, exc, "allowed: a folder you can write") from None
         if t.is_dir():  # again, now that no other writer can change it
             _check_owned(target, t, scratch)
         try:
-            tmp = Path(tempfile.mkdtemp(prefix=f".{t.name}.new-", dir=t.parent))
-        except OSError as exc:
-            raise OutputError(
-                f"--out '{target}': {_why(exc)} (allowed: a folder you can write)"
-            ) from None
-        try:
-            yield str(tmp)
+            try:
+                yield str(tmp)
+            except OSError as exc:  # the command's own writes: a full disk, a long name
+                where = f" ({exc.filename})" if exc.filename else ""
+                raise OutputError(
+                    f"--out '{target}': {_why(exc)}{where} while writing "
+                    f"(the previous output is kept)"
+                ) from None
             _raise_if_signalled()  # a signal whose exception Python swallowed
             try:
-                _commit(t, tmp)
+                _commit(target, t, tmp, scratch)
             except OSError as exc:
                 raise OutputError(
                     f"--out '{target}': {_why(exc)} (the previous output is kept)"
@@ -246,15 +377,24 @@ def output_folder(target: str | os.PathLike, scratch: Iterable[str] = ()) -> Ite
             shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _commit(t: Path, tmp: Path) -> None:
+def _commit(target, t: Path, tmp: Path, scratch: tuple[str, ...]) -> None:
+    """Swap ``tmp`` in as ``t``: the old folder is moved aside first and judged where it
+    lies (nothing can be added to it by its path any more); a foreign entry in it puts
+    it back as it was and refuses."""
     _write_manifest(tmp)
     mask = os.umask(0)
     os.umask(mask)
     os.chmod(tmp, 0o777 & ~mask)
     old = None
     if t.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{t.name}.old-", dir=t.parent))
+        old = _temp_dir(t, "old")
         os.replace(t, old / "previous")
+        try:
+            _check_owned(target, old / "previous", scratch, shown_as=t)
+        except OutputError:
+            os.replace(old / "previous", t)
+            os.rmdir(old)
+            raise
     try:
         os.replace(tmp, t)
     except BaseException:
@@ -266,16 +406,29 @@ def _commit(t: Path, tmp: Path) -> None:
 
 
 def check_file_writable(path: str | os.PathLike, what: str) -> None:
-    """Refuse, before any work, an output file ``what`` (an option's name) that is a
-    folder or whose folder does not exist or cannot be written."""
+    """Refuse, before any work, an output file ``what`` (an option's name) that is empty,
+    a folder, not a regular file (a FIFO, a device), or whose folder does not exist or
+    cannot be written."""
+    if not str(path):
+        raise OutputError(f"{what} '' is empty (allowed: a file path)")
     t = _resolved(path)
     if t.is_dir():
         raise OutputError(f"{what} '{path}' is a directory (allowed: a file)")
+    if t.exists() and not t.is_file():
+        raise OutputError(
+            f"{what} '{path}' is not a regular file (a FIFO, a device or a socket; allowed: a file)"
+        )
     if not t.parent.is_dir():
         raise OutputError(f"{what} '{path}': {t.parent} is not a folder (allowed: an existing one)")
     if not os.access(t.parent, os.W_OK | os.X_OK):
         raise OutputError(
             f"{what} '{path}': {t.parent} cannot be written (allowed: a folder you can write)"
+        )
+    longest = _name_max(t.parent) - len(".new-XXXXXXXX") - 1
+    if len(os.fsencode(t.name)) > longest:
+        raise OutputError(
+            f"{what} '{path}': the name is {len(os.fsencode(t.name))} bytes long "
+            f"(allowed: at most {longest}, room for its temporary)"
         )
 
 

@@ -13,6 +13,7 @@ import contextlib
 import os
 import time
 import uuid
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -27,7 +28,14 @@ from host_tools.campaigns.rows import (
     run_row,
 )
 from host_tools.campaigns.sweep_plots import plot_sweep
-from host_tools.campaigns.table import Journal, digest, schema, to_table, write_table
+from host_tools.campaigns.table import (
+    Journal,
+    digest,
+    discard,
+    schema,
+    to_table,
+    write_table,
+)
 from host_tools.config import Config, ConfigError, dump_toml, with_values
 from host_tools.outputs import output_folder
 from host_tools.simulate import simulate
@@ -66,6 +74,19 @@ def campaign_of(base: Config, runs: list) -> str:
     return digest({"base": base.to_dict(), "runs": [[r.index, r.values, r.seed] for r in runs]})
 
 
+def run_values(base: Config, runs: list) -> Callable[[int], dict]:
+    """What the row of each run index must carry: its point, repeat, swept values and
+    seed (a journalled row that claims the index checks against it)."""
+    by_index = {r.index: r for r in runs}
+
+    def expected(index: int) -> dict:
+        r = by_index[index]
+        seed = r.seed if r.seed is not None else r.values.get("gyro.seed", base.gyro.seed)
+        return {"point": r.point, "repeat": r.repeat, **r.values, "gyro.seed": seed}
+
+    return expected
+
+
 def warm(base: Config) -> None:
     """A short run of the base configuration: compiles (or loads from the Numba cache) the
     kernels a row needs, so that the first batch does not pay for it."""
@@ -94,9 +115,11 @@ def run_sweep(
     campaign = campaign_of(base, runs)
     jpath = journal_path(out)
     with output_folder(out) as tmp:
-        if fresh and os.path.exists(jpath):
-            os.remove(jpath)
-        journal = Journal(jpath, campaign, len(runs), resume, schema(swept))
+        if fresh:
+            discard(jpath)
+        journal = Journal(
+            jpath, campaign, len(runs), resume, schema(swept), expected=run_values(base, runs)
+        )
         resumed = len(journal.rows)
         todo = [r for r in runs if r.index not in journal.rows]
         timing: dict = {"resumed_rows": resumed}
@@ -168,8 +191,7 @@ def run_sweep(
             fh.write(dumps({**info, "base": base.to_dict()}))
         with open(os.path.join(tmp, "base.toml"), "w") as fh:
             fh.write(dump_toml(base, "the base configuration of the sweep (gpcemu sweep)"))
-    if os.path.exists(jpath):
-        os.remove(jpath)
+    discard(jpath)
     return info
 
 

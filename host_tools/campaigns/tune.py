@@ -32,7 +32,7 @@ import pyarrow as pa
 
 from host_tools.campaigns import cluster
 from host_tools.campaigns.objective import CONSTRAINTS, Problem, evaluate, evaluate_batch
-from host_tools.campaigns.table import Journal, digest, write_table
+from host_tools.campaigns.table import Journal, digest, discard, write_table
 from host_tools.campaigns.tune_report import plot_history, plot_pareto, report
 from host_tools.config import SPECS, Config, ConfigError, dump_toml, with_values
 from host_tools.outputs import output_folder
@@ -182,8 +182,8 @@ def run_tune(
     )
     jpath = journal_path(out)
     with output_folder(out) as tmp:
-        if fresh and os.path.exists(jpath):
-            os.remove(jpath)
+        if fresh:
+            discard(jpath)
         journal = Journal(jpath, campaign, trials, resume, TRIAL_SCHEMA, "number")
         study = _new_study(seed)
         study.enqueue_trial(base_params)
@@ -215,8 +215,7 @@ def run_tune(
         info["resumed_trials"] = resumed
         with open(os.path.join(tmp, "tune.json"), "w") as fh:
             fh.write(dumps(info))
-    if os.path.exists(jpath):
-        os.remove(jpath)
+    discard(jpath)
     return info
 
 

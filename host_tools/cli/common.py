@@ -21,7 +21,7 @@ __all__ = [
 def check_out_dir(path: str | None, scratch: tuple[str, ...] = ()) -> None:
     """Refuse an ``--out`` that cannot be written, or holds what gpcemu did not write,
     before any work is done (``scratch``: what the bundle's own make adds)."""
-    if path:
+    if path is not None:
         check_writable(path, scratch)
 
 

@@ -8,7 +8,7 @@ from host_tools import strict_json
 from host_tools.cli import options as o
 from host_tools.cli.common import UsageError, base_flags, check_out_dir, metric_lines
 from host_tools.config import duration_s, resolve
-from host_tools.outputs import check_file_writable, output_folder
+from host_tools.outputs import MANIFEST, check_file_writable, output_folder
 
 HELP = "run one closed-loop experiment"
 OPTIONS = (
@@ -40,6 +40,27 @@ def _vcd_window(text: str) -> tuple[float, float]:
     return t0, t1
 
 
+OWN_ENTRIES = ("traces", "plot.png", "carrier.png")
+"""What ``simulate --out`` writes at the folder's top level."""
+
+
+def _vcd_inside(vcd: str, out: str | None) -> str | None:
+    """The VCD's path inside ``--out`` when it lies there (it is then written into the
+    folder with the rest, and listed in its manifest), else None; a VCD at a name the
+    folder's own files take is refused."""
+    if out is None:
+        return None
+    rel = os.path.relpath(os.path.realpath(vcd), os.path.realpath(out))
+    if rel.split(os.sep)[0] == os.pardir:
+        return None
+    if rel == os.curdir or rel.split(os.sep)[0] in (*OWN_ENTRIES, MANIFEST):
+        raise UsageError(
+            f"--vcd '{vcd}' is where --out writes its own {rel} (allowed: another file "
+            f"name, inside --out or anywhere else)"
+        )
+    return rel
+
+
 def run(args) -> int:
     from host_tools.build import n_samples
 
@@ -47,8 +68,12 @@ def run(args) -> int:
     cfg = resolve(args.preset, args.config, args.overrides, flags)
     check_out_dir(args.out)
     vcd_ticks = None
-    if args.vcd:
+    vcd_rel = None
+    if args.vcd is not None:
         from host_tools.build import pwm
+
+        if not args.vcd:
+            check_file_writable(args.vcd, "--vcd")  # refuses the empty path
 
         t0, t1 = _vcd_window(args.vcd_window)
         if cfg.sim.plant != "emulated":
@@ -65,7 +90,9 @@ def run(args) -> int:
             raise UsageError(
                 f"--vcd-window spans {k1 - k0} carrier periods (allowed: at most 1000)"
             )
-        check_file_writable(args.vcd, "--vcd")
+        vcd_rel = _vcd_inside(args.vcd, args.out)
+        if vcd_rel is None:
+            check_file_writable(args.vcd, "--vcd")
         vcd_ticks = (round(t0 * p.clock_hz), round(t1 * p.clock_hz))
         cfg = resolve(
             args.preset,
@@ -79,7 +106,7 @@ def run(args) -> int:
         )
     from host_tools.simulate import simulate
 
-    if args.out:
+    if args.out is not None:
         import numpy as np
 
         from host_tools.experiments.plots import plot_carrier, plot_run
@@ -96,13 +123,13 @@ def run(args) -> int:
             plot_run(run, os.path.join(tmp, "plot.png"))
             if run.carrier is not None and run.carrier.size:
                 plot_carrier(run, os.path.join(tmp, "carrier.png"))
+            if vcd_rel is not None:
+                os.makedirs(os.path.dirname(os.path.join(tmp, vcd_rel)), exist_ok=True)
+                _write_vcd(os.path.join(tmp, vcd_rel), cfg, run, vcd_ticks)
     else:
         run = simulate(cfg)
-    if vcd_ticks is not None and run.carrier is not None:
-        from host_tools.build import hardware
-        from host_tools.fpga.vcd import write_vcd
-
-        write_vcd(args.vcd, hardware(cfg), run.code, run.carrier, *vcd_ticks)
+    if vcd_rel is None:
+        _write_vcd(args.vcd, cfg, run, vcd_ticks)
     if args.json:
         print(strict_json.dumps({"config": cfg.to_dict(), "metrics": run.metrics}))
     else:
@@ -113,9 +140,18 @@ def run(args) -> int:
             f"{cfg.sim.plant} plant, {n_samples(cfg)} steps"
         )
         print("\n".join(metric_lines(run.metrics)))
-        if args.out:
+        if args.out is not None:
             extra = " and carrier.png" if run.carrier is not None and run.carrier.size else ""
             print(f"wrote {args.out}/traces/*.npy, plot.png{extra}")
-        if args.vcd:
+        if args.vcd is not None:
             print(f"wrote {args.vcd} ({args.vcd_window} s)")
     return 0
+
+
+def _write_vcd(path, cfg, run, vcd_ticks) -> None:
+    if vcd_ticks is None or run.carrier is None:
+        return
+    from host_tools.build import hardware
+    from host_tools.fpga.vcd import write_vcd
+
+    write_vcd(path, hardware(cfg), run.code, run.carrier, *vcd_ticks)

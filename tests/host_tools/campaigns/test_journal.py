@@ -1,5 +1,6 @@
-"""A campaign's journal is data with a schema: rows checked on reading (checksum, index,
-types, finite numbers, status), a failing row discarded with a count in one warning line
+"""A campaign's journal is data with a schema: rows checked on reading (checksum, campaign,
+index, types, finite numbers, status, the swept values and seed of the run they claim), a
+failing row discarded with a count in one warning line
 and run again, never reaching the table; the journal created only once the cluster is
 reached, so a failure to connect never blocks the retry."""
 
@@ -32,7 +33,8 @@ def _journal(out: str) -> tuple[Path, list[dict]]:
     base = resolve(flags={"scenario.duration_s": 0.1})
     spec = SweepSpec(grid=[grid_axis(GRID)])
     runs = prepare(base, spec)
-    j = Journal(journal_path(out), campaign_of(base, runs), len(runs), False, schema(["x"]))
+    sch = schema(["controller.alpha"])
+    j = Journal(journal_path(out), campaign_of(base, runs), len(runs), False, sch)
     j.add([run_row(base, r) for r in runs[:4]])
     j.close()
     lines = Path(j.path).read_text().splitlines()
@@ -55,6 +57,11 @@ def _resign(row: dict) -> str:
         (lambda r: _resign({**r, "status": "great"}), "unknown status"),
         (lambda r: _resign({k: v for k, v in r.items() if k != "iae"}), "missing column"),
         (lambda r: json.dumps(r)[:-7], "torn line"),
+        (lambda r: _resign({**r, "campaign": "0123456789abcdef"}), "another campaign's row"),
+        (lambda r: _resign({k: v for k, v in r.items() if k != "campaign"}), "no campaign"),
+        (lambda r: _resign({**r, "controller.alpha": 0.85}), "another run's swept value"),
+        (lambda r: _resign({**r, "gyro.seed": r["gyro.seed"] + 1}), "another seed"),
+        (lambda r: _resign({**r, "point": 5}), "another run's point"),
     ],
 )
 def test_a_row_that_fails_its_check_is_run_again_never_tabled(tmp_path, tamper, why):
@@ -67,7 +74,7 @@ def test_a_row_that_fails_its_check_is_run_again_never_tabled(tmp_path, tamper, 
     assert res.returncode == 0, (why, res.stderr)
     assert res.stderr.strip().splitlines() == [
         f"gpcemu: warning: 1 row(s) of the journal '{path}' failed their check "
-        "(checksum, schema or index) and are run again"
+        "(checksum, campaign, schema, index or the run's values) and are run again"
     ], why
     assert json.loads(res.stdout)["timing"]["resumed_rows"] == 3
     assert run_cli(*ARGS, "--out", str(tmp_path / "whole")).returncode == 0
