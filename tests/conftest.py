@@ -58,3 +58,29 @@ def run_cli_process(
 def cli():
     """The in-process ``run_cli`` helper as a fixture."""
     return run_cli
+
+
+BUNDLE_KINDS = {
+    "fixed": (),
+    "float32": ("--controller", "float32"),
+    "fixed-qp": ("--set", "controller.constraints='qp'", "--set", "controller.envelope='step'"),
+    "float32-qp": ("--controller", "float32", "--set", "controller.constraints='qp'"),
+}
+"""The C bundles every arithmetic and law gives (``gpcemu codegen`` options)."""
+
+
+@pytest.fixture(scope="session")
+def c_bundle(tmp_path_factory):
+    """``c_bundle(kind)``: the C bundle of :data:`BUNDLE_KINDS` ``kind``, written once per
+    session by the in-process CLI (treat it as read-only: copy it to change it)."""
+    made: dict[str, Path] = {}
+
+    def get(kind: str) -> Path:
+        if kind not in made:
+            d = tmp_path_factory.mktemp(f"bundle-{kind}") / "c"
+            r = run_cli("codegen", *BUNDLE_KINDS[kind], "--out", str(d))
+            assert r.returncode == 0, r.stderr
+            made[kind] = d
+        return made[kind]
+
+    return get

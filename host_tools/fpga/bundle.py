@@ -7,7 +7,7 @@ import os
 import string
 
 from emulator.pwm import LOAD_MODES, MODULATIONS
-from host_tools.config import Config
+from host_tools.config import Config, ConfigError
 from host_tools.fpga.hdl import block_params, generate, template
 from host_tools.outputs import output_folder
 
@@ -45,8 +45,42 @@ def readme(bp: dict, periods: int) -> str:
     )
 
 
+PERIODS_MIN, PERIODS_MAX = 100, 10_000_000
+"""The carrier periods a bundle's co-simulation runs (``--periods``)."""
+TICKS_MAX = 2**31 - 1
+"""The most clock ticks the testbench counts (a Verilog ``integer`` is 32 bits)."""
+MAKE_UNSAFE = set(" \t\n$#:;'\"\\")
+"""Characters of a path that the bundle's tools cannot build in (make splits words on
+white space; Verilator's generated makefile holds the absolute path)."""
+
+
+def check_request(cfg: Config, folder: str, periods, seed) -> None:
+    """Refuse, before any work, what the bundle cannot be made of: ``periods`` outside
+    its range or beyond the testbench's 32-bit tick count at this carrier, a ``seed``
+    that is not a non-negative integer, a folder whose path the tools cannot build in."""
+    from host_tools.schema import SEED_MAX, is_int
+
+    if not is_int(periods) or not PERIODS_MIN <= periods <= PERIODS_MAX:
+        raise ConfigError(f"--periods {periods!r} (allowed: {PERIODS_MIN} to {PERIODS_MAX})")
+    ticks = int(periods) * 2 * block_params(cfg)["tbprd"]
+    if ticks > TICKS_MAX:
+        raise ConfigError(
+            f"--periods {periods}: {ticks} clock ticks at this carrier (allowed: at most "
+            f"{TICKS_MAX}, the testbench's 32-bit tick count)"
+        )
+    if not is_int(seed) or not 0 <= seed <= SEED_MAX:
+        raise ConfigError(f"--seed {seed!r} (allowed: an integer from 0 to {SEED_MAX})")
+    bad = sorted(MAKE_UNSAFE & set(os.path.realpath(folder)))
+    if bad:
+        raise ConfigError(
+            f"--out '{folder}': its path holds {', '.join(repr(c) for c in bad)}, which make "
+            f"and Verilator cannot build in (allowed: a path without white space or $#:;'\"\\)"
+        )
+
+
 def write_bundle(cfg: Config, folder: str, periods: int, seed: int) -> dict:
     """Write the bundle into ``folder``; a failure leaves the previous one untouched."""
+    check_request(cfg, folder, periods, seed)
     files = generate(cfg, periods, seed)
     files["README.md"] = readme(block_params(cfg), periods)
     with output_folder(folder, SCRATCH) as tmp:

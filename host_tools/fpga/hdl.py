@@ -143,7 +143,21 @@ def vector_files(cosim_cfg: dict) -> dict[str, str]:
     for t in sorted(set(writes) | resets):
         lines.append(f"{t} {int(t in resets)} {int(t in writes)} {writes.get(t, 0)}")
     gates = gate_word(model.gates)
+    expect = [
+        ("TB_TICKS", int(stim["n_ticks"]), "clock ticks the testbench runs"),
+        ("TB_STIM_EVENTS", len(lines) - 1, "lines of stimulus.txt after the first"),
+        ("TB_GATE_EVENTS", len(gates), "lines of expected_gates.txt"),
+        ("TB_LOAD_EVENTS", len(model.loads), "lines of expected_loads.txt"),
+    ]
     return {
+        "tb_vectors_expect.vh": "\n".join(
+            [
+                "// tb_vectors_expect.vh: written by gpcemu with the vectors. How much evidence",
+                "// tb_vectors.v must see: fewer ticks or events, or more, fail it.",
+                *(f"`define {n} {v}  // {what}" for n, v, what in expect),
+                "",
+            ]
+        ),
         "stimulus.txt": "\n".join(lines) + "\n",
         "expected_gates.txt": "".join(f"{int(t)} {int(v)}\n" for t, v in gates),
         "expected_loads.txt": "".join(f"{int(t)} {int(v)}\n" for t, v in model.loads),

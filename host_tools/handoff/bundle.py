@@ -29,7 +29,7 @@ from host_tools.handoff.bundle_f32 import (
 )
 from host_tools.handoff.codegen import generate, template
 from host_tools.handoff.codegen_f32 import generate_f32
-from host_tools.handoff.digest import state_digests
+from host_tools.handoff.digest import state_digests, vectors_header
 from host_tools.handoff.sil import numba_states
 from host_tools.outputs import output_folder
 from host_tools.simulate import simulate
@@ -167,6 +167,7 @@ def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
     files = generate_f32(prm32, qp32)
     n = sum(s[0].size for s in segs)
     files["vectors.txt"] = vector_text_f32(segs)
+    files["gpc_vectors.h"] = vectors_header(files["vectors.txt"])
     files["README.md"] = readme(cfg, None, n, "f32/README.md", misra.DEVIATIONS_F32)
     files["misra_deviations.txt"] = misra.suppressions(files, misra.DEVIATIONS_F32)
     return files, n
@@ -185,6 +186,7 @@ def write_bundle(cfg: Config, folder: str) -> dict:
         files = generate(qz, qq)
         n = sum(s[0].size for s in segs)
         files["vectors.txt"] = vector_text(segs)
+        files["gpc_vectors.h"] = vectors_header(files["vectors.txt"])
         files["README.md"] = readme(cfg, qz, n)
         files["misra_deviations.txt"] = misra.suppressions(files)
     with output_folder(folder, SCRATCH) as tmp:

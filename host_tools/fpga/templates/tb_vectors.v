@@ -4,11 +4,14 @@
 // the loaded compare value, with its tick, against expected_gates.txt and
 // expected_loads.txt ("tick value"), written by gpcemu's emulator for the same stimulus.
 // One tick is 10 ns: the rising edge that starts tick k is at 10 k + 5 ns, inputs change
-// at 10 k ns, outputs are sampled at 10 k + 9 ns. Prints "PASS: N events" and finishes,
-// or names the first mismatch and stops with $fatal (a non-zero exit).
+// at 10 k ns, outputs are sampled at 10 k + 9 ns. It knows how much evidence it must see
+// (tb_vectors_expect.vh, written with the vectors): the ticks, and every stimulus, gate
+// and compare event, no fewer and no more. Prints "PASS: N events" and finishes, or names
+// the first mismatch or shortfall and stops with $fatal (a non-zero exit).
 `timescale 1ns / 1ps
 `default_nettype none
 `include "gpc_pwm_params.vh"
+`include "tb_vectors_expect.vh"
 
 module tb_vectors;
     reg clk = 1'b0;
@@ -29,7 +32,7 @@ module tb_vectors;
     integer tick;                   // the tick whose edge comes next
     integer s_tick, s_rst, s_wr, s_code;
     integer g_tick, g_val, l_tick, l_val;
-    integer n_gates, n_loads;
+    integer n_gates, n_loads, n_stim;
     reg [3:0] last_gates;
     reg [`GPC_PWM_CW-1:0] last_loads;
     reg seen_gates, seen_loads;     // a first value recorded
@@ -69,6 +72,10 @@ module tb_vectors;
         if (f_stim == 0 || f_gates == 0 || f_loads == 0)
             $fatal(1, "FAIL: stimulus.txt or an expected_*.txt is missing");
         r = $fscanf(f_stim, "%d\n", n_ticks);  // the first line: the ticks to run
+        if (r != 1 || n_ticks != `TB_TICKS || n_ticks <= 0)
+            $fatal(1, "FAIL: stimulus.txt says %0d ticks (read %0d values), this bundle's is %0d",
+                   n_ticks, r, `TB_TICKS);
+        n_stim = 0;
         n_gates = 0;
         n_loads = 0;
         seen_gates = 1'b0;
@@ -85,6 +92,7 @@ module tb_vectors;
                 rst = s_rst[0];
                 wr = s_wr[0];
                 code = s_code[15:0];
+                n_stim = n_stim + 1;
                 next_stim;
             end else begin
                 rst = 1'b0;
@@ -123,9 +131,11 @@ module tb_vectors;
                              have_gate ? g_tick : l_tick);
                     $fatal(1);
                 end
-                if (n_gates == 0 || n_loads == 0) begin
-                    $display("FAIL: no event compared (%0d gate edges, %0d compare loads)",
-                             n_gates, n_loads);
+                if (n_gates != `TB_GATE_EVENTS || n_loads != `TB_LOAD_EVENTS
+                        || n_stim != `TB_STIM_EVENTS || have_stim) begin
+                    $display("FAIL: saw %0d gate edges, %0d compare loads, %0d stimulus events; %0d, %0d, %0d expected (tb_vectors_expect.vh)",
+                             n_gates, n_loads, n_stim, `TB_GATE_EVENTS, `TB_LOAD_EVENTS,
+                             `TB_STIM_EVENTS);
                     $fatal(1);
                 end
                 $display("PASS: %0d events (%0d gate edges, %0d compare loads) over %0d ticks",

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include "gpc_ctrl.h"
 #include "gpc_digest.h"
+#include "gpc_vectors.h"
 
 static gpc_state_t state;
 
@@ -17,6 +18,7 @@ int main(int argc, char **argv)
     char kind[2];
     int32_t meas, ref, expect, got;
     uint32_t digest, checked = 0;
+    uint32_t seen = UINT32_C(2166136261); /* FNV-1a of the file's words (gpc_vectors.h) */
     if (fh == NULL) {
         printf("FAIL: cannot open %s\n", path);
         return 2;
@@ -31,7 +33,13 @@ int main(int argc, char **argv)
         }
         if (kind[0] == 'R') {
             gpc_init(&state);
+            seen = gpc_digest_word(seen, GPC_VECTOR_RESET_WORD);
             continue;
+        }
+        if (kind[0] != 'V') {
+            printf("FAIL: a line that is not R, V or # after %" PRIu32 " vectors\n", checked);
+            fclose(fh);
+            return 2;
         }
         if (fscanf(fh, "%" SCNd32 " %" SCNd32 " %" SCNd32 " %" SCNu32, &meas, &ref, &expect,
                    &digest) != 4) {
@@ -39,6 +47,10 @@ int main(int argc, char **argv)
             fclose(fh);
             return 2;
         }
+        seen = gpc_digest_word(seen, (uint32_t)meas);
+        seen = gpc_digest_word(seen, (uint32_t)ref);
+        seen = gpc_digest_word(seen, (uint32_t)expect);
+        seen = gpc_digest_word(seen, digest);
         got = gpc_step(&state, meas, ref);
         if (got != expect) {
             printf("FAIL at vector %" PRIu32 ": gpc_step(%" PRId32 ", %" PRId32 ") = %" PRId32
@@ -55,7 +67,18 @@ int main(int argc, char **argv)
         }
         checked++;
     }
+    if (ferror(fh)) {
+        printf("FAIL: %s could not be read after %" PRIu32 " vectors\n", path, checked);
+        fclose(fh);
+        return 2;
+    }
     fclose(fh);
+    if (checked != GPC_VECTOR_COUNT || seen != GPC_VECTOR_DIGEST) {
+        printf("FAIL: %s holds %" PRIu32 " vectors of digest %" PRIu32 "; this bundle's are %"
+               PRIu32 " of digest %" PRIu32 " (gpc_vectors.h): a truncated, edited or other "
+               "file\n", path, checked, seen, GPC_VECTOR_COUNT, GPC_VECTOR_DIGEST);
+        return 2;
+    }
     printf("PASS: %" PRIu32 " vectors (codes and states)\n", checked);
     return 0;
 }

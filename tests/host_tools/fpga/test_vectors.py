@@ -79,7 +79,7 @@ def test_no_bundle_file_names_the_generating_machine(tmp_path):
     from host_tools.handoff.bundle import write_bundle as write_c
 
     cfg = resolve()
-    write_bundle(cfg, str(tmp_path / "hdl"), 50, 1)
+    write_bundle(cfg, str(tmp_path / "hdl"), 100, 1)
     write_c(cfg, str(tmp_path / "c"))
     here = {str(ROOT), str(tmp_path), sys.executable, str(os.path.dirname(sys.executable))}
     for f in [*(tmp_path / "hdl").iterdir(), *(tmp_path / "c").iterdir()]:

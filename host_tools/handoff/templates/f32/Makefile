@@ -9,7 +9,7 @@ CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Wdouble-promotion \
 test: gpc_test
 	./gpc_test vectors.txt
 
-gpc_test: gpc_ctrl.c gpc_ctrl.h gpc_params.h gpc_digest.h gpc_test_driver.c
+gpc_test: gpc_ctrl.c gpc_ctrl.h gpc_params.h gpc_digest.h gpc_vectors.h gpc_test_driver.c
 	$(CC) $(CFLAGS) -o gpc_test gpc_ctrl.c gpc_test_driver.c
 
 clean:
