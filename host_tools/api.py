@@ -5,6 +5,12 @@ a TOML file and a dict of the same dotted keys as ``--set``), and refuses bad in
 way the command line does: a :class:`~host_tools.schema.ConfigError` whose message names
 the key and what is allowed. Nothing here parses a command line.
 
+The same door as the command line's: a ``Config`` is checked again, whole, by every call
+that runs it (a field edited after :func:`config` out of its range, or to a choice that
+does not exist, is refused as ``--set`` refuses it), and every other argument is declared
+once (:data:`ARGS`: its type, its range, its meaning) and refused with a ``ConfigError``
+naming it. numpy's scalars are numbers like any other.
+
 >>> from host_tools import api
 >>> cfg = api.config("proposed", values={"plant.inertia_factor": 2.0})
 >>> run = api.simulate(cfg)
@@ -27,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from host_tools.config import resolve, with_values
-from host_tools.schema import Config, ConfigError
+from host_tools.config import resolve, validate, with_values
+from host_tools.schema import SEED_MAX, Config, ConfigError, is_int
 
 __all__ = [
     "Config",
@@ -42,6 +48,59 @@ __all__ = [
     "sweep",
     "with_fixed_point",
 ]
+
+
+@dataclass(frozen=True)
+class Arg:
+    """One argument of the API: an integer from ``lo`` to ``hi``; ``none``: None allowed
+    too (what it then means is said in ``meaning``)."""
+
+    lo: int
+    hi: int
+    meaning: str
+    none: bool = False
+
+
+ARGS: dict[str, Arg] = {
+    "steps": Arg(1, 10_000_000, "steps of the firmware-against-reference check"),
+    "seed": Arg(0, SEED_MAX, "a seed of numpy's generators"),
+    "periods": Arg(100, 10_000_000, "carrier periods of the HDL co-simulation"),
+    "seeds": Arg(0, 10_000, "gyro-noise seeds per point (0: the base's seed)"),
+    "workers": Arg(0, 4096, "0: in this process; None: one worker a core", none=True),
+}
+"""Every argument of the calls below but the configuration and the paths."""
+
+
+def _arg(call: str, name: str, value):
+    a = ARGS[name]
+    if value is None and a.none:
+        return None
+    if not is_int(value) or not a.lo <= value <= a.hi:
+        extra = " or None" if a.none else ""
+        raise ConfigError(
+            f"api.{call}: {name} = {value!r} (allowed: an integer from {a.lo} to {a.hi}{extra}; "
+            f"{a.meaning})"
+        )
+    return int(value)
+
+
+def _config(call: str, cfg) -> Config:
+    """``cfg`` checked again, whole, as the command line checks what it runs."""
+    if not isinstance(cfg, Config):
+        raise ConfigError(
+            f"api.{call}: the configuration is a {type(cfg).__name__} "
+            f"(allowed: a Config from api.config)"
+        )
+    validate(cfg)
+    return cfg
+
+
+def _path(call: str, name: str, value) -> str:
+    import os
+
+    if not isinstance(value, (str, os.PathLike)) or not str(value):
+        raise ConfigError(f"api.{call}: {name} = {value!r} (allowed: a folder path)")
+    return str(value)
 
 
 def config(
@@ -61,8 +120,11 @@ def config(
     >>> config(values={"controller.alpha": 0.8}).controller.alpha
     0.8
     """
+    for name, v in (("preset", preset), ("file", file)):
+        if v is not None and not isinstance(v, str):
+            raise ConfigError(f"api.config: {name} = {v!r} (allowed: a name, or None)")
     cfg = resolve(preset, file)
-    return with_values(cfg, values, source="api.config") if values else cfg
+    return with_values(cfg, values, source="api.config") if values is not None else cfg
 
 
 @dataclass
@@ -92,6 +154,7 @@ def with_fixed_point(cfg: Config) -> Config:
     >>> with_fixed_point(config()).sim.controller
     'fixed'
     """
+    cfg = _config("with_fixed_point", cfg)
     return with_values(cfg, {"sim.controller": "fixed"}, source="api.with_fixed_point")
 
 
@@ -104,17 +167,30 @@ def simulate(cfg: Config) -> Result:
     >>> int(np.abs(r.traces["code"]).max()) <= 32767
     True
     """
+    from host_tools.build import n_samples
+    from host_tools.simulate import IN_MEMORY_MAX_SAMPLES
     from host_tools.simulate import simulate as _simulate
 
+    cfg = _config("simulate", cfg)
+    if n_samples(cfg) > IN_MEMORY_MAX_SAMPLES:
+        raise ConfigError(
+            f"api.simulate: {n_samples(cfg)} control periods do not fit in memory as traces "
+            f"(allowed: at most {IN_MEMORY_MAX_SAMPLES}; a longer run streams its traces to "
+            f"disk: gpcemu simulate --out DIR, then np.load(DIR/traces/NAME.npy, mmap_mode='r'))"
+        )
     run = _simulate(cfg)
     return Result(cfg, run.metrics, run.traces())
 
 
 def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) -> dict:
-    """The fixed-point firmware against its float64 reference, step by step from the same
+    """The configured firmware against its float64 reference, step by step from the same
     state on servo-sized, full-scale and near-zero inputs: the largest code difference
-    ``observed`` beside the quantiser's ``bound`` of it (the regression check of a
-    tuning: ``observed["code"] <= bound["code"]``).
+    ``observed`` beside the derived ``bound`` of it (the regression check of a tuning:
+    ``observed["code"] <= bound["code"]``). ``sim.controller = "float32"`` checks the
+    single-precision firmware against its bound; otherwise the Q-format firmware (the
+    float64 controller has no firmware of its own to check). The bounds cover the clamp
+    law: a constrained configuration (``controller.constraints = "qp"``) is refused, not
+    checked on another law.
 
     Examples
     --------
@@ -122,11 +198,28 @@ def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) ->
     >>> c["observed"]["code"] <= c["bound"]["code"]
     True
     """
-    from host_tools.design.bound_check import observed_error
+    from host_tools.design.bound_check import observed_error, observed_f32_error
+    from host_tools.design.float32_bound import step_bound
     from host_tools.design.quantize import error_bound, quantize
 
+    cfg = _config("firmware_against_reference", cfg)
+    steps = _arg("firmware_against_reference", "steps", steps)
+    seed = _arg("firmware_against_reference", "seed", seed)
+    if cfg.controller.constraints != "clamp":
+        raise ConfigError(
+            f"api.firmware_against_reference: controller.constraints = "
+            f"'{cfg.controller.constraints}' has no per-step bound to check against "
+            f"(allowed: 'clamp'; the constrained step's C is checked bit for bit by gpcemu sil)"
+        )
+    if cfg.sim.controller == "float32":
+        return {
+            "firmware": "float32",
+            "observed": observed_f32_error(cfg, steps, seed),
+            "bound": step_bound(cfg),
+        }
     qz = quantize(cfg)
     return {
+        "firmware": "fixed",
         "observed": observed_error(cfg, qz, steps, seed),
         "bound": error_bound(qz, cfg),
         "formats": {"rate_q": qz.qy, "row_q": qz.qe, "code_q": qz.qu},
@@ -158,7 +251,7 @@ def codegen(cfg: Config, out: str) -> dict:
     """
     from host_tools.handoff.bundle import write_bundle
 
-    return write_bundle(cfg, out)
+    return write_bundle(_config("codegen", cfg), _path("codegen", "out", out))
 
 
 def hdl(cfg: Config, out: str, periods: int = 10_000, seed: int = 1) -> dict:
@@ -175,7 +268,9 @@ def hdl(cfg: Config, out: str, periods: int = 10_000, seed: int = 1) -> dict:
     """
     from host_tools.fpga.bundle import write_bundle
 
-    return write_bundle(cfg, out, periods, seed)
+    cfg = _config("hdl", cfg)
+    periods, seed = _arg("hdl", "periods", periods), _arg("hdl", "seed", seed)
+    return write_bundle(cfg, _path("hdl", "out", out), periods, seed)
 
 
 def sweep(cfg: Config, grid: dict[str, list], out: str, seeds: int = 0, workers: int | None = 0):
@@ -209,12 +304,21 @@ def sweep(cfg: Config, grid: dict[str, list], out: str, seeds: int = 0, workers:
     ([4, 6], ['ok', 'ok'])
     """
     from host_tools.campaigns.axes import SweepSpec, grid_axis
+    from host_tools.campaigns.cluster import check_workers
     from host_tools.campaigns.sweep import run_sweep
     from host_tools.campaigns.table import read_table
 
+    cfg = _config("sweep", cfg)
+    out = _path("sweep", "out", out)
+    seeds, workers = _arg("sweep", "seeds", seeds), _arg("sweep", "workers", workers)
+    check_workers(workers)
+    if not isinstance(grid, dict) or not grid:
+        raise ConfigError(f"api.sweep: grid = {grid!r} (allowed: a non-empty dict of axes)")
     axes = []
     for key, values in grid.items():
-        if not isinstance(values, (list, tuple)) or not values:
+        if isinstance(values, np.ndarray) and values.ndim == 1:
+            values = values.tolist()
+        if not isinstance(key, str) or not isinstance(values, (list, tuple)) or not values:
             raise ConfigError(f"sweep axis '{key}' (allowed: a non-empty list of values)")
         axes.append(grid_axis(f"{key}=" + ",".join(str(v) for v in values), "sweep axis"))
     spec = SweepSpec(grid=axes, seeds=seeds, base_seed=cfg.gyro.seed)

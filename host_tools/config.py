@@ -31,6 +31,8 @@ import dataclasses
 import re
 import tomllib
 
+import numpy as np
+
 from host_tools import derived
 from host_tools.schema import (
     CONFIG_FILE_MAX_BYTES,
@@ -48,6 +50,8 @@ from host_tools.schema import (
     dump_toml,
     duration_s,
     eps_weights,
+    is_int,
+    is_real,
     q_weights,
 )
 
@@ -82,6 +86,8 @@ _LONG_INT = re.compile(r"(?<![.\d_])\d[\d_]{" + str(INT_DIGITS_MAX) + r",}(?![\d
 
 def _set(cfg: Config, name: str, value, source: str = "") -> None:
     where = f" in {source}" if source else ""
+    if not isinstance(name, str):
+        raise ConfigError(f"config key {name!r}{where} is not a name (allowed: 'section.key')")
     parts = name.split(".")
     sections = [f.name for f in dataclasses.fields(Config)]
     if len(parts) != 2 or parts[0] not in sections:
@@ -98,20 +104,31 @@ def _set(cfg: Config, name: str, value, source: str = "") -> None:
 
 
 def _number(v) -> bool:
-    """A number a key can hold: not a bool, an integer within 64 bits."""
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
+    """A number a key can hold: not a bool, an integer within 64 bits (Python's or
+    numpy's scalars alike)."""
+    if not is_real(v):
         return False
-    return not (isinstance(v, int) and abs(v) >= 2**63)
+    return not (is_int(v) and abs(int(v)) >= 2**63)
+
+
+def _plain_value(v):
+    """numpy's scalars and 1-D arrays as Python's numbers and lists (what a key holds)."""
+    if isinstance(v, np.ndarray) and v.ndim == 1:
+        return [_plain_value(x) for x in v.tolist()]
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
 
 
 def _coerce(spec: KeySpec, value, where: str):
+    value = _plain_value(value)
     kind = spec.kind
     if kind is float and _number(value):
         return float(value)
     if kind is int and _number(value) and (isinstance(value, int) or value.is_integer()):
         return int(value)
     if kind is str and isinstance(value, str):
-        return value
+        return str(value)
     if kind is list and isinstance(value, list) and all(_number(v) for v in value):
         return [float(v) for v in value]
     raise bad(spec.name, value, spec.describe(), where)
@@ -233,6 +250,11 @@ def with_values(cfg: Config, values: dict, source: str = "") -> Config:
     """A validated copy of ``cfg`` with ``values`` (``section.name`` to value, each coerced
     as in a file) set; ``cfg`` is left as it was. A bad key or value raises
     :class:`ConfigError` naming ``source``."""
+    if not isinstance(values, dict):
+        raise ConfigError(
+            f"values{' in ' + source if source else ''} is a {type(values).__name__} "
+            f"(allowed: a dict of 'section.key' to value)"
+        )
     out = copy.deepcopy(cfg)
     for k, v in values.items():
         _set(out, k, v, source=source)

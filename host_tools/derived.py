@@ -68,6 +68,7 @@ def check(cfg: Config) -> None:
     for rules, keys in (
         (_model, "model.*"),
         (_weights, "controller.q*, controller.eps*, controller.p"),
+        (_law, "controller.constraints, controller.envelope, controller.rate_limit_dps"),
         (_run, "scenario.duration_s, sim.ts_s, sim.controller, controller.constraints"),
         (_scenario, "scenario.*, firmware.rate_fullscale_dps, sim.ts_s"),
         (_faults, "faults.*, scenario.duration_s"),
@@ -86,6 +87,27 @@ def check(cfg: Config) -> None:
 def _ok(ok: bool, name: str, value, allowed: str) -> None:
     if not ok:
         raise bad(name, value, allowed)
+
+
+CONSTRAINED_ONLY = ("envelope", "rate_limit_dps")
+"""Keys that ask the constrained step for a bound: refused under the clamp, which has no
+such bound (the constrained step's tuning keys, ``envelope_pct``, ``envelope_penalty``
+and ``qp_*``, change nothing under the clamp: the schema says so beside them)."""
+
+
+def _law(cfg: Config) -> None:
+    c = cfg.controller
+    if c.constraints != "clamp":
+        return
+    for name in CONSTRAINED_ONLY:
+        v, none = getattr(c, name), getattr(Config().controller, name)
+        _ok(
+            v == none,
+            f"controller.{name}",
+            v,
+            f"{none!r} under controller.constraints = 'clamp', which has no such bound; "
+            f"set controller.constraints = 'qp' for it",
+        )
 
 
 def _model(cfg: Config) -> None:

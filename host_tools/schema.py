@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import typing
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -50,6 +51,16 @@ SEED_MAX = 2**32 - 1
 
 class ConfigError(ValueError):
     """A configuration value, key or file that is not allowed (one-line message)."""
+
+
+def is_int(v) -> bool:
+    """An integer of any kind (Python's, numpy's), not a bool."""
+    return isinstance(v, numbers.Integral) and not isinstance(v, bool)
+
+
+def is_real(v) -> bool:
+    """A real number of any kind (Python's, numpy's), not a bool."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
 
 def key(
@@ -129,6 +140,9 @@ class ControllerConfig:
     # |e(t)|, |E(t)| clamped here (anti-windup), up to the largest gyro full scale
     error_limit_dps: float = key(100.0, ge=1e-6, le=1e5)
     constraints: Constraints = key("clamp")
+    # The keys from here to qp_range_dps are the constrained step's: envelope and
+    # rate_limit_dps are refused under the clamp (host_tools.derived), the others are
+    # ignored there (tested: a clamp run is the same whatever they hold)
     envelope: Envelope = key("none")
     envelope_pct: float = key(1.0, ge=0.0, le=100.0)  # 0 (no overshoot) to a whole step
     # an absolute bound on every predicted rate, soft; 0 = none (up to the gyro full
@@ -353,7 +367,10 @@ class KeySpec:
         return f"{low} {what} {high}"
 
     def problem(self, v) -> str | None:
-        """None if ``v`` is allowed, else what is allowed."""
+        """None if ``v`` is allowed, else what is allowed: its type first (a value set
+        on a ``Config`` directly has not been coerced), then its range."""
+        if not self._typed(v):
+            return self.describe()
         if self.choices:
             return None if v in self.choices else self.describe()
         vals = v if isinstance(v, list) else [v]
@@ -364,6 +381,15 @@ class KeySpec:
             ok = lo <= len(v) <= hi and all(self._inside(x) for x in v)
             return None if ok else self.describe()
         return None if self._inside(v) else self.describe()
+
+    def _typed(self, v) -> bool:
+        if self.kind is str:
+            return isinstance(v, str)
+        if self.kind is int:
+            return is_int(v)
+        if self.kind is float:
+            return is_real(v)
+        return isinstance(v, list) and all(is_real(x) for x in v)
 
     def _inside(self, x) -> bool:
         return not (

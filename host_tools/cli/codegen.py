@@ -13,7 +13,12 @@ HELP = (
 )
 OPTIONS = (
     *o.COMMON,
-    "--controller",
+    o.Opt(
+        "--controller",
+        "the firmware whose C it is (the float64 reference has none)",
+        choices=("fixed", "float32"),
+        config_key="sim.controller",
+    ),
     o.out("the handoff bundle's folder", required=True),
     "--prove",
 )

@@ -255,6 +255,12 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
     prm[Q.QP_ENV] = 1 if q.envelope else 0
     prm[Q.QP_PCT] = st(q.pct, fr["pct"])
     prm[Q.QP_RLIM] = st(q.rate_limit_dps, qe)
+    if q.rate_limit_dps != 0 and prm[Q.QP_RLIM] == 0:  # 0 is "no bound" to the firmware
+        raise QuantizeError(
+            f"config key 'controller.rate_limit_dps' = {q.rate_limit_dps:g} quantises to 0, "
+            f"which the firmware reads as no bound (allowed: 0, or more than "
+            f"{2.0 ** -(qe + 1):.3g} deg/s, half its LSB)"
+        )
     step_q = math.floor(q.step * 2.0 ** fr["step"])  # rounded down: at most 1/L
     prm[Q.QP_STEP] = step_q
     prm[Q.QP_UB_HARD] = st(q.ub_hard, qd)
