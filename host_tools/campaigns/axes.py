@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from host_tools.config import SPECS, ConfigError, load_toml, parse_value
-from host_tools.schema import SEED_MAX
+from host_tools.schema import SEED_MAX, is_int, is_real
 
 SAMPLERS = ("lhs", "random", "sobol")
 MAX_RUNS = 10_000_000
@@ -154,15 +154,39 @@ def sampled_axis(text: str, what: str = "--sample") -> Axis:
     return Axis(key, lo=lo, hi=hi)
 
 
-def _flat(d: dict, prefix: str = "") -> dict:
+def _table(v, what: str) -> dict:
+    if not isinstance(v, dict):
+        raise ConfigError(f"{what} = {v!r} (allowed: a [table])")
+    return v
+
+
+def _flat(d: dict, what: str, prefix: str = "") -> dict:
+    """The table's keys as ``section.name``, however spelled (``"plant.x" = ...`` or
+    ``[grid.plant] x = ...``); a key spelled twice is refused, never overwritten."""
     out = {}
-    for k, v in d.items():
+    for k, v in _table(d, what).items():
         name = f"{prefix}{k}"
         if isinstance(v, dict) and not ({"start", "stop", "num"} <= v.keys()):
-            out.update(_flat(v, name + "."))
+            inner = _flat(v, what, name + ".")
         else:
-            out[name] = v
+            inner = {name: v}
+        for n, x in inner.items():
+            if n in out:
+                raise ConfigError(f"{what}: '{n}' is given twice (allowed: once, in one spelling)")
+            out[n] = x
     return out
+
+
+def _span(key: str, v: dict, what: str) -> tuple:
+    """A ``{start, stop, num}`` axis, its fields typed as declared."""
+    if set(v) != {"start", "stop", "num"}:
+        raise ConfigError(f"{what}: grid '{key}' (allowed: a list or {{start, stop, num}})")
+    a, b, n = v["start"], v["stop"], v["num"]
+    if not (is_real(a) and is_real(b) and math.isfinite(a) and math.isfinite(b)):
+        raise ConfigError(f"{what}: grid '{key}' start and stop (allowed: finite numbers)")
+    if not is_int(n):
+        raise ConfigError(f"{what}: grid '{key}' num = {n!r} (allowed: a whole number)")
+    return _linear(key, float(a), float(b), int(n), what)
 
 
 def read_sweep_file(path: str) -> SweepSpec:
@@ -179,20 +203,20 @@ def read_sweep_file(path: str) -> SweepSpec:
             f"{where}: section '{sorted(unknown)[0]}' (allowed: grid, samples, seeds)"
         )
     spec = SweepSpec()
-    for k, v in _flat(data.get("grid", {})).items():
+    for k, v in _flat(data.get("grid", {}), f"{where}: grid").items():
         key = _key(k, where)
         if isinstance(v, dict):
-            spec.grid.append(Axis(key, _linear(key, v["start"], v["stop"], v["num"], where)))
+            spec.grid.append(Axis(key, _span(key, v, where)))
         elif isinstance(v, list) and v:
             spec.grid.append(Axis(key, tuple(v)))
         else:
             raise ConfigError(f"{where}: grid '{k}' (allowed: a list or {{start, stop, num}})")
-    smp = dict(data.get("samples", {}))
+    smp = dict(_table(data.get("samples", {}), f"{where}: samples"))
     spec.samples = _whole(smp.pop("n", 0), f"{where}: samples n")
     spec.sampler = smp.pop("method", "lhs")
     if not isinstance(spec.sampler, str):
         raise ConfigError(f"{where}: samples method (allowed: {', '.join(SAMPLERS)})")
-    for k, v in _flat(smp).items():
+    for k, v in _flat(smp, f"{where}: samples").items():
         if not (isinstance(v, list) and len(v) == 2):
             raise ConfigError(f"{where}: samples '{k}' (allowed: [lo, hi])")
         spec.sampled.append(sampled_axis(f"{k}={v[0]}:{v[1]}", where))
@@ -231,6 +255,10 @@ def check(spec: SweepSpec) -> None:
         raise ConfigError(f"seed {spec.base_seed} (allowed: 0 to {SEED_MAX})")
     if not keys:
         raise ConfigError("a sweep needs an axis (allowed: --grid, --sample or a sweep file)")
+    if spec.seeds and "gyro.seed" in keys:
+        raise ConfigError(
+            "sweep key 'gyro.seed' is swept while --seeds derives the seeds (allowed: one of them)"
+        )
     n = math.prod(len(a.values) for a in spec.grid) * max(spec.samples, 1) * max(spec.seeds, 1)
     if n > spec.max_runs:
         raise ConfigError(

@@ -99,7 +99,7 @@ def score(problem: Problem, per_cond: list[dict]) -> tuple[float, list[float]]:
         if any(v is None or not math.isfinite(v) for _, v in terms):
             values.append(math.inf)
         else:
-            values.append(sum(w * v for w, v in terms))
+            values.append(sum(w * abs(v) for w, v in terms))
     if not values:
         raise ConfigError("--objective: no term applies to any condition of the set")
     obj = max(values) if problem.aggregate == "worst" else sum(values) / len(values)

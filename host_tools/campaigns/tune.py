@@ -70,12 +70,21 @@ trials: with Optuna's default of 10, one seed in five (seeds 1-5) ended at 0.63-
 ``proposed``'s objective; with 20, all five ended at 0.525-0.552."""
 
 
+def of_base(value: float, base: float) -> float | None:
+    """``value`` as a fraction of the base's objective (None where the base's is 0)."""
+    return None if base == 0 else value / base
+
+
 def param(text: str) -> Param:
-    """``KEY=LO:HI`` (``KEY=LO:HI:log`` for a logarithmic range)."""
+    """``KEY=LO:HI`` (``KEY=LO:HI:log`` for a logarithmic range) of a numeric key of the
+    controller: the tuner tunes the controller, and its ``best.toml`` is a tuning."""
     key, _, body = text.partition("=")
     key, parts = key.strip(), body.split(":")
-    if key not in SPECS or SPECS[key].kind not in (int, float):
-        raise ConfigError(f"--param '{text}' (allowed: KEY=LO:HI[:log], a numeric config key)")
+    if key not in SPECS or SPECS[key].kind not in (int, float) or not key.startswith("controller."):
+        raise ConfigError(
+            f"--param '{text}' (allowed: KEY=LO:HI[:log], a numeric controller.* key: "
+            f"the tuner searches the controller)"
+        )
     try:
         lo, hi = float(parts[0]), float(parts[1])
     except (ValueError, IndexError):
@@ -165,6 +174,14 @@ def run_tune(
     t_start = time.perf_counter()
     cluster.check_address(scheduler)
     base_params = {p.key: getattr(problem.base.controller, p.key.split(".")[1]) for p in space}
+    searched = {p.key for p in space}
+    for cond in problem.conditions:  # a robustness condition a trial would override
+        clash = sorted(searched & set(cond))
+        if clash:
+            raise ConfigError(
+                f"--robust {clash[0]} is a searched parameter: each trial sets it "
+                f"(allowed: a condition on a key --param does not search)"
+            )
     for p in space:  # the base's own values must be inside the ranges searched
         if not p.lo <= base_params[p.key] <= p.hi:
             raise ConfigError(
@@ -312,11 +329,12 @@ def _write(
     best_params = {p.key: best.params[p.key] for p in space}
     tuned = with_values(problem.base, best_params, source="the tuner")
     base_obj = first.value
+    ratio = of_base(best.value, base_obj)
+    of_it = "the base's is 0" if ratio is None else f"{ratio:.3f} of it"
     header = (
         f"tuned by gpcemu tune: trial {best.number} of {len(study.trials)}, "
         f"objective {best.value:.6g} against {base_obj:.6g} for the base parameters "
-        f"({best.value / base_obj:.3f} of it)"
-        + ("" if feasible else "\nNOT FEASIBLE: no trial met the constraints")
+        f"({of_it})" + ("" if feasible else "\nNOT FEASIBLE: no trial met the constraints")
     )
     with open(os.path.join(tmp, "best.toml"), "w") as fh:
         fh.write(dump_toml(tuned, header))
@@ -337,7 +355,7 @@ def _write(
             "feasible": bool(feasible),
         },
         "base": {"objective": base_obj, "params": base_params, "feasible": _feasible(first)},
-        "ratio": best.value / base_obj,
+        "ratio": ratio,
         "best_conditions": best.user_attrs["conditions"],
         "base_conditions": first.user_attrs.get("conditions"),
         "paper": rep["experiments"],

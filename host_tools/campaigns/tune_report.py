@@ -148,7 +148,7 @@ def report(
         f"## The robustness set ({problem.aggregate} case of {obj})",
         "",
         f"Objective: base {_fmt(base.value)}, tuned {_fmt(best.value)} "
-        f"({best.value / base.value:.3f} of the base).",
+        + (f"({best.value / base.value:.3f} of the base)." if base.value else "(the base's is 0)."),
         "",
         "| condition | metric | base | tuned |",
         "|---|---|---:|---:|",
