@@ -262,7 +262,7 @@ def hdl(cfg: Config, out: str, periods: int = 10_000, seed: int = 1) -> dict:
     Examples
     --------
     >>> import os, tempfile
-    >>> info = hdl(config(), os.path.join(tempfile.mkdtemp(), "hdl"), periods=20)
+    >>> info = hdl(config(), os.path.join(tempfile.mkdtemp(), "hdl"), periods=100)
     >>> "tb_vectors.v" in info["files"] and "stimulus.txt" in info["files"]
     True
     """

@@ -210,6 +210,18 @@ def foreign_entries(folder: Path, scratch: Iterable[str] = ()) -> list[str]:
     return out
 
 
+def _probe(folder: Path, what: str, path) -> None:
+    """Make and remove a folder in ``folder``: the one test of "can be written" that a
+    read-only mount, ``/proc`` or a full inode table cannot pass by permission bits."""
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".gpcemu-probe-", dir=folder))
+    except OSError as exc:
+        raise OutputError(
+            f"{what} '{path}': {folder} cannot be written ({_why(exc)}; allowed: a folder "
+            f"you can write)"
+        ) from None
+
+
 def _name_max(folder: Path) -> int:
     try:
         return os.pathconf(folder, "PC_NAME_MAX")
@@ -238,6 +250,7 @@ def check_writable(target: str | os.PathLike, scratch: Iterable[str] = ()) -> No
         raise OutputError(
             f"--out '{target}': {parent} cannot be written (allowed: a folder you can write)"
         )
+    _probe(parent, "--out", target)
     longest = _name_max(parent) - COMPANION_MAX
     if len(os.fsencode(t.name)) > longest:
         raise OutputError(
@@ -424,6 +437,7 @@ def check_file_writable(path: str | os.PathLike, what: str) -> None:
         raise OutputError(
             f"{what} '{path}': {t.parent} cannot be written (allowed: a folder you can write)"
         )
+    _probe(t.parent, what, path)
     longest = _name_max(t.parent) - len(".new-XXXXXXXX") - 1
     if len(os.fsencode(t.name)) > longest:
         raise OutputError(

@@ -6,10 +6,10 @@ attained by the worst input, so no controller, however wrong, drives the plant b
 
 * the ideal plant, ``K / (a2 s^2 + a1 s + 1)`` in deg/s per code, driven by the code
   (at most the controller's ``u_max_v`` in codes, one code of rounding included);
-* the emulated motor, from the bridge voltage (at most that code's volts and at most the
-  bus, or the sag's bus) and the load torque (``|M_d| + T_c``: the Coulomb friction only
-  ever brakes, which the bound counts as a torque of either sign), to the rate relative to
-  the base.
+* the emulated motor, from the bridge voltage (at most that code's volts, plus a compare
+  tick's share of the bus, and at most the bus, or the sag's bus) and the load torque
+  (``|M_d| + T_c``: the Coulomb friction only ever brakes, which the bound counts as a
+  torque of either sign), to the rate relative to the base.
 
 The L1 norm is integrated on a grid from the eigen-decomposition of ``A``; a small margin
 covers the trapezoid rule.
@@ -23,6 +23,7 @@ import numpy as np
 
 from emulator.gyro import GyroParams
 from emulator.hw_plant import R2D, system
+from host_tools.build import pwm
 from host_tools.derived import motor_params
 from host_tools.design.model import plant_tf
 from host_tools.schema import Config
@@ -58,7 +59,11 @@ def rate_bound_dps(cfg: Config) -> float:
     m = motor_params(cfg)
     a, b = system(m, GyroParams(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0))
     a, b = a[:2, :2], b[:2, :2]
-    v_max = min(max(cfg.pwm.bus_v, cfg.faults.bus_sag_v), code_max * c.volts_per_code)
+    # the compare is a whole number of ticks: the bridge's mean voltage may exceed the
+    # code's by up to a tick's share of the bus (the code-to-compare map rounds)
+    bus = max(cfg.pwm.bus_v, cfg.faults.bus_sag_v)
+    tick_v = bus / pwm(cfg).tbprd
+    v_max = min(bus, code_max * c.volts_per_code + tick_v)
     t_max = abs(m.disturbance_nm) + m.coulomb_nm
     w = np.array([0.0, 1.0])
     per_v, per_nm = l1_norm(a, b[:, 0], w), l1_norm(a, b[:, 1], w)

@@ -24,7 +24,9 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -44,8 +46,12 @@ WORKER_MIB = 520
 """A local worker's footprint: the resident size of the worker process after a warm run
 and of its nanny, together (:func:`footprint_mib`; ``gpcemu bench`` prints it: 520 MiB
 on the paper's configuration here)."""
-CONNECT_TIMEOUT = "3s"
-"""How long ``--scheduler`` is tried before the command gives up (one line, exit 1)."""
+CONNECT_S = 3.0
+"""How long ``--scheduler`` is tried, connection and Dask's handshake together, before the
+command gives up (one line, exit 1): whatever listens there (an HTTP server, a server
+that accepts and never answers, one that sends junk)."""
+WORKERS_WAIT_S = 60.0
+"""How long a cluster of one's own may take to show its first worker."""
 
 
 class Serial:
@@ -145,17 +151,22 @@ def open_executor(
                     "distributed.comm.tls.ca-file, .client.cert and .client.key, e.g. "
                     "DASK_DISTRIBUTED__COMM__TLS__CA_FILE=ca.pem)"
                 )
-        try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-        except (OSError, TimeoutError) as exc:
-            raise ToolError(f"--scheduler '{scheduler}': cannot connect ({exc})") from None
+        client = _connect(Client, scheduler)
         with client:
-            client.wait_for_workers(1, timeout=60)
+            try:
+                client.wait_for_workers(1, timeout=WORKERS_WAIT_S)
+            except (OSError, TimeoutError):
+                raise ToolError(
+                    f"--scheduler '{scheduler}': no worker joined within {WORKERS_WAIT_S:g} s"
+                ) from None
             yield client
         return
     n = workers or cores()
     quiet = {} if dashboard else HTTP_OFF
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV, **quiet}):
+    with (
+        dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV, **quiet}),
+        _signals_held(),
+    ):
         cluster = LocalCluster(
             n_workers=n,
             threads_per_worker=1,
@@ -166,13 +177,96 @@ def open_executor(
             # loopback port, and with no routes unless the dashboard is asked for
             dashboard_address="127.0.0.1:0",
             scheduler_kwargs={"dashboard": dashboard},
-            silence_logs=logging.ERROR,
+            # the workers report a stop they did not expect (Ctrl-C, a lost scheduler) at
+            # ERROR: silent, as a campaign's failures are its rows' and the command's own
+            silence_logs=logging.CRITICAL,
         )
     try:
         with Client(cluster) as client:
             yield client
-    finally:
+    except BaseException as exc:  # the stop is silent, as the start was
+        if not isinstance(exc, Exception):  # Ctrl-C, SIGTERM: the command is ending
+            _logs_off()
+        with _signals_held():
+            cluster.close()
+        stop_children()
+        raise
+    with _signals_held():  # the stop itself is not cut short by a Ctrl-C
         cluster.close()
+    stop_children()
+
+
+def _logs_off() -> None:
+    """Dask's loggers, and those of the event loop under it, silent from now on: a cluster
+    stopped by a signal reports its closed connections (at CRITICAL, even, and from its
+    event loop after the stop returns), which is no news to whoever pressed Ctrl-C. The
+    command is ending: they stay off."""
+    prefixes = ("distributed", "tornado", "asyncio")
+    names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] in prefixes]
+    for n in {*names, *prefixes}:
+        logging.getLogger(n).setLevel(logging.CRITICAL + 1)
+
+
+GROUP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM held back in this thread, and so in every thread and worker
+    process started meanwhile (a blocked mask is inherited across fork and exec): a
+    Ctrl-C to the process group then reaches gpcemu alone, which stops its workers; they
+    never print a traceback of their own. A signal held back is delivered on exit."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, GROUP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def stop_children(grace_s: float = 5.0) -> None:
+    """Kill the worker processes still alive (an interrupted start, a close that timed
+    out): silently, and so that the interpreter's exit does not wait for them forever."""
+    import multiprocessing
+
+    deadline = time.monotonic() + grace_s
+    for p in multiprocessing.active_children():
+        p.join(max(0.0, deadline - time.monotonic()))
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
+
+
+def _connect(client_type, scheduler: str):
+    """A client of ``scheduler``, or one line within :data:`CONNECT_S`: Dask's own
+    timeout covers the connection but not a handshake that never comes, so the attempt
+    runs beside the command, which waits for it that long and no longer (a hung attempt
+    is a daemon thread: it never holds the process)."""
+    box: dict = {}
+
+    def attempt():
+        try:
+            box["client"] = client_type(scheduler, timeout=f"{CONNECT_S}s")
+        except BaseException as exc:  # handed to the command below
+            box["error"] = exc
+
+    t = threading.Thread(target=attempt, name="gpcemu-connect", daemon=True)
+    t.start()
+    t.join(CONNECT_S)
+    if "client" in box:
+        return box["client"]
+    if t.is_alive():
+        why = f"no Dask scheduler answered within {CONNECT_S:g} s"
+    else:
+        exc = box.get("error")
+        first = str(exc).splitlines()[0] if exc is not None and str(exc) else ""
+        why = f"{type(exc).__name__}: {first}" if exc is not None else "no client"
+    raise ToolError(
+        f"--scheduler '{scheduler}': cannot connect ({why}; allowed: the address of a "
+        f"running Dask scheduler)"
+    )
 
 
 def announce_dashboard(client, asked: bool) -> str | None:

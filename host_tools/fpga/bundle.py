@@ -10,6 +10,7 @@ from emulator.pwm import LOAD_MODES, MODULATIONS
 from host_tools.config import Config, ConfigError
 from host_tools.fpga.hdl import block_params, generate, template
 from host_tools.outputs import output_folder
+from host_tools.schema import SEED_MAX, is_int
 
 SCRATCH = (
     "sim_build",
@@ -58,8 +59,6 @@ def check_request(cfg: Config, folder: str, periods, seed) -> None:
     """Refuse, before any work, what the bundle cannot be made of: ``periods`` outside
     its range or beyond the testbench's 32-bit tick count at this carrier, a ``seed``
     that is not a non-negative integer, a folder whose path the tools cannot build in."""
-    from host_tools.schema import SEED_MAX, is_int
-
     if not is_int(periods) or not PERIODS_MIN <= periods <= PERIODS_MAX:
         raise ConfigError(f"--periods {periods!r} (allowed: {PERIODS_MIN} to {PERIODS_MAX})")
     ticks = int(periods) * 2 * block_params(cfg)["tbprd"]

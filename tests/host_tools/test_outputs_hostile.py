@@ -13,6 +13,7 @@ import contextlib
 import os
 import resource
 import signal
+import time
 from pathlib import Path
 
 import pytest
@@ -224,3 +225,25 @@ def test_a_vcd_at_a_device_is_refused(tmp_path, path):
 def test_an_empty_path_is_refused(opt):
     r = run_cli("simulate", "--duration", "0.05", opt, "")
     assert r.returncode == 2 and "is empty" in r.stderr, r.stderr
+
+
+EVERY_OUT = {
+    "simulate": ["simulate", "--duration", "0.05"],
+    "paper": ["paper"],
+    "bench": ["bench", "--no-targets", "--campaign-runs", "0", "--repeats", "1"],
+    "codegen": ["codegen"],
+    "hdl": ["hdl", "--periods", "100"],
+    "sweep": SWEEP,
+    "tune": TUNE,
+}
+
+
+@pytest.mark.parametrize("where", ["/proc/gpcemu-out", "/sys/gpcemu-out"])
+@pytest.mark.parametrize("command", list(EVERY_OUT))
+def test_a_folder_nobody_can_write_is_refused_before_the_work(command, where):
+    """Root's permission bits say yes to /proc and /sys; making a folder there says no."""
+    t0 = time.perf_counter()
+    r = run_cli(*EVERY_OUT[command], "--out", where)
+    assert r.returncode == 2 and "cannot be written" in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert time.perf_counter() - t0 < 5.0  # before the work (bench: a minute of it)

@@ -83,3 +83,51 @@ def test_signals_at_random_instants_fast():
 @pytest.mark.slow
 def test_signals_at_random_instants_from_the_start():
     _run(60, 20261214)
+
+
+CAMPAIGNS = {
+    "sweep": ["sweep", "--grid", "controller.p=3:12:10", "--seeds", "1000", "--duration", "2.0"],
+    "tune": ["tune", "--trials", "2000", "--duration", "0.3"],
+}
+
+
+def _group_try(args: list[str], out: Path, sig: int, after_s: float):
+    """``args`` on 2 workers in a process group of its own, ``sig`` sent to the whole
+    group (what a terminal's Ctrl-C does) after ``after_s``."""
+    import os
+
+    p = subprocess.Popen(
+        [str(EXE), *args, "--workers", "2", "--no-progress", "--fresh", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    time.sleep(after_s)
+    os.killpg(p.pid, sig)
+    _, err = p.communicate(timeout=120)
+    alive = True
+    deadline = time.monotonic() + 5.0  # multiprocessing's resource tracker ends on EOF
+    while alive and time.monotonic() < deadline:
+        try:  # every process of the group has ended with it
+            os.killpg(p.pid, 0)
+            time.sleep(0.1)
+        except ProcessLookupError:
+            alive = False
+    return p.returncode, err, alive
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", list(CAMPAIGNS))
+def test_a_signal_to_the_process_group_of_a_campaign_is_one_line(tmp_path, command):
+    """The cluster's workers start with the group's signals held back, so only gpcemu
+    sees them; it stops its workers silently and says one line. Instants spread over the
+    start, the first row, the cluster's start and the runs."""
+    if not EXE.exists():
+        pytest.skip(f"no console script at {EXE} (make setup installs it)")
+    for i, after in enumerate((1.5, 3.5, 6.0)):
+        sig = (signal.SIGINT, signal.SIGTERM)[i % 2]
+        rc, err, alive = _group_try(CAMPAIGNS[command], tmp_path / "o", sig, after)
+        code = 130 if sig == signal.SIGINT else 143
+        assert rc == code and err == MESSAGES[code] + "\n", (after, rc, err[:3000])
+        assert not alive, f"a process of the group outlived gpcemu ({after} s)"

@@ -23,7 +23,7 @@ from host_tools.handoff import cbuild, sil
 from host_tools.handoff.bundle import limit_inputs, vector_text, write_bundle
 from host_tools.handoff.codegen import OPS, generate
 from host_tools.handoff.cycles import count_ops
-from host_tools.handoff.digest import digest_words, state_digests
+from host_tools.handoff.digest import digest_words, state_digests, vectors_header
 from tests.conftest import run_cli
 
 DESIGNS = {
@@ -266,7 +266,9 @@ def test_op_counts_equal_gcov_call_counts(name, tmp_path):
     code = np.zeros(meas.size, np.int32)
     states = np.zeros((meas.size, L.ST_SIZE), np.int32)
     sil.run_with_states(np.zeros(L.ST_SIZE, np.int32), qz.prm, meas, ref, code, states)
-    (tmp_path / "v.txt").write_text(vector_text([(meas, ref, code, state_digests(states, qz.prm))]))
+    text = vector_text([(meas, ref, code, state_digests(states, qz.prm))])
+    (tmp_path / "v.txt").write_text(text)
+    (tmp_path / "gpc_vectors.h").write_text(vectors_header(text))  # the driver's evidence
     exe = tmp_path / "cov"
     for src in ("gpc_ctrl.c", "gpc_test_driver.c"):
         subprocess.run(
