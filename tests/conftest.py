@@ -12,7 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from host_tools.cli import main
+from host_tools.cli import ONE_BLAS_THREAD, main
+
+for _var, _value in ONE_BLAS_THREAD.items():  # the suite owns its process, as gpcemu does
+    os.environ.setdefault(_var, _value)
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -26,10 +26,20 @@ def _note(signum, frame) -> None:
     _pending.append(signum)
 
 
+ONE_BLAS_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+"""What the ``gpcemu`` program asks of the BLAS before numpy loads, unless the environment
+says otherwise: the design's linear algebra is a few 2x2 to 16x16 matrices, where a
+thread pool only costs (two OpenBLAS threads made a design 10x slower on a loaded
+machine). Set by the program alone, never by an import; a Dask worker, where numpy may
+already be loaded, limits it with threadpoolctl
+(``host_tools.campaigns.rows.limit_blas_threads``)."""
+
 _PROGRAM = _os.path.basename(_sys.argv[0]) in ("gpcemu", "-m")  # not an import
 if _PROGRAM:
     _signal.signal(_signal.SIGINT, _note)
     _signal.signal(_signal.SIGTERM, _note)
+    for _var, _value in ONE_BLAS_THREAD.items():
+        _os.environ.setdefault(_var, _value)
 
 
 def main(argv: list[str] | None = None) -> int:
