@@ -21,13 +21,14 @@ from typing import Any, Literal, NamedTuple, get_args
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import types
 from numba.extending import intrinsic
 
 from firmware import layout as L
 from firmware.gpc_step import gpc_qp_step, gpc_step
 from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
 from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
+from firmware.jit import inline, kernel
 
 ControllerName = Literal["float", "fixed", "float32"]
 """The controller implementations a configuration can choose (``sim.controller``)."""
@@ -69,14 +70,14 @@ def no_f32() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return tuple(np.zeros(0, np.float32) for _ in range(4))  # type: ignore[return-value]
 
 
-@njit("int32(float64, float64)", cache=True, nogil=True)
+@kernel("int32(float64, float64)")
 def to_rate_word(x_dps, scale):
     """A rate as the firmware's QY word: ``round(x * 2^QY)``, halves up, saturated."""
     v = np.floor(x_dps * scale + 0.5)
     return np.int32(min(max(v, -2147483648.0), 2147483647.0))
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def control(
     kind,
     fst,
@@ -132,7 +133,7 @@ def control(
     return sp_dps, 0.0, 0.0
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def sil_step(sil, yq, sq, numba_code, qst, qqs, n):
     """Software in the loop: the C step on the same inputs as the Numba step; counts a
     mismatch of the code or of any state word; the C code is the one the plant gets.
@@ -155,7 +156,7 @@ def sil_step(sil, yq, sq, numba_code, qst, qqs, n):
     return c
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def _tally_mismatch(mism, same, n):
     """Count period ``n`` in ``mism`` (``[count, first period]``) unless ``same``."""
     if not same:
@@ -179,7 +180,7 @@ def _f32_bits(typingctx, x):
 f32_bits: Any = _f32_bits  # called as f32_bits(x) in compiled code
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def sil_step_f32(sil, y32, sp32, numba_code, sst, sqs, n):
     """:func:`sil_step` for the single-precision firmware: the C step (``gpc_step_bits``
     of ``templates/f32/gpc_sil.c``) takes the rates' bit patterns; each float state word

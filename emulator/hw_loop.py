@@ -31,7 +31,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from emulator.controller import FIXED, FLOAT, FLOAT32, sil_step, sil_step_f32, to_rate_word
 from emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
@@ -40,6 +39,7 @@ from firmware import layout as L
 from firmware.gpc_step import gpc_qp_step, gpc_step
 from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
 from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
+from firmware.jit import kernel
 
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
 WINDOW_ROWS_PER_PERIOD = 12  # at most 10 segments a period: unipolar, dead band, a sample split
@@ -125,7 +125,7 @@ control periods run so far."""
 N_REGS = 6
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults, out, win, sil):
     """Run ``len(sp)`` control periods from state ``st``, writing ``out`` and ``win``.
 

@@ -19,11 +19,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from scipy.linalg import expm
 
 from emulator.gyro import GyroParams
 from emulator.motor import MotorParams
+from firmware.jit import kernel
 
 R2D = 180.0 / math.pi
 ANCHOR_TICKS = 5000
@@ -56,10 +56,8 @@ def system(m: MotorParams, g: GyroParams) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
-@njit(
+@kernel(
     "void(float64[:, ::1], float64[:, ::1], float64[:, :, ::1], float64[:, :, ::1], int64, int64)",
-    cache=True,
-    nogil=True,
 )
 def _compose(phi1, gam1, phi, gam, n0, n1):
     """``Phi[n+1] = Phi[1] Phi[n]``, ``Gamma[n+1] = Phi[1] Gamma[n] + Gamma[1]`` for

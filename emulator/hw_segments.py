@@ -29,9 +29,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from emulator.pwm import BIPOLAR, LEG_HIGH, LEG_LOW, legs
+from firmware.jit import inline, kernel
 
 R2D = 57.29577951308232  # 180 / pi, as the loops have always used it
 MAX_SEGMENTS = 10  # the period's ends and at most eight edges (unipolar, dead band)
@@ -47,7 +47,7 @@ class PeriodTables(NamedTuple):
     vtab: np.ndarray  # float64[TBPRD + 1, 4] (empty with a dead band)
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def leg_volts(state, i_out, vbus):
     """A leg's output voltage: driven high or low, or (both switches off, in a dead band)
     set by the freewheeling diode from the sign of the current out of the leg."""
@@ -62,13 +62,13 @@ def leg_volts(state, i_out, vbus):
     return 0.5 * vbus
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def bridge_volts(sa, sb, i, vbus):
     """The bridge voltage of leg states ``sa``, ``sb`` at armature current ``i``."""
     return leg_volts(sa, i, vbus) - leg_volts(sb, -i, vbus)
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def affine(x0, x1, x2, x3, phi, gam, m, volts, tl, base):
     """``Phi(m) x + Gamma(m) [volts, tl, base]``, each row summed left to right."""
     y0 = (
@@ -110,13 +110,13 @@ def affine(x0, x1, x2, x3, phi, gam, m, volts, tl, base):
     return y0, y1, y2, y3
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def load_torque(md, tc, w):
     """``M_d + T_c sign(w)``."""
     return md + (tc if w > 0.0 else -tc if w < 0.0 else 0.0)
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def segment_marks(a, b, cu, cd, tb, db, modulation, marks):
     """The instants ``a``, ``b`` and every leg edge strictly between them, sorted into
     ``marks``; returns how many."""
@@ -143,7 +143,7 @@ def segment_marks(a, b, cu, cd, tb, db, modulation, marks):
     return n
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@kernel(error_model="numpy")
 def advance(
     x0, x1, x2, x3, a, b, cu, cd, prm, phi, gam, tc, md, base, marks, win, nrec, t0, rec, vbus
 ):
@@ -177,7 +177,7 @@ def advance(
     return x0, x1, x2, x3, nrec
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def _fill(prm, phi, gam, seg_n, seg_m, seg_legs, vtab):
     tb = prm.tbprd
     per = 2 * tb

@@ -11,9 +11,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from emulator.controller import control
+from firmware.jit import kernel
 
 
 class IdealTraces(NamedTuple):
@@ -30,7 +30,7 @@ class IdealTraces(NamedTuple):
         return cls(*(np.zeros(n) for _ in cls._fields))
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def run_ideal(ctrl, ad, bd, sp_dps, base_dps, out, sil):
     """Run ``len(sp_dps)`` periods of ``ctrl`` (:class:`emulator.controller.Controller`)
     on the plant ``x <- ad x + bd code``; write the traces into ``out``; ``sil`` as in

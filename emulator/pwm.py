@@ -35,7 +35,7 @@ from fractions import Fraction
 from functools import lru_cache
 from typing import Literal, get_args
 
-from numba import njit
+from firmware.jit import inline, kernel
 
 Modulation = Literal["bipolar", "unipolar"]
 """bipolar: legs A and B complementary, bridge voltage +-V_bus; unipolar: leg B on the
@@ -185,7 +185,7 @@ def pwm_setup(
     )
 
 
-@njit("int64(int64, int64, int64, int64, int64)", cache=True, nogil=True)
+@kernel("int64(int64, int64, int64, int64, int64)")
 def cmpa_of(code, tbprd, gain, shift, offset):
     """The block's compare value: ``clamp((offset - sat16(code) gain) >> shift, 0, tbprd)``
     (arithmetic shift; :func:`compare_map` bounds every intermediate below 2^62)."""
@@ -197,7 +197,7 @@ LEG_LOW, LEG_HIGH, LEG_DEAD = 0, 1, 2
 """A bridge leg: its low switch on, its high switch on, or both off (dead time)."""
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def leg_state(tau, rise, fall, db):
     """State at tick ``tau`` of a leg whose gate is high on ``[rise, fall)`` of the period;
     each switch turns on ``db`` ticks after the other turns off."""
@@ -210,7 +210,7 @@ def leg_state(tau, rise, fall, db):
     return LEG_LOW
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def leg_state_inverse(tau, rise, fall, db):
     """State of the complementary leg (bipolar): its gate high outside ``[rise, fall)``."""
     if db == 0:
@@ -222,7 +222,7 @@ def leg_state_inverse(tau, rise, fall, db):
     return LEG_LOW
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def legs(tau, cu, cd, tbprd, db, modulation):
     """``(state of leg A, state of leg B)`` at tick ``tau`` of a period whose up ramp
     compares with ``cu`` and down ramp with ``cd``."""

@@ -25,9 +25,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from emulator.pwm import LEG_HIGH, LEG_LOW, LOAD_ZERO_PERIOD, PwmSetup, cmpa_of, legs
+from firmware.jit import inline, kernel
 
 
 class BlockEvents(NamedTuple):
@@ -40,13 +40,13 @@ class BlockEvents(NamedTuple):
     shadows: np.ndarray  # rows (tick, shadow compare) where it changes (and at tick 0)
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def _drive(state):
     """``(high switch, low switch)`` of a leg state."""
     return (1 if state == LEG_HIGH else 0), (1 if state == LEG_LOW else 0)
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def _run(
     tb,
     gain,

@@ -28,12 +28,11 @@ first move of the constrained problem; steps 1-3, 5 and 6 are these functions.
 
 from __future__ import annotations
 
-from numba import njit
-
 from firmware import layout as L
 from firmware.arith import add, code, first_sum, join, mac, mul, narrow, sat, shr, sub, tally, word
+from firmware.jit import inline
 
-_inline = njit(inline="always", cache=True, nogil=True)
+_inline = inline()
 
 
 @_inline

@@ -17,11 +17,11 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
-from numba import njit
 
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.gpc_core import apply, free, measure, step_body
+from firmware.jit import inline, kernel
 from firmware.qmath import mac, narrow32, rshift_round
 from firmware.qp_solve import qp_first_move
 
@@ -31,7 +31,7 @@ STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32, int32)"
 QP_STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32[::1], int32[::1], int32, int32)"
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter):
     """The constrained step (``firmware.qp_solve_float.qp_step_body_float``): steps 1-3 as
     :func:`step_body`, the row errors kept for the problem, its first move as the
@@ -72,7 +72,7 @@ def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter)
     return apply(st, prm, du, s, free1, nb, ovf)
 
 
-@njit(QP_STEP_SIGNATURE, cache=True, nogil=True)
+@kernel(QP_STEP_SIGNATURE)
 def gpc_qp_step(st, prm, qs, qp, rate_meas, rate_ref):
     """One control period of the constrained controller: the clamp step's arrays and the
     problem's (:mod:`firmware.qp_layout`); the shape is read from ``prm``."""
@@ -91,7 +91,7 @@ def gpc_qp_step(st, prm, qs, qp, rate_meas, rate_ref):
     )
 
 
-@njit(STEP_SIGNATURE, cache=True, nogil=True)
+@kernel(STEP_SIGNATURE)
 def gpc_step(st, prm, rate_meas, rate_ref):
     """One control period: measured rate and set-point in QY; returns the integer code.
     The shape (horizon, orders, correction mode) is read from ``prm``."""
@@ -111,7 +111,7 @@ def shaped_step(p: int, na1: int, nb: int, mode: int):
         raise ValueError(f"step shape p={p}, na1={na1}, nb={nb} (allowed: within the layout)")
     P, NA1, NB, MODE = p, na1, nb, mode
 
-    @njit(STEP_SIGNATURE, cache=True, nogil=True)
+    @kernel(STEP_SIGNATURE)
     def gpc_step_shaped(st, prm, rate_meas, rate_ref):
         return step_body(st, prm, rate_meas, rate_ref, P, NA1, NB, MODE)
 

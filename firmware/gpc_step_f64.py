@@ -14,23 +14,21 @@ the same functions.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from firmware import layout as L
 from firmware.gpc_core import step_read_shape
+from firmware.jit import kernel
 from firmware.qp_solve_float import qp_step_body_float
 
 
-@njit("float64(float64[::1], float64[::1], float64, float64)", cache=True, nogil=True)
+@kernel("float64(float64[::1], float64[::1], float64, float64)")
 def gpc_step_f64(st, prm, rate_meas_dps, rate_ref_dps):
     """One control period in float64; returns the code (an integer value)."""
     return step_read_shape(st, prm, rate_meas_dps, rate_ref_dps)
 
 
-@njit(
+@kernel(
     "float64(float64[::1], float64[::1], float64[::1], float64[::1], float64, float64)",
-    cache=True,
-    nogil=True,
 )
 def gpc_qp_step_f64(st, prm, qs, qp, rate_meas_dps, rate_ref_dps):
     """One control period of the constrained controller in float64: the clamp step's

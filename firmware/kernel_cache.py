@@ -6,12 +6,20 @@ Q-format primitives) keeps its old machine code when only that other file change
 a layout changed, that code indexes the arrays with the old offsets. So each package
 clears its own cached kernels when any source they can depend on has changed since they
 were cached: :func:`guard` hashes those sources and compares the hash with the one
-stamped beside the package's caches.
+stamped beside each place Numba may keep the package's kernels:
+
+* in the tree, every ``__pycache__`` under the package (Numba's default);
+* under ``NUMBA_CACHE_DIR`` when it is set (a cluster's shared cache), and under the
+  user-wide cache (``$XDG_CACHE_HOME/numba``, where Numba goes when the tree cannot be
+  written, as in an installed wheel): for each source folder ``D`` of the package,
+  ``ROOT/<name of D>_<SHA-1 of D's absolute path>``, as Numba names it.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
+import shutil
 from pathlib import Path
 
 STAMP = "kernel-sources.sha256"
@@ -27,19 +35,61 @@ def _digest(roots: list[Path]) -> str:
     return h.hexdigest()
 
 
-def guard(package: Path, depends_on: list[Path]) -> None:
-    """Clear ``package``'s cached kernels (every ``__pycache__`` under it) if the
-    sources of ``depends_on`` (the package itself included) have changed since the
-    stamp was written; a package that cannot be written to is left as it is."""
-    digest = _digest([package, *depends_on])
-    stamp = package / "__pycache__" / STAMP
+def external_roots() -> list[Path]:
+    """The cache folders outside the tree Numba may use here: ``NUMBA_CACHE_DIR`` if set,
+    and the user-wide one."""
+    roots = []
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        roots.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    roots.append(Path(xdg) / "numba")
+    return roots
+
+
+def numba_subpath(folder: Path) -> str:
+    """The folder name Numba gives, under a cache root, to the kernels of the sources in
+    ``folder`` (``numba.core.caching._CacheLocator.get_suitable_cache_subpath``)."""
+    path = os.path.abspath(folder)
+    return f"{os.path.basename(path)}_{hashlib.sha1(path.encode()).hexdigest()}"
+
+
+def _source_dirs(package: Path) -> list[Path]:
+    return sorted(
+        {f.parent for f in package.rglob("*.py") if "__pycache__" not in f.parts} | {package}
+    )
+
+
+def _renew(stamp: Path, digest: str, clear) -> None:
     try:
         if stamp.is_file() and stamp.read_text() == digest:
             return
+        clear()
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # a place that cannot be written holds no kernel of ours either
+        return
+
+
+def guard(package: Path, depends_on: list[Path]) -> None:
+    """Clear ``package``'s cached kernels, in every place Numba may keep them (see the
+    module text), if the sources of ``depends_on`` (the package itself included) have
+    changed since that place's stamp was written; a place that cannot be written to is
+    left as it is."""
+    digest = _digest([package, *depends_on])
+
+    def clear_tree():
         for cache in package.rglob("__pycache__"):
             for f in (*cache.glob("*.nbi"), *cache.glob("*.nbc")):
                 f.unlink(missing_ok=True)
-        stamp.parent.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:
-        return
+
+    _renew(package / "__pycache__" / STAMP, digest, clear_tree)
+    for root in external_roots():
+        if not root.is_dir():
+            continue
+        dirs = [root / numba_subpath(d) for d in _source_dirs(package)]
+
+        def clear_external(dirs=dirs):
+            for d in dirs:
+                shutil.rmtree(d, ignore_errors=True)
+
+        _renew(dirs[0] / STAMP, digest, clear_external)

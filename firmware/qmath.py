@@ -17,12 +17,12 @@ every argument and result is an integer.
 
 from __future__ import annotations
 
-from numba import njit
+from firmware.jit import inline
 
 INT32_MAX = 2**31 - 1
 INT32_MIN = -(2**31)
 
-_jit = njit(inline="always", cache=True, nogil=True)
+_jit = inline()
 
 
 @_jit

@@ -13,14 +13,14 @@ sizes the formats so that none saturates inside the operating range
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from firmware import qp_layout as Q
+from firmware.jit import inline
 from firmware.layout import P_MAX
 from firmware.qmath import mac, narrow32, rshift_round, sat
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
     """Each row's multiplier bounds (QD) and step-scaled bounds (QD) for this period;
     ``u_prev``, ``du_max``, ``u_max`` in QU, ``sp`` in QY."""
@@ -82,7 +82,7 @@ def bounds(qs, qp, p, u_prev, du_max, u_max, sp, ovf):
     return ovf
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def moves(qs, qp, p, at, rows, ovf):
     """``z = z_u - H^-1 A' y`` (QZ) for the multipliers at ``qs[at:]`` (QD), into
     ``qs[QS_Z:]`` (the first ``rows`` moves); ``A' y`` into ``qs[QS_V:]`` (QV)."""
@@ -109,7 +109,7 @@ def moves(qs, qp, p, at, rows, ovf):
     return ovf
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def prox(qs, r, a, step, sh_step, ovf):
     """Row ``r``'s proximal ascent step from the extrapolated point, ``a`` its scaled
     row times the moves (QR): ``v = w + step a``, ``y = clip(v - clip(v, tl, th), box)``."""
@@ -122,7 +122,7 @@ def prox(qs, r, a, step, sh_step, ovf):
     return ovf
 
 
-@njit(inline="always", cache=True, nogil=True)
+@inline()
 def qp_first_move(qs, qp, p, n_iter, u_prev, du_max, u_max, sp, ovf):
     """The first move of the constrained problem after ``n_iter`` iterations (``N``, a
     compile-time constant where the caller knows it), QU: ``(du, ovf)``."""

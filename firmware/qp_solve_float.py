@@ -22,15 +22,14 @@ The fixed-point solver (:mod:`firmware.qp_solve`) is this, line for line.
 
 from __future__ import annotations
 
-from numba import njit
-
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.arith import add, mul, sat, sub, word
 from firmware.gpc_core import apply, free, measure
+from firmware.jit import inline
 from firmware.layout import P_MAX
 
-_inline = njit(inline="always", cache=True, nogil=True)
+_inline = inline()
 
 
 @_inline

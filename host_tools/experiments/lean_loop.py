@@ -18,13 +18,13 @@ emulation of this plant at this resolution has to do.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from emulator.controller import to_rate_word
 from emulator.hw_segments import R2D, affine, bridge_volts
 from emulator.pwm import BIPOLAR, LOAD_ZERO, cmpa_of
 from firmware import layout as L
 from firmware.gpc_step import gpc_step
+from firmware.jit import kernel
 
 
 def supported(prm) -> str | None:
@@ -38,7 +38,7 @@ def supported(prm) -> str | None:
     return None
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def lean_run(prm, phi, gam, tabs, qst, qprm, rate_frac, sp, base_carrier, noise, meas, code_out):
     """The fixed-point closed loop of ``prm`` (see :func:`supported`), from rest."""
     tb = prm.tbprd
@@ -92,7 +92,7 @@ def lean_run(prm, phi, gam, tabs, qst, qprm, rate_frac, sp, base_carrier, noise,
     return qst[L.ST_SAT]
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def floor_run(prm, phi, gam, tabs, n_periods, c):
     """``n_periods`` carrier periods of the plant alone at compare value ``c``, with the
     lean kernel's arithmetic."""

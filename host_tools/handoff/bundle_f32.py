@@ -11,11 +11,11 @@ the state digest over the floats' bit patterns.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32, new_state_f32
+from firmware.jit import kernel
 from host_tools.handoff.cbuild import state_map_f32
 from host_tools.handoff.digest import digest_words
 
@@ -88,7 +88,7 @@ def tiny_segments(n_seg: int, calls: int, seed: int) -> list[tuple[np.ndarray, n
     return out
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def run_f32_with_states(sst, sprm, meas, ref, code, states):
     """The single-precision step over arrays, keeping the state after every call."""
     for i in range(meas.size):
@@ -96,7 +96,7 @@ def run_f32_with_states(sst, sprm, meas, ref, code, states):
         states[i, :] = sst
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def run_f32_qp_with_states(sst, sprm, sqs, sqp, meas, ref, code, states):
     """The single-precision constrained step over arrays, keeping the state and the
     problem state after every call, side by side (``ST_SIZE`` words, then ``QS_SIZE``)."""

@@ -11,7 +11,6 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
-from numba import njit
 
 from emulator.hardware import run as run_hw
 from emulator.ideal_loop import IdealTraces, run_ideal
@@ -20,6 +19,7 @@ from firmware import layout as L
 from firmware import qp_layout as Q
 from firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
 from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
+from firmware.jit import kernel
 from host_tools import build
 from host_tools.config import Config
 from host_tools.design.model import plant_tf
@@ -60,7 +60,7 @@ def emulated_closed_loop(cs: CStep, cfg: Config) -> tuple[int, int, np.ndarray]:
     return int(mism[1]), int(mism[0]), hr.traces.code
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def numba_run(qst, qprm, meas, ref, code, pred):
     """The Numba step over arrays (the reference side of the open-loop comparison)."""
     for i in range(meas.size):
@@ -75,7 +75,7 @@ def shaped_run(p: int, na1: int, nb: int, mode: int):
     runs, the fair partner of the generated C, whose shape is compiled in too."""
     P, NA1, NB, MODE = p, na1, nb, mode
 
-    @njit(cache=True, nogil=True)
+    @kernel()
     def run(qst, qprm, meas, ref, code, pred):
         for i in range(meas.size):
             code[i] = step_body(qst, qprm, meas[i], ref[i], P, NA1, NB, MODE)
@@ -92,7 +92,7 @@ def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
     P, NA1, NB, MODE = (int(prm[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
     N = int(qp_prm[Q.QP_N])
 
-    @njit(nogil=True)
+    @kernel(cache=False)
     def run(qst, qs, meas, ref, code, pred):
         for i in range(meas.size):
             code[i] = qp_step_body(qst, PRM, qs, QPRM, meas[i], ref[i], P, NA1, NB, MODE, N)
@@ -101,7 +101,7 @@ def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
     return run
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def run_with_states(qst, qprm, meas, ref, code, states):
     """The Numba step over arrays, keeping the state after every call."""
     for i in range(meas.size):
@@ -109,7 +109,7 @@ def run_with_states(qst, qprm, meas, ref, code, states):
         states[i, :] = qst
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def numba_qp_run(qst, qprm, qs, qp, meas, ref, code, pred):
     """:func:`numba_run` for the constrained step (its shape read at run time)."""
     for i in range(meas.size):
@@ -117,7 +117,7 @@ def numba_qp_run(qst, qprm, qs, qp, meas, ref, code, pred):
         pred[i] = qst[L.ST_PRED]
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def run_qp_with_states(qst, qprm, qs, qp, meas, ref, code, states):
     """The constrained Numba step over arrays, keeping the state and the problem state
     after every call, side by side (``ST_SIZE`` words, then ``QS_SIZE``)."""
@@ -186,7 +186,7 @@ def open_loop_f32(
     return (int(diff[0]) if diff.size else -1), bad
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def numba_run_f32(sst, sprm, meas, ref, code, pred):
     """The single-precision step over arrays (its shape read at run time)."""
     for i in range(meas.size):
@@ -194,7 +194,7 @@ def numba_run_f32(sst, sprm, meas, ref, code, pred):
         pred[i] = sst[L.ST_PRED]
 
 
-@njit(cache=True, nogil=True)
+@kernel()
 def numba_qp_run_f32(sst, sprm, sqs, sqp, meas, ref, code, pred):
     """The single-precision constrained step over arrays (its shape read at run time)."""
     for i in range(meas.size):

@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
+import pytest
+
 from firmware.kernel_cache import guard
+from tests.conftest import ROOT
 
 
 def test_a_changed_dependency_drops_the_cached_kernels(tmp_path):
@@ -22,3 +29,59 @@ def test_a_changed_dependency_drops_the_cached_kernels(tmp_path):
     kernel.write_text("cached again")
     guard(pkg, [dep])
     assert kernel.exists()
+
+
+LOOP = """
+from firmware.jit import kernel
+from {layouts}.layout import OFFSET
+
+
+@kernel()
+def run(x):
+    return x + OFFSET
+"""
+GUARDED = """
+from pathlib import Path
+from firmware.kernel_cache import guard
+guard(Path(__file__).parent, [Path(__file__).parent.parent / "{layouts}"])
+"""
+
+
+def _run_kernel(tree, package: str, env: dict) -> int:
+    code = f"import {package}.loop as m; print(m.run(1))"
+    r = subprocess.run(
+        [sys.executable, "-c", code],
+        env={**env, "PYTHONPATH": f"{tree}{os.pathsep}{ROOT}"},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return int(r.stdout)
+
+
+@pytest.mark.parametrize("where", ["NUMBA_CACHE_DIR", "in the tree"])
+def test_a_real_kernel_never_runs_stale_with_the_cache_users_set(tmp_path, where):
+    """A real Numba kernel inlining another file's constant, cached where the user's
+    environment puts it: after the constant changes, the guarded package runs the new
+    value; the same package unguarded runs the stale one (the bug the guard exists for)."""
+    tree = tmp_path / "src"
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "xdg")  # the user-wide cache: this test's own
+    if where == "NUMBA_CACHE_DIR":
+        env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba-cache")
+        (tmp_path / "numba-cache").mkdir()
+    for pkg, guarded in (("guarded", True), ("unguarded", False)):
+        lay = f"{pkg}_layouts"
+        (tree / lay).mkdir(parents=True)
+        (tree / lay / "__init__.py").write_text("")
+        (tree / lay / "layout.py").write_text("OFFSET = 3\n")
+        (tree / pkg).mkdir()
+        (tree / pkg / "__init__.py").write_text(GUARDED.format(layouts=lay) if guarded else "")
+        (tree / pkg / "loop.py").write_text(LOOP.format(layouts=lay))
+        assert _run_kernel(tree, pkg, env) == 4
+        assert _run_kernel(tree, pkg, env) == 4  # now from the cache
+        (tree / lay / "layout.py").write_text("OFFSET = 30\n")
+    if where == "NUMBA_CACHE_DIR":
+        assert any((tmp_path / "numba-cache").iterdir())  # the kernels were cached there
+    assert _run_kernel(tree, "guarded", env) == 31
+    assert _run_kernel(tree, "unguarded", env) == 4  # stale: what the guard prevents
