@@ -35,7 +35,7 @@ test: $(STAMP)  ## the whole test suite, slow tests included
 test-fast: $(STAMP) ## the test suite without the tests marked slow
 	$(BIN)/python -m pytest -m 'not slow'
 
-lint: $(STAMP)  ## ruff (lint and format check) and pyright (basic)
+lint: $(STAMP)  ## ruff (lint and format check) and pyright (standard), as .pre-commit-config.yaml runs them
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/pyright

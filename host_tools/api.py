@@ -71,11 +71,11 @@ ARGS: dict[str, Arg] = {
 """Every argument of the calls below but the configuration and the paths."""
 
 
-def _arg(call: str, name: str, value):
+def _arg(call: str, name: str, value: Any) -> Any:
     a = ARGS[name]
     if value is None and a.none:
         return None
-    if not is_int(value) or not a.lo <= value <= a.hi:
+    if value is None or not is_int(value) or not a.lo <= value <= a.hi:
         extra = " or None" if a.none else ""
         raise ConfigError(
             f"api.{call}: {name} = {value!r} (allowed: an integer from {a.lo} to {a.hi}{extra}; "

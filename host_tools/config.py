@@ -30,6 +30,7 @@ import copy
 import dataclasses
 import re
 import tomllib
+from typing import Any
 
 import numpy as np
 
@@ -111,7 +112,7 @@ def _number(v) -> bool:
     return not (is_int(v) and abs(int(v)) >= 2**63)
 
 
-def _plain_value(v):
+def _plain_value(v: Any) -> Any:
     """numpy's scalars and 1-D arrays as Python's numbers and lists (what a key holds)."""
     if isinstance(v, np.ndarray) and v.ndim == 1:
         return [_plain_value(x) for x in v.tolist()]
@@ -120,7 +121,7 @@ def _plain_value(v):
     return v
 
 
-def _coerce(spec: KeySpec, value, where: str):
+def _coerce(spec: KeySpec, value: Any, where: str):
     value = _plain_value(value)
     kind = spec.kind
     if kind is float and _number(value):

@@ -57,6 +57,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from host_tools.config import ConfigError
+from host_tools.version import version
 
 
 class OutputError(ConfigError):
@@ -108,15 +109,6 @@ _command = ["gpcemu"]
 def set_command(argv: list[str]) -> None:
     """The command line the manifests record (the CLI sets it)."""
     _command[:] = ["gpcemu", *argv]
-
-
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("gpcemu")
-    except PackageNotFoundError:  # a source tree not installed
-        return "unknown"
 
 
 def _resolved(target: str | os.PathLike) -> Path:
@@ -335,7 +327,7 @@ def _temp_dir(t: Path, kind: str) -> Path:
 
 def _write_manifest(tmp: Path) -> None:
     files = {f: _fingerprint(tmp / f) for f in _files(tmp) if f != MANIFEST}
-    doc = {"gpcemu": _version(), "command": " ".join(_command), "files": files}
+    doc = {"gpcemu": version(), "command": " ".join(_command), "files": files}
     with open(tmp / MANIFEST, "w") as fh:
         json.dump(doc, fh, indent=1)
         fh.write("\n")

@@ -24,6 +24,7 @@ import host_tools.cli.options as options
 from host_tools.config import ConfigError
 from host_tools.errors import ToolError
 from host_tools.outputs import Terminated, forget_signals, on_signal, set_command
+from host_tools.version import version
 
 COMMANDS = ("simulate", "sweep", "tune", "quantize", "bench", "codegen", "hdl", "paper", "sil")
 """The commands, each a module ``host_tools.cli.NAME`` with ``HELP``, ``OPTIONS``, ``run``."""
@@ -48,6 +49,7 @@ def parser() -> argparse.ArgumentParser:
         description="Emulator of a GPC rate-loop servo firmware "
         "(DSP28335 + FPGA PWM + DC torque motor).",
     )
+    p.add_argument("--version", action="version", version=f"gpcemu {version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         mod = command(name)

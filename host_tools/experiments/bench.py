@@ -164,6 +164,7 @@ def avr_cycles() -> dict:
     if gaps:
         return {"skipped": f"AVR tools not installed ({', '.join(gaps)}): make setup-tools"}
     rows = []
+    model = None
     with tempfile.TemporaryDirectory(prefix="gpcemu-bench-avr-") as tmp:
         for name, (preset, sets) in targets.BUNDLES.items():
             cfg = resolve(preset, overrides=sets)

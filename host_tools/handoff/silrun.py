@@ -36,6 +36,7 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
     for k, name in enumerate(DESIGNS):
         preset, sets = DESIGNS[name]
         base = resolve(preset, overrides=sets, flags={"sim.controller": controller})
+        prm32 = qp32 = qz = qq = None
         if single:
             ctrl = build.controller(base)
             prm32, qp32 = ctrl.sprm, ctrl.sqp
@@ -68,10 +69,11 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
                     }
                 )
         n_lim = left // len(DESIGNS) + (left % len(DESIGNS) if k == len(DESIGNS) - 1 else 0)
-        if single:
+        if prm32 is not None:
             meas, ref = limit_inputs_f32(n_lim, base.firmware.rate_fullscale_dps, seed=100 + k)
             first, bad = sil.open_loop_f32(cs, prm32, meas, ref, qp32)
         else:
+            assert qz is not None
             meas, ref = limit_inputs(n_lim, qz, seed=100 + k)
             first, bad = sil.open_loop(cs, qz, meas, ref, qq)
         parts.append(

@@ -125,7 +125,8 @@ def test_numpy_values_are_numbers():
     )
     assert (cfg.controller.p, cfg.controller.alpha, cfg.plant.inertia_factor) == (8, 0.8, 2.0)
     assert type(cfg.controller.p) is int and cfg.controller.q == [1.0] * 8
-    c = api.firmware_against_reference(cfg, steps=np.int64(50), seed=np.uint32(3))
+    steps, seed = np.int64(50), np.uint32(3)  # numpy's integers, as a notebook has them
+    c = api.firmware_against_reference(cfg, steps=steps, seed=seed)  # pyright: ignore[reportArgumentType]
     assert c["observed"]["steps"] == 50
 
 

@@ -9,6 +9,7 @@ import pytest
 
 from host_tools.metrics import METRIC_NAMES
 from host_tools.strict_json import dumps
+from tests.conftest import ROOT, run_cli
 
 
 def test_json_is_one_object_with_config_and_metrics(cli):
@@ -251,3 +252,14 @@ def test_the_text_report_names_what_was_not_finite():
     assert lines[1].split() == ["itse", "-"]
     assert lines[-1] == "  non_finite: itse nan"
     assert "non_finite" not in "".join(metric_lines({"iae": 0.5}))
+
+
+def test_the_version_is_stated_once():
+    """``gpcemu --version`` and every manifest say pyproject.toml's version."""
+    import tomllib
+
+    from host_tools.version import version
+
+    stated = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    r = run_cli("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"gpcemu {stated}" == f"gpcemu {version()}"
