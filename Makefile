@@ -32,8 +32,8 @@ run: $(STAMP)   ## the main job: the paper's experiments on the emulated hardwar
 test: $(STAMP)  ## the whole test suite, slow tests included
 	$(BIN)/python -m pytest
 
-test-fast: $(STAMP) ## the test suite without the tests marked slow
-	$(BIN)/python -m pytest -m 'not slow'
+test-fast: $(STAMP) ## the unit tier: no slow test, no external toolchain, no process of its own
+	$(BIN)/python -m pytest -m 'not slow and not toolchain and not processes'
 
 lint: $(STAMP)  ## ruff (lint and format check) and pyright (standard), as .pre-commit-config.yaml runs them
 	$(BIN)/ruff check .

@@ -25,6 +25,8 @@ import pytest
 
 from tests.conftest import ROOT, run_cli
 
+pytestmark = [pytest.mark.toolchain, pytest.mark.processes]
+
 NOT_HERE = {
     "make run": ".ci/run runs it before the suite",
     "make test": "the suite itself (.ci/run runs it)",

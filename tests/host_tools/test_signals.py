@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.processes
+
 EXE = Path(sys.executable).parent / "gpcemu"
 MESSAGES = {130: "gpcemu: interrupted", 143: "gpcemu: interrupted (terminated)"}
 

@@ -18,6 +18,8 @@ import pytest
 from host_tools.campaigns import cluster
 from tests.conftest import run_cli
 
+pytestmark = pytest.mark.processes
+
 
 def _listening(port: int) -> bool:
     with socket.socket() as s:

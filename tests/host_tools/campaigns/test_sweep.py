@@ -24,7 +24,7 @@ from host_tools.config import resolve
 from tests.conftest import ROOT, run_cli
 from tests.host_tools.campaigns.dask_procs import DaskProcesses
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.processes]
 HARDWARE = str(ROOT / "configs" / "hardware.toml")
 
 

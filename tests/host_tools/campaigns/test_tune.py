@@ -20,7 +20,7 @@ from host_tools.campaigns.table import read_table
 from host_tools.campaigns.tune import journal_path
 from tests.conftest import run_cli
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.processes]
 
 
 def trials_of(out) -> list[dict]:

@@ -16,6 +16,8 @@ import pytest
 from host_tools.campaigns.cluster import CONNECT_S
 from tests.conftest import run_cli
 
+pytestmark = pytest.mark.processes
+
 
 def _serve(behaviour: str, stop: threading.Event) -> int:
     srv = socket.socket()

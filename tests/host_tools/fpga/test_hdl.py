@@ -13,6 +13,8 @@ from host_tools.fpga.bundle import write_bundle
 from host_tools.fpga.hdl import generate
 from host_tools.fpga.tools import lint, missing_tools, synth
 
+pytestmark = pytest.mark.toolchain
+
 MISSING = missing_tools()
 needs_hdl = pytest.mark.skipif(
     bool(MISSING), reason=f"HDL tools not installed ({', '.join(MISSING)}): make setup-tools"

@@ -19,6 +19,8 @@ from host_tools.fpga.bundle import write_bundle
 from tests.conftest import ROOT
 from tests.host_tools.fpga.test_hdl import CONFIGS as HDL_CONFIGS
 
+pytestmark = pytest.mark.toolchain
+
 needs_sims = pytest.mark.skipif(
     shutil.which("iverilog") is None or shutil.which("verilator") is None,
     reason="needs iverilog and verilator (make setup-tools)",

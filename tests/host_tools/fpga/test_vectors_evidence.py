@@ -15,6 +15,8 @@ from host_tools.fpga.bundle import write_bundle
 from tests.conftest import run_cli
 from tests.host_tools.fpga.test_vectors import CLEAN_ENV, CONFIGS, _make, needs_sims
 
+pytestmark = pytest.mark.toolchain
+
 
 def _cut(name: str, keep):
     def f(d):

@@ -14,9 +14,12 @@ from host_tools.handoff import misra
 from host_tools.handoff.bundle import write_bundle
 from host_tools.schema import PRESETS
 
-pytestmark = pytest.mark.skipif(
-    shutil.which("cppcheck") is None, reason="needs cppcheck (make setup-tools)"
-)
+pytestmark = [
+    pytest.mark.toolchain,
+    pytest.mark.skipif(
+        shutil.which("cppcheck") is None, reason="needs cppcheck (make setup-tools)"
+    ),
+]
 SHAPES = {
     **{name: (name, []) for name in PRESETS},
     "p1-no-correction": (None, ["controller.p=1", "controller.correction='none'"]),

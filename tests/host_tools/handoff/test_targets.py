@@ -14,6 +14,8 @@ from host_tools.handoff.bundle import write_bundle
 from host_tools.handoff.cycles import count_ops
 from host_tools.handoff.prove import MACHDEPS, missing_frama_c, prove
 
+pytestmark = pytest.mark.toolchain
+
 AVR_MISSING = targets.missing(targets.AVR_TOOLS)
 ARM_MISSING = targets.missing(targets.ARM_TOOLS)
 needs_avr = pytest.mark.skipif(
