@@ -9,7 +9,7 @@
 
 static uint32_t gpc_digest_word(uint32_t h, uint32_t w)
 {
-    uint8_t b;
+    uint16_t b;
     for (b = 0; b < 4u; ++b) {
         h ^= (uint32_t)((w >> (8u * b)) & 0xFFu);
         h *= UINT32_C(16777619);
@@ -20,11 +20,11 @@ static uint32_t gpc_digest_word(uint32_t h, uint32_t w)
 static uint32_t gpc_state_digest(const gpc_state_t *s)
 {
     uint32_t h = UINT32_C(2166136261);
-    uint8_t i;
-    for (i = 0; i < (uint8_t)GPC_NA1_WORDS; ++i) {
+    uint16_t i;
+    for (i = 0; i < (uint16_t)GPC_NA1_WORDS; ++i) {
         h = gpc_digest_word(h, (uint32_t)s->yh[i]);
     }
-    for (i = 0; i < (uint8_t)GPC_NB_WORDS; ++i) {
+    for (i = 0; i < (uint16_t)GPC_NB_WORDS; ++i) {
         h = gpc_digest_word(h, (uint32_t)s->duh[i]);
     }
     h = gpc_digest_word(h, (uint32_t)s->u);
@@ -37,7 +37,7 @@ static uint32_t gpc_state_digest(const gpc_state_t *s)
 #ifdef GPC_QP_ROWS
     h = gpc_digest_word(h, (uint32_t)s->qp_sp);
     h = gpc_digest_word(h, (uint32_t)s->qp_step);
-    for (i = 0; i < (uint8_t)GPC_QP_ROWS; ++i) {
+    for (i = 0; i < (uint16_t)GPC_QP_ROWS; ++i) {
         h = gpc_digest_word(h, (uint32_t)s->qp_y[i]);
     }
 #endif

@@ -12,7 +12,7 @@
 
 static uint32_t gpc_digest_word(uint32_t h, uint32_t w)
 {
-    uint8_t b;
+    uint16_t b;
     for (b = 0; b < 4u; ++b) {
         h ^= (uint32_t)((w >> (8u * b)) & 0xFFu);
         h *= UINT32_C(16777619);
@@ -31,11 +31,11 @@ static uint32_t gpc_float_bits(float x)
 static uint32_t gpc_state_digest(const gpc_state_t *s)
 {
     uint32_t h = UINT32_C(2166136261);
-    uint8_t i;
-    for (i = 0; i < (uint8_t)GPC_NA1_WORDS; ++i) {
+    uint16_t i;
+    for (i = 0; i < (uint16_t)GPC_NA1_WORDS; ++i) {
         h = gpc_digest_word(h, gpc_float_bits(s->yh[i]));
     }
-    for (i = 0; i < (uint8_t)GPC_NB_WORDS; ++i) {
+    for (i = 0; i < (uint16_t)GPC_NB_WORDS; ++i) {
         h = gpc_digest_word(h, gpc_float_bits(s->duh[i]));
     }
     h = gpc_digest_word(h, gpc_float_bits(s->u));
@@ -47,7 +47,7 @@ static uint32_t gpc_state_digest(const gpc_state_t *s)
 #ifdef GPC_QP_ROWS
     h = gpc_digest_word(h, gpc_float_bits(s->qp_sp));
     h = gpc_digest_word(h, gpc_float_bits(s->qp_step));
-    for (i = 0; i < (uint8_t)GPC_QP_ROWS; ++i) {
+    for (i = 0; i < (uint16_t)GPC_QP_ROWS; ++i) {
         h = gpc_digest_word(h, gpc_float_bits(s->qp_y[i]));
     }
 #endif
