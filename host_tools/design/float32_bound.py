@@ -52,7 +52,9 @@ def step_bound(cfg: Config) -> dict[str, float]:
     dd = dw + df + U32 * d_abs  # w_j - f_j
     k = np.abs(d.k)
     dacc = float(np.sum(k * dd)) + gamma(d.p + 1) * float(np.sum(k * d_abs))
-    ds = 2.0 * U32 * e_max  # e = y - pred, then E = E + e: one rounding each
+    # e = y - pred rounds once (|e| <= e_max: u e_max); E = E + e rounds once more, its
+    # operands up to e_max each (|E + e| <= 2 e_max: 2u e_max): 3u e_max in all
+    ds = 3.0 * U32 * e_max
     kc = abs(d.kc)
     acc_abs = float(np.sum(k * d_abs))
     ddu = dacc + kc * ds + gamma(2) * kc * s_max + U32 * (acc_abs + kc * s_max)
