@@ -8,7 +8,9 @@ order, on a short configuration (a ``--duration``, ``--periods``, ``--trials``,
 ``make`` as the user types it. Only the targets that CI itself runs around the suite
 (``make run``, ``make test``, ``make lint``, ``make setup-tools``) and those that rewrite
 the repository (``make golden``, ``make clean``) are not run here, each with its reason;
-a command that needs an absent toolchain is skipped naming it.
+under CI the heavy commands it runs itself around the suite (``make targets``, the whole
+``gpcemu paper``) are not run twice; a command shown twice runs once; a command that
+needs an absent toolchain is skipped naming it.
 """
 
 from __future__ import annotations
@@ -37,6 +39,12 @@ NOT_HERE = {
     "make golden": "rewrites the golden vectors, deliberately only",
     "make clean": "removes the checkout's outputs and caches",
 }
+IN_CI = {
+    "make targets": ".ci/run runs it whole after the suite",
+    "gpcemu paper --out out/paper": ".ci/run's make run runs it whole before the suite",
+}
+"""Heavy commands CI runs itself, around the suite: not run twice there (CI=true); a
+developer's make test runs them."""
 SHORT = {
     "simulate": [("--duration", "0.05")],
     "sweep": [("--workers", "0"), ("--duration", "0.05"), ("--no-progress",)],
@@ -116,6 +124,8 @@ def test_the_readme_shows_the_commands_this_test_runs():
 def _skip_reason(cmd: str) -> str | None:
     if cmd in NOT_HERE:
         return NOT_HERE[cmd]
+    if os.environ.get("CI") == "true" and cmd in IN_CI:
+        return IN_CI[cmd]
     words = cmd.split()
     if words[0] == "make" and "-C" not in words and f"make {words[-1]}" in NOT_HERE:
         return NOT_HERE[f"make {words[-1]}"]  # the same target with variables set
@@ -162,7 +172,7 @@ def run_readme_command(cmd: str, tmp: Path) -> tuple[int, str]:
 @pytest.mark.slow
 def test_every_readme_command_runs(tmp_path):
     ran, skipped = [], []
-    for cmd in COMMANDS:
+    for cmd in dict.fromkeys(COMMANDS):  # a command shown twice runs once
         why = _skip_reason(cmd)
         if why:
             skipped.append(f"{cmd}: {why}")

@@ -13,6 +13,7 @@ from host_tools import build
 from host_tools.config import resolve
 
 
+@pytest.mark.cores
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="one core: threads cannot overlap")
 def test_two_threads_run_two_simulations_faster_than_one_after_the_other():
     """The ratio of the two threads' wall time to the sequential one: about 1 if the loop

@@ -141,6 +141,17 @@ def test_out_that_is_a_file(cli, tmp_path):
     assert r.returncode == 2 and "is a file" in r.stderr and f.read_text() == "x"
 
 
+def test_configs_paper_toml_lists_every_key_of_the_schema():
+    """Derived from the schema, so that a key added later is missed here, not there."""
+    import tomllib
+
+    from host_tools.schema import SPECS
+
+    data = tomllib.loads((ROOT / "configs" / "paper.toml").read_text())
+    listed = {f"{sec}.{k}" for sec, vals in data.items() if isinstance(vals, dict) for k in vals}
+    assert sorted(set(SPECS) - listed) == [] and sorted(listed - set(SPECS)) == []
+
+
 def test_configs_paper_toml_is_the_default_configuration(tmp_path):
     from host_tools.config import Config, dump_toml, resolve
     from tests.conftest import ROOT
