@@ -1,0 +1,164 @@
+"""Byte for byte: what two commits of gpcemu give a user, compared, and timed side by side.
+
+    python scripts/compare_outputs.py OLD NEW [--paper] [--work DIR]
+
+Each commit is checked out as a git worktree and run from there with this environment's
+Python (``PYTHONPATH`` puts the worktree first). For every preset x {fixed, float32} x
+{clamp, qp} it writes the C bundle (``gpcemu codegen``) and the closed loop of every
+scenario (``gpcemu simulate --out``), and with ``--paper`` the paper's experiments
+(``gpcemu paper``); then it compares each bundle's ``vectors.txt``, each trace
+``traces/*.npy`` and, with ``--paper``, every figure of ``paper.json`` (the metrics and
+configurations of every run; wall times apart). It prints one line per artefact that
+differs, a summary, and the wall time of every command of both commits (run alternately,
+one after the other, so that both see the same machine), as min and median. Exit code 0:
+every artefact the same; 1: some differ; 2: bad use.
+
+A refactor changes no output: this is the check a reviewer reruns on any two commits.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+PRESETS = ("conventional", "eps1.7", "proposed")
+ARITHMETICS = ("fixed", "float32")
+LAWS = {
+    "clamp": [],
+    "qp": ["--set", "controller.constraints='qp'", "--set", "controller.envelope='step'"],
+}
+SCENARIOS = ("step", "square", "rocking")
+TIMING_KEYS = ("wall", "time_s", "_s_wall", "elapsed")
+
+
+def _worktree(repo: Path, rev: str, where: Path) -> Path:
+    sha = subprocess.run(
+        ["git", "-C", str(repo), "rev-parse", "--verify", f"{rev}^{{commit}}"],
+        capture_output=True,
+        text=True,
+    )
+    if sha.returncode != 0:
+        raise SystemExit(f"compare_outputs: '{rev}' is not a commit of {repo}")
+    d = where / sha.stdout.strip()[:12]
+    if not d.exists():
+        subprocess.run(
+            ["git", "-C", str(repo), "worktree", "add", "--detach", "-q", str(d), rev],
+            check=True,
+        )
+    return d
+
+
+def _gpcemu(tree: Path, args: list[str]) -> float:
+    """Run ``gpcemu ARGS`` from ``tree``'s sources; its wall time."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    t0 = time.perf_counter()
+    r = subprocess.run(
+        [sys.executable, "-m", "host_tools.cli", *args],
+        cwd=tree,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    took = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise SystemExit(f"compare_outputs: {tree.name}: gpcemu {' '.join(args)}: {r.stderr}")
+    return took
+
+
+def _jobs(out: Path, paper: bool) -> list[tuple[str, list[str]]]:
+    jobs = []
+    for preset in PRESETS:
+        for arith in ARITHMETICS:
+            for law, sets in LAWS.items():
+                name = f"{preset}-{arith}-{law}"
+                base = ["--preset", preset, *sets]
+                jobs.append(
+                    (
+                        f"c/{name}",
+                        ["codegen", *base, "--controller", arith, "--out", str(out / "c" / name)],
+                    )
+                )
+                for sc in SCENARIOS:
+                    run = out / "run" / f"{name}-{sc}"
+                    jobs.append(
+                        (
+                            f"run/{name}-{sc}",
+                            ["simulate", *base, "--controller", arith, "--scenario", sc,
+                             "--out", str(run)],
+                        )
+                    )  # fmt: skip
+    if paper:
+        jobs.append(("paper", ["paper", "--out", str(out / "paper")]))
+    return jobs
+
+
+def _figures(obj, drop=TIMING_KEYS):
+    """``paper.json`` without its wall times."""
+    if isinstance(obj, dict):
+        return {k: _figures(v) for k, v in obj.items() if not any(d in k for d in drop)}
+    if isinstance(obj, list):
+        return [_figures(v) for v in obj]
+    return obj
+
+
+def _artefacts(out: Path) -> dict[str, bytes]:
+    found = {}
+    for f in sorted((out / "c").glob("*/vectors.txt")):
+        found[str(f.relative_to(out))] = f.read_bytes()
+    for f in sorted((out / "run").glob("*/traces/*.npy")):
+        found[str(f.relative_to(out))] = f.read_bytes()
+    pj = out / "paper" / "paper.json"
+    if pj.exists():
+        found["paper/paper.json"] = json.dumps(
+            _figures(json.loads(pj.read_text())), sort_keys=True
+        ).encode()
+    return found
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("old")
+    ap.add_argument("new")
+    ap.add_argument("--paper", action="store_true", help="also the paper's experiments")
+    ap.add_argument("--work", help="where the worktrees and outputs go (default: a temporary)")
+    a = ap.parse_args(argv)
+    repo = Path(__file__).resolve().parents[1]
+    work = Path(a.work or tempfile.mkdtemp(prefix="gpcemu-compare-"))
+    trees = {rev: _worktree(repo, rev, work / "trees") for rev in (a.old, a.new)}
+    outs = {rev: work / "out" / trees[rev].name for rev in trees}
+    times: dict[str, dict[str, float]] = {rev: {} for rev in trees}
+    for label, args in _jobs(Path("OUT"), a.paper):
+        for rev in trees:  # alternately: both commits on the same machine state
+            real = [x.replace("OUT", str(outs[rev])) if x.startswith("OUT") else x for x in args]
+            times[rev][label] = _gpcemu(trees[rev], real)
+    old, new = (_artefacts(outs[r]) for r in (a.old, a.new))
+    differ = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
+    for k in differ:
+        print(f"DIFFERS: {k}" + ("" if k in old and k in new else " (only in one)"))
+    print(
+        f"{len(old.keys() | new.keys())} artefacts ({sum(k.startswith('c/') for k in old)} "
+        f"vectors.txt, {sum(k.startswith('run/') for k in old)} traces"
+        f"{', paper.json' if a.paper else ''}): {len(differ)} differ between "
+        f"{a.old} ({trees[a.old].name}) and {a.new} ({trees[a.new].name})"
+    )
+    for kind in ("c/", "run/", "paper"):
+        pairs = [(times[a.old][k], times[a.new][k]) for k in times[a.old] if k.startswith(kind)]
+        if pairs:
+            ratios = [n / o for o, n in pairs]
+            print(
+                f"wall time {kind.rstrip('/')}: new / old min {min(ratios):.3f}, median "
+                f"{statistics.median(ratios):.3f} over {len(pairs)} commands "
+                f"(old {sum(o for o, _ in pairs):.1f} s, new {sum(n for _, n in pairs):.1f} s)"
+            )
+    return 1 if differ else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
