@@ -21,6 +21,7 @@ import threading
 import warnings
 
 import host_tools.cli.options as options
+from host_tools.cli import write_refusal
 from host_tools.config import ConfigError
 from host_tools.errors import ToolError
 from host_tools.outputs import Terminated, forget_signals, on_signal, set_command
@@ -91,17 +92,15 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
     except BrokenPipeError:  # `gpcemu ... | head`: the reader left, not an error
         sys.stderr.close()
         rc = 0
+    except OSError as exc:  # a write the machine refused outside the outputs: one line
+        refused = write_refusal(exc)
+        rc, msg = (2, refused) if refused else (INTERNAL_ERROR, _internal(exc))
     except KeyboardInterrupt:
         rc, msg = 130, "gpcemu: interrupted"
     except Terminated:
         rc, msg = 143, "gpcemu: interrupted (terminated)"
     except Exception as exc:  # the last resort: a bug, never a traceback
-        text = str(exc).splitlines()[0] if str(exc) else ""
-        rc = INTERNAL_ERROR
-        msg = (
-            f"gpcemu: internal error: {type(exc).__name__}: {text}; "
-            f"please report it with the command"
-        )
+        rc, msg = INTERNAL_ERROR, _internal(exc)
     finally:
         sys.unraisablehook = hook
         if previous is not None:
@@ -112,6 +111,13 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
     if msg is not None:
         print(msg, file=sys.stderr)
     return rc
+
+
+def _internal(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0] if str(exc) else ""
+    return (
+        f"gpcemu: internal error: {type(exc).__name__}: {text}; please report it with the command"
+    )
 
 
 def _unraisable(u) -> None:

@@ -247,3 +247,27 @@ def test_a_folder_nobody_can_write_is_refused_before_the_work(command, where):
     assert r.returncode == 2 and "cannot be written" in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
     assert time.perf_counter() - t0 < 5.0  # before the work (bench: a minute of it)
+
+
+@pytest.mark.processes
+def test_a_full_disk_under_numbas_cache_is_one_line(tmp_path):
+    """A cold kernel cache (a fresh NUMBA_CACHE_DIR) written on a full disk: the write
+    that fails is Numba's, outside the command's outputs; still one line, exit 2."""
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, resource.RLIM_INFINITY))
+
+    (tmp_path / "cache").mkdir()
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    r = subprocess.run(
+        [sys.executable, "-m", "host_tools.cli", "simulate", "--controller", "fixed",
+         "--duration", "0.05", "--json"],
+        cwd=ROOT, env=env, capture_output=True, text=True, preexec_fn=limit, timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert len(r.stderr.strip().splitlines()) == 1 and "too large" in r.stderr, r.stderr
