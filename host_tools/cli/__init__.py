@@ -15,7 +15,6 @@ first second) is then acted on as soon as they end: ``gpcemu: interrupted``, exi
 143, nothing else on stderr.
 """
 
-import errno as _errno
 import os as _os
 import signal as _signal
 import sys as _sys
@@ -43,30 +42,13 @@ if _PROGRAM:
         _os.environ.setdefault(_var, _value)
 
 
-WRITE_ERRNOS = frozenset(
-    getattr(_errno, n)
-    for n in ("ENOSPC", "EFBIG", "EDQUOT", "EROFS", "EACCES", "EPERM", "ENAMETOOLONG")
-)
-"""What a machine says when it will not take a write: one line, exit 2, never a bug."""
-
-
-def write_refusal(exc: OSError) -> str | None:
-    """The one line for a write the machine refused outside the command's own outputs
-    (Numba's kernel cache, a build folder), None for any other ``OSError``."""
-    if exc.errno not in WRITE_ERRNOS:
-        return None
-    where = f" '{exc.filename}'" if exc.filename else ""
-    return (
-        f"gpcemu: error: a write{where} failed: {exc.strerror} "
-        f"(allowed: a disk with room, paths that can be written)"
-    )
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``gpcemu`` console script (see the module text). As the program,
     once the command has ended (its line printed, its exit code known) a signal no longer
     changes the outcome: it is held back while the interpreter shuts down. The imports
     compile kernels and write Numba's cache: a write refused there is one line too."""
+    from host_tools.errors import write_refusal
+
     try:
         from host_tools.cli import app
     except OSError as exc:

@@ -21,9 +21,8 @@ import threading
 import warnings
 
 import host_tools.cli.options as options
-from host_tools.cli import write_refusal
 from host_tools.config import ConfigError
-from host_tools.errors import ToolError
+from host_tools.errors import ToolError, write_refusal
 from host_tools.outputs import Terminated, forget_signals, on_signal, set_command
 from host_tools.version import version
 
