@@ -48,13 +48,13 @@ lint: $(STAMP)  ## ruff (lint and format check) and pyright (standard), as .pre-
 	$(BIN)/pyright
 
 targets: $(STAMP) ## the C handoff on an AVR (simavr) and a Cortex-M4 (QEMU), and Frama-C's proof
-	$(BIN)/python -m host_tools.handoff.targets $(TARGETS_ARGS)
+	$(BIN)/python -m gpcemu.targets.run $(TARGETS_ARGS)
 
 bench: $(STAMP) ## benchmarks (they report, they do not pass or fail)
 	$(GPCEMU) bench $(BENCH_ARGS)
 
 golden: $(STAMP) ## regenerate the golden regression vectors (deliberately: say why in the commit)
-	$(BIN)/python -m tests.make_golden
+	PYTHONPATH=tests/support $(BIN)/python -m gpcemu_testing.make_golden
 
 clean:          ## remove outputs and caches (keeps .venv)
 	rm -rf out .pytest_cache .hypothesis

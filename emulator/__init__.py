@@ -2,7 +2,7 @@
 
 from pathlib import Path as _Path
 
-from firmware.kernel_cache import guard as _guard
+import gpcemu_firmware as _firmware
+from gpcemu_firmware.kernel_cache import guard as _guard
 
-_HERE = _Path(__file__).parent
-_guard(_HERE, [_HERE.parent / "firmware"])
+_guard(_Path(__file__).parent, [_Path(_firmware.__file__).parent])

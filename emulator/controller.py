@@ -1,12 +1,12 @@
 """The controller a loop runs, as one named bundle, and the call the ISR makes.
 
 :class:`Controller` carries every implementation's arrays so that one compiled loop runs
-any: ``kind`` picks :data:`FLOAT` (the float64 reference, :mod:`firmware.gpc_step_f64`),
-:data:`FIXED` (the integer firmware, :mod:`firmware.gpc_step`, fed rates quantised to its
+any: ``kind`` picks :data:`FLOAT` (the float64 reference, :mod:`gpcemu_firmware.gpc_step_f64`),
+:data:`FIXED` (the integer firmware, :mod:`gpcemu_firmware.gpc_step`, fed rates quantised to its
 rate format), :data:`FLOAT32` (the single-precision FPU firmware,
-:mod:`firmware.gpc_step_f32`, fed the rates rounded to single) or :data:`OPEN_LOOP` (no
+:mod:`gpcemu_firmware.gpc_step_f32`, fed the rates rounded to single) or :data:`OPEN_LOOP` (no
 controller: the set-point array holds the codes). The host builds it in one place
-(``host_tools.build.controller``).
+(``gpcemu.core.build.controller``).
 
 >>> c = Controller(FIXED, np.zeros(L.ST_SIZE), np.zeros(L.PRM_SIZE),
 ...                np.zeros(L.ST_SIZE, np.int32), np.zeros(L.PRM_SIZE, np.int32), 17,
@@ -24,11 +24,11 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from firmware import layout as L
-from firmware.gpc_step import gpc_qp_step, gpc_step
-from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
-from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
-from firmware.jit import inline, kernel
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step
+from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
+from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
+from gpcemu_firmware.jit import inline, kernel
 
 ControllerName = Literal["float", "fixed", "float32"]
 """The controller implementations a configuration can choose (``sim.controller``)."""
@@ -48,7 +48,7 @@ class Controller(NamedTuple):
     qst: np.ndarray  # int32[ST_SIZE]: the firmware's state
     qprm: np.ndarray  # int32[PRM_SIZE]: the firmware's parameters
     rate_frac: int  # QY, the fraction length of the firmware's rate words
-    # the constrained problem's arrays (firmware.qp_layout), empty for the clamp step
+    # the constrained problem's arrays (gpcemu_firmware.qp_layout), empty for the clamp step
     fqs: np.ndarray  # float64[QS_SIZE]: the reference's problem state
     fqp: np.ndarray  # float64[QP_PRM_SIZE]: the reference's problem parameters
     qqs: np.ndarray  # int32[QS_SIZE]: the firmware's

@@ -1,4 +1,4 @@
-"""Assemble the emulated hardware and run its compiled loop (:mod:`emulator.hw_loop`)."""
+"""Assemble the emulated hardware and run its compiled loop (:mod:`gpcemu_emulator.hw_loop`)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from emulator.controller import Controller
-from emulator.gyro import GyroParams, noise_sigma_dps
-from emulator.hw_loop import (
+from gpcemu_emulator.controller import Controller
+from gpcemu_emulator.gyro import GyroParams, noise_sigma_dps
+from gpcemu_emulator.hw_loop import (
     REG_ROWS,
     WINDOW_ROWS_PER_PERIOD,
     Faults,
@@ -18,10 +18,10 @@ from emulator.hw_loop import (
     LoopState,
     run_emulated,
 )
-from emulator.hw_plant import system, tick_tables
-from emulator.hw_segments import PeriodTables, period_tables
-from emulator.motor import MotorParams
-from emulator.pwm import LOAD_MODES, MODULATIONS, PwmSetup
+from gpcemu_emulator.hw_plant import system, tick_tables
+from gpcemu_emulator.hw_segments import PeriodTables, period_tables
+from gpcemu_emulator.motor import MotorParams
+from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS, PwmSetup
 
 
 @dataclass(frozen=True)
@@ -79,7 +79,7 @@ def _tick_tables(motor: MotorParams, bandwidth_hz: float, damping: float, tick_s
 
 def plant_tables(motor: MotorParams, bandwidth_hz: float, damping: float, tick_s: float, n: int):
     """The tick tables ``(Phi, Gamma)`` of ``n`` ticks of the motor and gyro, shared and
-    read-only; raises :class:`emulator.hw_plant.TickTableError` if they cannot be exact."""
+    read-only; raises :class:`gpcemu_emulator.hw_plant.TickTableError` if they cannot be exact."""
     return _tick_tables(motor, bandwidth_hz, damping, tick_s, n)
 
 
@@ -134,7 +134,7 @@ class HwSession:
         self, sp: np.ndarray, base_carrier: np.ndarray, faults: Faults | None = None
     ) -> HwTraces:
         """Run the next ``len(sp)`` control periods (``faults``: per-period arrays of
-        :class:`emulator.hw_loop.Faults` for them, or none)."""
+        :class:`gpcemu_emulator.hw_loop.Faults` for them, or none)."""
         n = sp.size
         out = HwTraces.empty(n)
         noise = self.sigma * self.rng.standard_normal(n) if self.rng is not None else np.zeros(0)
@@ -171,6 +171,6 @@ def run(
 ) -> HwRun:
     """Run ``len(sp)`` control periods; ``base_carrier`` has one base rate per carrier
     period; ``window`` = (first, end) carrier periods recorded segment by segment; ``sil``
-    see :func:`emulator.controller.control`."""
+    see :func:`gpcemu_emulator.controller.control`."""
     session = HwSession(hw, ctrl, window, sil)
     return HwRun(session.advance(sp, base_carrier, faults), session.window())

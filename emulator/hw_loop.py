@@ -7,12 +7,12 @@ holds ``K`` carrier periods of ``2 TBPRD`` ticks. In each:
   value is loaded if the DSP wrote it strictly before that instant;
 * the H-bridge legs switch where the counter crosses the active compare value; the
   motor and gyro advance exactly across each constant-voltage segment (tick tables of
-  ``emulator.hw_plant``);
+  ``gpcemu_emulator.hw_plant``);
 * at the gyro's sample instant (``sample_ticks`` after the ISR starts) the ISR reads
   the gyro, runs the controller and writes the code to the FPGA ``latency_ticks`` later.
 
 A carrier period with one compare value and no instant inside it takes one of two
-tabulated paths (:mod:`emulator.hw_segments`): without a dead band or Coulomb friction it
+tabulated paths (:mod:`gpcemu_emulator.hw_segments`): without a dead band or Coulomb friction it
 is one affine map ``x <- Phi(P) x + v(CMPA) + Gamma(P) [0, 0, base]``; with a dead band
 its segments are read from the table of its compare value and stepped (the same
 arithmetic as deriving them). Every other period (a sample or a write inside it, a
@@ -32,14 +32,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from emulator.controller import FIXED, FLOAT, FLOAT32, sil_step, sil_step_f32, to_rate_word
-from emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
-from emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
-from firmware import layout as L
-from firmware.gpc_step import gpc_qp_step, gpc_step
-from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
-from firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
-from firmware.jit import kernel
+from gpcemu_emulator.controller import FIXED, FLOAT, FLOAT32, sil_step, sil_step_f32, to_rate_word
+from gpcemu_emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
+from gpcemu_emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step
+from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
+from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
+from gpcemu_firmware.jit import kernel
 
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
 WINDOW_ROWS_PER_PERIOD = 12  # at most 10 segments a period: unipolar, dead band, a sample split
@@ -50,11 +50,11 @@ class LoopParams(NamedTuple):
 
     tbprd: int  # counter period: a carrier period is 2 tbprd ticks
     periods_per_control: int  # carrier periods per control period
-    cmp_gain: int  # the compare map (emulator.pwm.cmpa_of): ticks per code in Q(cmp_shift)
+    cmp_gain: int  # the compare map (gpcemu_emulator.pwm.cmpa_of): ticks per code in Q(cmp_shift)
     cmp_shift: int
     cmp_offset: int
-    modulation: int  # emulator.pwm.BIPOLAR or UNIPOLAR
-    load: int  # emulator.pwm.LOAD_ZERO or LOAD_ZERO_PERIOD
+    modulation: int  # gpcemu_emulator.pwm.BIPOLAR or UNIPOLAR
+    load: int  # gpcemu_emulator.pwm.LOAD_ZERO or LOAD_ZERO_PERIOD
     dead_band_ticks: int
     sample_ticks: int  # gyro sample (and ISR) after the control period's start
     latency_ticks: int  # from the sample to the code's write
@@ -130,11 +130,11 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
     """Run ``len(sp)`` control periods from state ``st``, writing ``out`` and ``win``.
 
     ``prm`` a :class:`LoopParams`; ``phi``, ``gam`` the tick tables; ``tabs`` their
-    :class:`emulator.hw_segments.PeriodTables`; ``ctrl`` an
-    :class:`emulator.controller.Controller`; ``st`` a :class:`LoopState`, advanced in
+    :class:`gpcemu_emulator.hw_segments.PeriodTables`; ``ctrl`` an
+    :class:`gpcemu_emulator.controller.Controller`; ``st`` a :class:`LoopState`, advanced in
     place; ``base_carrier`` one base rate per carrier period (empty: the base is still);
     ``noise`` the gyro's noise per control period (empty: none); ``faults`` a
-    :class:`Faults`; ``sil`` as in :func:`emulator.controller.control`.
+    :class:`Faults`; ``sil`` as in :func:`gpcemu_emulator.controller.control`.
     """
     tb = prm.tbprd
     per = 2 * tb
@@ -223,7 +223,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                     elif mode == GYRO_ADD:
                         y += gyro_value[n]
                     y_last[0] = y
-                # the controller (as emulator.controller.control, for the same reason)
+                # the controller (as gpcemu_emulator.controller.control, for the same reason)
                 if kind == FIXED:
                     yq, sq = to_rate_word(y, scale), to_rate_word(sp[n], scale)
                     if qqp.size > 0:

@@ -21,9 +21,9 @@ import math
 import numpy as np
 from scipy.linalg import expm
 
-from emulator.gyro import GyroParams
-from emulator.motor import MotorParams
-from firmware.jit import kernel
+from gpcemu_emulator.gyro import GyroParams
+from gpcemu_emulator.motor import MotorParams
+from gpcemu_firmware.jit import kernel
 
 R2D = 180.0 / math.pi
 ANCHOR_TICKS = 5000

@@ -4,7 +4,7 @@ make a whole period cheap.
 Inside a carrier period the bridge voltage is constant between the instants where a leg
 switches (the counter crosses a compare value, or a dead band ends); across each such
 segment the state advances by one exact affine map from the tick tables
-(:mod:`emulator.hw_plant`): ``x <- Phi(m) x + Gamma(m) [V, T_load, base]``, ``m`` the
+(:mod:`gpcemu_emulator.hw_plant`): ``x <- Phi(m) x + Gamma(m) [V, T_load, base]``, ``m`` the
 segment's length in ticks. :func:`advance` does that for any span of a period, deriving
 the segments from the compare values.
 
@@ -30,8 +30,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from emulator.pwm import BIPOLAR, LEG_HIGH, LEG_LOW, legs
-from firmware.jit import inline, kernel
+from gpcemu_emulator.pwm import BIPOLAR, LEG_HIGH, LEG_LOW, legs
+from gpcemu_firmware.jit import inline, kernel
 
 R2D = 57.29577951308232  # 180 / pi, as the loops have always used it
 MAX_SEGMENTS = 10  # the period's ends and at most eight edges (unipolar, dead band)

@@ -12,8 +12,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from emulator.controller import control
-from firmware.jit import kernel
+from gpcemu_emulator.controller import control
+from gpcemu_firmware.jit import kernel
 
 
 class IdealTraces(NamedTuple):
@@ -32,9 +32,9 @@ class IdealTraces(NamedTuple):
 
 @kernel()
 def run_ideal(ctrl, ad, bd, sp_dps, base_dps, out, sil):
-    """Run ``len(sp_dps)`` periods of ``ctrl`` (:class:`emulator.controller.Controller`)
+    """Run ``len(sp_dps)`` periods of ``ctrl`` (:class:`gpcemu_emulator.controller.Controller`)
     on the plant ``x <- ad x + bd code``; write the traces into ``out``; ``sil`` as in
-    :func:`emulator.controller.control`."""
+    :func:`gpcemu_emulator.controller.control`."""
     kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, sqs, sqp = (
         ctrl  # unpacked once: no refcount per period
     )

@@ -35,7 +35,7 @@ from fractions import Fraction
 from functools import lru_cache
 from typing import Literal, get_args
 
-from firmware.jit import inline, kernel
+from gpcemu_firmware.jit import inline, kernel
 
 Modulation = Literal["bipolar", "unipolar"]
 """bipolar: legs A and B complementary, bridge voltage +-V_bus; unipolar: leg B on the

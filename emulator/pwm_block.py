@@ -6,13 +6,13 @@ inputs presented at it (a reset, or a code write with its strobe) and moves to i
 state for tick ``t``: the phase ``tau`` of the carrier period (0 .. 2 TBPRD - 1; the
 up-down counter is ``tau`` on the way up, ``2 TBPRD - tau`` on the way down), the active
 and shadow compare values, and the four gate drives. The rules are those of the emulated
-loop (:mod:`emulator.hw_loop`): a write lands in the shadow register as the compare value
-:func:`emulator.pwm.cmpa_of` gives; the shadow loads at counter zero (and, with
+loop (:mod:`gpcemu_emulator.hw_loop`): a write lands in the shadow register as the compare value
+:func:`gpcemu_emulator.pwm.cmpa_of` gives; the shadow loads at counter zero (and, with
 ``load = LOAD_ZERO_PERIOD``, at counter = TBPRD) if it was written at an earlier edge;
-the legs follow :func:`emulator.pwm.legs` with the up ramp's compare latched at zero. A
+the legs follow :func:`gpcemu_emulator.pwm.legs` with the up ramp's compare latched at zero. A
 reset restarts the period with the compare of code 0 and drops a pending write.
 
->>> from emulator.pwm import pwm_setup
+>>> from gpcemu_emulator.pwm import pwm_setup
 >>> p = pwm_setup(100e6, 1e6, 60.0, 0.00375)          # TBPRD 50
 >>> ev = run_block(p, 0, 0, 0, 200, np.array([10]), np.array([4000]), np.zeros(0, np.int64))
 >>> loads = ev.loads[ev.loads[:, 0] > 0]
@@ -26,8 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from emulator.pwm import LEG_HIGH, LEG_LOW, LOAD_ZERO_PERIOD, PwmSetup, cmpa_of, legs
-from firmware.jit import inline, kernel
+from gpcemu_emulator.pwm import LEG_HIGH, LEG_LOW, LOAD_ZERO_PERIOD, PwmSetup, cmpa_of, legs
+from gpcemu_firmware.jit import inline, kernel
 
 
 class BlockEvents(NamedTuple):

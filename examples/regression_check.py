@@ -12,7 +12,7 @@ collect it with pytest (``pytest examples/regression_check.py``).
 
 from __future__ import annotations
 
-from host_tools import api
+from gpcemu import api
 
 MY_TUNING = {  # the keys of gpcemu's --set: your horizon, softening and weights
     "controller.p": 8,

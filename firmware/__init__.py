@@ -2,6 +2,6 @@
 
 from pathlib import Path as _Path
 
-from firmware.kernel_cache import guard as _guard
+from gpcemu_firmware.kernel_cache import guard as _guard
 
 _guard(_Path(__file__).parent, [])

@@ -1,9 +1,9 @@
 """The controller's arithmetic, one set of primitives per number type: the step is
-written once over these names (:mod:`firmware.gpc_core`) and compiled per type.
+written once over these names (:mod:`gpcemu_firmware.gpc_core`) and compiled per type.
 
 Each primitive is a Numba overload picked by the type of its first argument: on int64
 words (the Q-format firmware: int32 storage, int64 products, shifts carried in ``prm``,
-narrowings saturated and counted, :mod:`firmware.qmath`), on float64 (the reference:
+narrowings saturated and counted, :mod:`gpcemu_firmware.qmath`), on float64 (the reference:
 plain IEEE double, shifts ignored) or on float32 (the C28x FPU: IEEE single, round to
 nearest even, no fused multiply-add, subnormal results flushed to +0). One line each:
 
@@ -33,7 +33,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-from firmware.qmath import narrow32, round_to_int, rshift_round, sat
+from gpcemu_firmware.qmath import narrow32, round_to_int, rshift_round, sat
 
 __all__ = [
     "add",
@@ -93,12 +93,12 @@ def mac(acc, a, b) -> Any:
 
 
 def shr(x, s) -> Any:
-    """A product back to its value's format: :func:`firmware.qmath.rshift_round` on
+    """A product back to its value's format: :func:`gpcemu_firmware.qmath.rshift_round` on
     integers, nothing on floats (``s`` is 0 there)."""
 
 
 def narrow(x, n) -> Any:
-    """A value stored in 32 bits: :func:`firmware.qmath.narrow32` on integers (counted
+    """A value stored in 32 bits: :func:`gpcemu_firmware.qmath.narrow32` on integers (counted
     in ``n``), nothing on floats."""
 
 

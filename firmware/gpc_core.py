@@ -1,7 +1,7 @@
-"""The GPC step written once over its arithmetic (:mod:`firmware.arith`): compiled on
-int32 arrays it is the Q-format firmware (:mod:`firmware.gpc_step`), on float64 arrays
-the reference (:mod:`firmware.gpc_step_f64`), on float32 arrays the C28x FPU firmware
-(:mod:`firmware.gpc_step_f32`). Per call, with ``y`` the measured rate and ``SP`` the
+"""The GPC step written once over its arithmetic (:mod:`gpcemu_firmware.arith`): compiled on
+int32 arrays it is the Q-format firmware (:mod:`gpcemu_firmware.gpc_step`), on float64 arrays
+the reference (:mod:`gpcemu_firmware.gpc_step_f64`), on float32 arrays the C28x FPU firmware
+(:mod:`gpcemu_firmware.gpc_step_f32`). Per call, with ``y`` the measured rate and ``SP`` the
 set-point:
 
 1. ``y`` and ``SP`` are clamped to the rate full scale; ``y`` enters the history;
@@ -28,9 +28,22 @@ first move of the constrained problem; steps 1-3, 5 and 6 are these functions.
 
 from __future__ import annotations
 
-from firmware import layout as L
-from firmware.arith import add, code, first_sum, join, mac, mul, narrow, sat, shr, sub, tally, word
-from firmware.jit import inline
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.arith import (
+    add,
+    code,
+    first_sum,
+    join,
+    mac,
+    mul,
+    narrow,
+    sat,
+    shr,
+    sub,
+    tally,
+    word,
+)
+from gpcemu_firmware.jit import inline
 
 _inline = inline()
 

@@ -1,12 +1,12 @@
 """The GPC step as the DSP28335 runs it in fixed point: int32 values, int64 products,
 no float.
 
-``gpc_step(st, prm, rate_meas, rate_ref) -> code`` is :func:`firmware.gpc_core.step_body`
+``gpc_step(st, prm, rate_meas, rate_ref) -> code`` is :func:`gpcemu_firmware.gpc_core.step_body`
 compiled on int32 arrays: the same text as the float64 reference
-(``firmware.gpc_step_f64``) and the single-precision firmware
-(``firmware.gpc_step_f32``), on the same layout (:mod:`firmware.layout`); the formats
+(``gpcemu_firmware.gpc_step_f64``) and the single-precision firmware
+(``gpcemu_firmware.gpc_step_f32``), on the same layout (:mod:`gpcemu_firmware.layout`); the formats
 are described there. The constrained step (:func:`qp_step_body`) is this firmware's
-own, over :mod:`firmware.qp_solve`.
+own, over :mod:`gpcemu_firmware.qp_solve`.
 
 The step allocates nothing, calls nothing but inlined primitives and touches no
 floating point; ``tests/firmware/test_gpc_step_ir.py`` proves it from the compiled code.
@@ -18,12 +18,12 @@ from functools import cache
 
 import numpy as np
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.gpc_core import apply, free, measure, step_body
-from firmware.jit import inline, kernel
-from firmware.qmath import mac, narrow32, rshift_round
-from firmware.qp_solve import qp_first_move
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.gpc_core import apply, free, measure, step_body
+from gpcemu_firmware.jit import inline, kernel
+from gpcemu_firmware.qmath import mac, narrow32, rshift_round
+from gpcemu_firmware.qp_solve import qp_first_move
 
 __all__ = ["gpc_qp_step", "gpc_step", "qp_step_body", "shaped_step", "step_body", "step_for"]
 
@@ -33,7 +33,7 @@ QP_STEP_SIGNATURE = "int32(int32[::1], int32[::1], int32[::1], int32[::1], int32
 
 @inline()
 def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter):
-    """The constrained step (``firmware.qp_solve_float.qp_step_body_float``): steps 1-3 as
+    """The constrained step (``gpcemu_firmware.qp_solve_float.qp_step_body_float``): steps 1-3 as
     :func:`step_body`, the row errors kept for the problem, its first move as the
     increment, steps 4-6 as :func:`step_body`."""
     y, sp, s, ovf = measure(st, prm, rate_meas, rate_ref, na1, mode)
@@ -75,7 +75,7 @@ def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter)
 @kernel(QP_STEP_SIGNATURE)
 def gpc_qp_step(st, prm, qs, qp, rate_meas, rate_ref):
     """One control period of the constrained controller: the clamp step's arrays and the
-    problem's (:mod:`firmware.qp_layout`); the shape is read from ``prm``."""
+    problem's (:mod:`gpcemu_firmware.qp_layout`); the shape is read from ``prm``."""
     return qp_step_body(
         st,
         prm,

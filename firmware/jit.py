@@ -1,7 +1,7 @@
 """The one Numba policy: every compiled function of gpcemu takes its options from here.
 
 ``OPTIONS``: cached on disk (made safe across source files by
-:mod:`firmware.kernel_cache`), free of the GIL, no fast-math (no reassociation, no
+:mod:`gpcemu_firmware.kernel_cache`), free of the GIL, no fast-math (no reassociation, no
 contraction: the steps are bit-exact with their C and their plain golden models), and
 Python's error model (a division by zero raises; :func:`kernel` may ask for numpy's where
 a kernel's own arithmetic is known safe: one in emulator/hw_segments.py).

@@ -1,7 +1,7 @@
 """Memory layout of the controller's parameter and state arrays.
 
-The float64 reference (``firmware.gpc_step_f64``) and the fixed-point step
-(``firmware.gpc_step``) use the same indices, so that one loop can run either:
+The float64 reference (``gpcemu_firmware.gpc_step_f64``) and the fixed-point step
+(``gpcemu_firmware.gpc_step``) use the same indices, so that one loop can run either:
 the reference stores engineering values in a ``float64`` array, the firmware the
 quantised integers in an ``int32`` array (the DSP's parameter and state structs).
 Array blocks have the maximum sizes, so every offset is a compile-time constant.

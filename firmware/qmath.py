@@ -17,7 +17,7 @@ every argument and result is an integer.
 
 from __future__ import annotations
 
-from firmware.jit import inline
+from gpcemu_firmware.jit import inline
 
 INT32_MAX = 2**31 - 1
 INT32_MIN = -(2**31)

@@ -1,7 +1,7 @@
 """Memory layout of the constrained step's parameter and state arrays (``qp`` arrays).
 
 The constrained step (``controller.constraints = "qp"``) keeps the clamp step's arrays
-(:mod:`firmware.layout`) unchanged and adds one parameter array and one state array of
+(:mod:`gpcemu_firmware.layout`) unchanged and adds one parameter array and one state array of
 its own, the same indices in the float64 reference (engineering values) and in the
 fixed-point firmware (int32 words). The problem it solves, over the moves
 ``z = (du_0 .. du_{p-1})`` (code):
@@ -18,7 +18,7 @@ row i): the increments, the codes, the predicted rates. Each row is scaled by ``
 signed multiplier a row (positive: the upper bound acts, negative: the lower).
 """
 
-from firmware.layout import P_MAX
+from gpcemu_firmware.layout import P_MAX
 
 N_MAX = 64  # solver iterations
 GROUPS = 3  # constraint row groups: the increments, the codes, the predicted rates

@@ -1,7 +1,7 @@
-"""The constrained step's solver in fixed point: :mod:`firmware.qp_solve_float` line for
+"""The constrained step's solver in fixed point: :mod:`gpcemu_firmware.qp_solve_float` line for
 line, on int32 words with int64 products, no division, no float.
 
-Formats (chosen by ``host_tools.design.quantize_qp``, carried in ``qp`` as shifts):
+Formats (chosen by ``gpcemu.core.design.quantize_qp``, carried in ``qp`` as shifts):
 row errors, the corrected free response and the rate bounds in the clamp step's QE;
 moves in QZ; multipliers, the extrapolated point and the step-scaled bounds in QD;
 ``A' y`` in QV; the scaled rows ``a z`` and bounds in QR. Every narrowing to 32 bits
@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from firmware import qp_layout as Q
-from firmware.jit import inline
-from firmware.layout import P_MAX
-from firmware.qmath import mac, narrow32, rshift_round, sat
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.jit import inline
+from gpcemu_firmware.layout import P_MAX
+from gpcemu_firmware.qmath import mac, narrow32, rshift_round, sat
 
 
 @inline()

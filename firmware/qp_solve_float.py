@@ -1,9 +1,9 @@
 """The constrained step's solver in floating point, written once over its arithmetic
-(:mod:`firmware.arith`): compiled on float64 arrays it is the reference, on float32 the
+(:mod:`gpcemu_firmware.arith`): compiled on float64 arrays it is the reference, on float32 the
 C28x FPU firmware's. It is the accelerated dual gradient projection (GPAD; Patrinos and
 Bemporad, IEEE TAC 2014) with a fixed iteration count.
 
-The problem and its arrays are described in :mod:`firmware.qp_layout`. Each scaled row
+The problem and its arrays are described in :mod:`gpcemu_firmware.qp_layout`. Each scaled row
 ``l_i <= a_i z <= u_i`` has one signed multiplier ``y_i``, within ``[-ub_lo, ub_hi]``
 (hard rows: the multipliers' bound; a soft row's exact L1 penalty bounds it by
 ``rho / S_j``; a side that is off: 0). For a point ``w`` the moves that minimise the
@@ -15,19 +15,19 @@ function's proximal map, then the box), and the next point is
 ``z_0(y_N)`` is returned; ``y_N`` stays in the state (the host reads it for the a
 posteriori certificate) and, shifted by one move, starts the next call.
 
-Every operation is a primitive of :mod:`firmware.arith` (float64: plain IEEE double;
+Every operation is a primitive of :mod:`gpcemu_firmware.arith` (float64: plain IEEE double;
 float32: single, every result flushed), every constant a typed zero of the arrays' type.
-The fixed-point solver (:mod:`firmware.qp_solve`) is this, line for line.
+The fixed-point solver (:mod:`gpcemu_firmware.qp_solve`) is this, line for line.
 """
 
 from __future__ import annotations
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.arith import add, mul, sat, sub, word
-from firmware.gpc_core import apply, free, measure
-from firmware.jit import inline
-from firmware.layout import P_MAX
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.arith import add, mul, sat, sub, word
+from gpcemu_firmware.gpc_core import apply, free, measure
+from gpcemu_firmware.jit import inline
+from gpcemu_firmware.layout import P_MAX
 
 _inline = inline()
 
@@ -145,7 +145,7 @@ def qp_first_move_float(qs, qp, p, n_iter, u_prev, du_max, u_max, sp):
 
 @_inline
 def qp_step_body_float(st, prm, qs, qp, rate_meas, rate_ref):
-    """The constrained step in floating point: steps 1-3 of :mod:`firmware.gpc_core`, the
+    """The constrained step in floating point: steps 1-3 of :mod:`gpcemu_firmware.gpc_core`, the
     row errors kept for the problem, its first move as the increment, steps 4-6."""
     p = int(prm[L.PRM_P])
     na1 = int(prm[L.PRM_NA1])

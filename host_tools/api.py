@@ -1,8 +1,8 @@
 """gpcemu as a library: the few calls a notebook, a script or a user's own pytest needs.
 
-Every call takes a :class:`~host_tools.schema.Config` built by :func:`config` (a preset,
+Every call takes a :class:`~gpcemu.core.schema.Config` built by :func:`config` (a preset,
 a TOML file and a dict of the same dotted keys as ``--set``), and refuses bad input the
-way the command line does: a :class:`~host_tools.schema.ConfigError` whose message names
+way the command line does: a :class:`~gpcemu.core.schema.ConfigError` whose message names
 the key and what is allowed. Nothing here parses a command line.
 
 The same door as the command line's: a ``Config`` is checked again, whole, by every call
@@ -23,7 +23,7 @@ True
 >>> api.config(values={"controller.p": 0})
 Traceback (most recent call last):
     ...
-host_tools.schema.ConfigError: config key 'controller.p' = 0 (allowed: an integer from 1 to 16)
+gpcemu.output.errors.ConfigError: config key 'controller.p' = 0 (allowed: an integer from 1 to 16)
 """
 
 from __future__ import annotations
@@ -33,8 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from host_tools.config import resolve, validate, with_values
-from host_tools.schema import SEED_MAX, Config, ConfigError, is_int
+from gpcemu.core.config import resolve, validate, with_values
+from gpcemu.core.schema import SEED_MAX, Config, is_int
+from gpcemu.output.errors import ConfigError
 
 __all__ = [
     "Config",
@@ -167,9 +168,9 @@ def simulate(cfg: Config) -> Result:
     >>> int(np.abs(r.traces["code"]).max()) <= 32767
     True
     """
-    from host_tools.build import n_samples
-    from host_tools.simulate import IN_MEMORY_MAX_SAMPLES
-    from host_tools.simulate import simulate as _simulate
+    from gpcemu.core.build import n_samples
+    from gpcemu.core.simulate import IN_MEMORY_MAX_SAMPLES
+    from gpcemu.core.simulate import simulate as _simulate
 
     cfg = _config("simulate", cfg)
     if n_samples(cfg) > IN_MEMORY_MAX_SAMPLES:
@@ -198,9 +199,9 @@ def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) ->
     >>> c["observed"]["code"] <= c["bound"]["code"]
     True
     """
-    from host_tools.design.bound_check import observed_error, observed_f32_error
-    from host_tools.design.float32_bound import step_bound
-    from host_tools.design.quantize import error_bound, quantize
+    from gpcemu.core.design.bound_check import observed_error, observed_f32_error
+    from gpcemu.core.design.float32_bound import step_bound
+    from gpcemu.core.design.quantize import error_bound, quantize
 
     cfg = _config("firmware_against_reference", cfg)
     steps = _arg("firmware_against_reference", "steps", steps)
@@ -234,7 +235,7 @@ def codegen(cfg: Config, out: str) -> dict:
     cfg : Config
         The tuning to generate.
     out : str
-        The bundle's folder: new, empty, or one gpcemu wrote (:mod:`host_tools.outputs`:
+        The bundle's folder: new, empty, or one gpcemu wrote (:mod:`gpcemu.output.folders`:
         whole or not at all).
 
     Returns
@@ -249,7 +250,7 @@ def codegen(cfg: Config, out: str) -> dict:
     >>> "gpc_ctrl.c" in info["files"] and info["vectors"] > 1000
     True
     """
-    from host_tools.handoff.bundle import write_bundle
+    from gpcemu.handoff.bundle import write_bundle
 
     return write_bundle(_config("codegen", cfg), _path("codegen", "out", out))
 
@@ -266,7 +267,7 @@ def hdl(cfg: Config, out: str, periods: int = 10_000, seed: int = 1) -> dict:
     >>> "tb_vectors.v" in info["files"] and "stimulus.txt" in info["files"]
     True
     """
-    from host_tools.fpga.bundle import write_bundle
+    from gpcemu.fpga.bundle import write_bundle
 
     cfg = _config("hdl", cfg)
     periods, seed = _arg("hdl", "periods", periods), _arg("hdl", "seed", seed)
@@ -303,10 +304,10 @@ def sweep(cfg: Config, grid: dict[str, list], out: str, seeds: int = 0, workers:
     >>> t.column("controller.p").to_pylist(), t.column("status").to_pylist()
     ([4, 6], ['ok', 'ok'])
     """
-    from host_tools.campaigns.axes import SweepSpec, grid_axis
-    from host_tools.campaigns.cluster import check_workers
-    from host_tools.campaigns.sweep import run_sweep
-    from host_tools.campaigns.table import read_table
+    from gpcemu.campaigns.axes import SweepSpec, grid_axis
+    from gpcemu.campaigns.cluster import check_workers
+    from gpcemu.campaigns.sweep import run_sweep
+    from gpcemu.campaigns.table import read_table
 
     cfg = _config("sweep", cfg)
     out = _path("sweep", "out", out)

@@ -3,7 +3,9 @@
     python scripts/compare_outputs.py OLD NEW [--paper] [--work DIR]
 
 Each commit is checked out as a git worktree and run from there with this environment's
-Python (``PYTHONPATH`` puts the worktree first). For every preset x {fixed, float32} x
+Python: ``PYTHONPATH`` puts the commit's import names first (its ``.import-names/``
+links, ``gpcemu.cli``; a commit from before the names carried the project's, its
+worktree itself, ``host_tools.cli``). For every preset x {fixed, float32} x
 {clamp, qp} it writes the C bundle (``gpcemu codegen``) and the closed loop of every
 scenario (``gpcemu simulate --out``), and with ``--paper`` the paper's experiments
 (``gpcemu paper``); then it compares each bundle's ``vectors.txt``, each trace
@@ -55,12 +57,21 @@ def _worktree(repo: Path, rev: str, where: Path) -> Path:
     return d
 
 
+def _launch(tree: Path) -> tuple[str, str]:
+    """``(PYTHONPATH, CLI module)`` that run ``tree``'s own sources."""
+    names = tree / ".import-names"
+    if names.is_dir():
+        return str(names), "gpcemu.cli"
+    return str(tree), "host_tools.cli"
+
+
 def _gpcemu(tree: Path, args: list[str]) -> float:
     """Run ``gpcemu ARGS`` from ``tree``'s sources; its wall time."""
-    env = {**os.environ, "PYTHONPATH": str(tree)}
+    path, cli = _launch(tree)
+    env = {**os.environ, "PYTHONPATH": path}
     t0 = time.perf_counter()
     r = subprocess.run(
-        [sys.executable, "-m", "host_tools.cli", *args],
+        [sys.executable, "-m", cli, *args],
         cwd=tree,
         env=env,
         capture_output=True,

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from tests.conftest import ROOT
+from gpcemu_testing import ROOT
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 

@@ -8,12 +8,12 @@ import os
 import subprocess
 import sys
 
-from tests.conftest import ROOT
+from gpcemu_testing import ROOT
 
 IMPORT_ALL = """
 import json, os, sys
 before = dict(os.environ)
-import firmware, emulator, host_tools, host_tools.api, host_tools.cli, host_tools.simulate
+import gpcemu_firmware, gpcemu_emulator, gpcemu, gpcemu.api, gpcemu.cli, gpcemu.core.simulate
 print(json.dumps({k: v for k, v in os.environ.items() if before.get(k) != v}))
 """
 
@@ -30,7 +30,7 @@ def test_importing_the_library_leaves_the_environment_alone():
 def test_the_program_asks_for_one_blas_thread():
     env = {k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}
     code = (
-        "import sys; sys.argv[0] = 'gpcemu'; import host_tools.cli, os; "
+        "import sys; sys.argv[0] = 'gpcemu'; import gpcemu.cli, os; "
         "print(os.environ['OPENBLAS_NUM_THREADS'])"
     )
     r = subprocess.run(

@@ -1,7 +1,11 @@
-"""The layers import one way: firmware <- emulator <- host_tools, with no cycle.
+"""The layers import one way, folder by folder, with no cycle.
 
-Read from the source with ``ast``: every import of a project module, at module level
-or inside a function, is an edge of the module graph.
+The import names carry the project's name and map to the layers' folders (``pyproject.toml``
+'s package-dir: ``gpcemu_firmware`` is ``firmware/``, ``gpcemu_emulator`` ``emulator/``,
+``gpcemu`` ``host_tools/``). Inside ``gpcemu`` each folder is a room with a rank
+(:data:`LAYERS`): a module imports its own room or a room of a lower rank, never one above
+or beside it. Read from the source with ``ast``: every import of a project module, at module
+level or inside a function, is an edge of the module graph.
 """
 
 from __future__ import annotations
@@ -9,59 +13,63 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT
+from gpcemu_testing import ROOT
 
-PACKAGES = ("firmware", "emulator", "host_tools")
-MAY_IMPORT = {
-    "firmware": {"firmware"},
-    "emulator": {"firmware", "emulator"},
-    "host_tools": {"firmware", "emulator", "host_tools"},
-}
-TOOLS = ("host_tools.handoff", "host_tools.fpga", "host_tools.campaigns", "host_tools.experiments")
-CORE = (
-    "host_tools.schema",
-    "host_tools.config",
-    "host_tools.derived",
-    "host_tools.design",
-    "host_tools.build",
-    "host_tools.simulate",
-    "host_tools.metrics",
-    "host_tools.stream_metrics",
-)
-NOT_FROM: dict[str, tuple[str, ...]] = {
-    "host_tools.campaigns": ("host_tools.experiments",),
-    **{core: TOOLS for core in CORE},
-}
-"""Within host_tools: the experiments (the paper, the bench) use the campaigns' engine,
-never the reverse; the core (configuration, design, build, simulation, metrics) imports
-none of the tools (the C handoff and its compiler, the FPGA, the campaigns, the
-experiments), so a simulation, and a Dask worker, never loads a compiler or shells out."""
-LAZY_OK = {
-    "host_tools.cli",
-    "host_tools.cli.app",
-    "host_tools.cli.simulate",
-    "host_tools.cli.sweep",
-    "host_tools.cli.tune",
-    "host_tools.cli.quantize",
-    "host_tools.cli.bench",
-    "host_tools.cli.codegen",
-    "host_tools.cli.hdl",
-    "host_tools.cli.paper",
-    "host_tools.cli.sil",
-    "host_tools.cli.common",
-    "host_tools.api",
+FOLDERS: dict[str, str] = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"][
+    "setuptools"
+]["package-dir"]
+"""Import name -> folder, as the package is built."""
+BARE = ("firmware", "emulator", "host_tools", "tests")
+"""Names no code imports: the folders' own names (not installed) and the test folder
+(its helpers are ``gpcemu_testing``)."""
+LAYERS: list[tuple[str, ...]] = [
+    ("gpcemu_firmware",),
+    ("gpcemu_emulator",),
+    ("gpcemu", "gpcemu.version"),
+    ("gpcemu.output",),
+    ("gpcemu.core",),
+    ("gpcemu.handoff", "gpcemu.fpga"),
+    ("gpcemu.targets", "gpcemu.campaigns"),
+    ("gpcemu.experiments",),
+    ("gpcemu.api",),
+    ("gpcemu.cli",),
+]
+"""The rooms from the bottom up: the firmware; the emulated hardware; the package's face
+(the kernel-cache guard, the version); the output layer (folders written by content,
+strict JSON, the errors a user sees); the core (configuration, design, build, simulation,
+metrics); the C handoff and the FPGA handoff; the targets the C runs on and the
+campaigns' engine; the experiments (paper, bench); the library surface; the command
+line. Rooms of one rank do not import each other."""
+RANK = {room: rank for rank, rooms in enumerate(LAYERS) for room in rooms}
+TOOLS = tuple(room for room, rank in RANK.items() if rank > RANK["gpcemu.core"])
+LAZY_OK = {"gpcemu.api"} | {
+    "gpcemu.cli" + (f".{p.stem}" if p.stem != "__init__" else "")
+    for p in (ROOT / FOLDERS["gpcemu"] / "cli").glob("*.py")
 }
 """Modules allowed to import project modules inside functions: the command line imports
 each command's module when that command runs, to keep start-up light; the library
-surface (``host_tools.api``) imports a tool (C, HDL, campaigns) when it is called."""
+surface (``gpcemu.api``) imports a tool (C, HDL, campaigns) when it is called."""
+
+
+def room(module: str) -> str | None:
+    """The room of ``module``: the longest room name it is or lies under (the face,
+    ``gpcemu``, holds only the package's ``__init__``)."""
+    best = None
+    for r in RANK:
+        if module == r or (r != "gpcemu" and module.startswith(r + ".")):
+            best = r if best is None or len(r) > len(best) else best
+    return best
 
 
 def module_name(path: Path, root: Path) -> str:
-    parts = list(path.relative_to(root).with_suffix("").parts)
+    rel = path.relative_to(root)
+    name = next(n for n, folder in FOLDERS.items() if rel.parts[0] == folder)
+    parts = [name, *rel.with_suffix("").parts[1:]]
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
@@ -80,13 +88,15 @@ def project_imports(tree: ast.AST) -> list[tuple[str, bool]]:
             visit(child, nested)
 
     visit(tree, False)
-    return [(m, f) for m, f in out if m.split(".")[0] in PACKAGES]
+    return [(m, f) for m, f in out if m.split(".")[0] in (*FOLDERS, *BARE)]
 
 
 def graph(root: Path) -> dict[str, list[tuple[str, bool]]]:
     mods = {}
-    for pkg in PACKAGES:
-        for path in sorted((root / pkg).rglob("*.py")):
+    for folder in FOLDERS.values():
+        for path in sorted((root / folder).rglob("*.py")):
+            if "templates" in path.parts:  # a bundle's files, run in the bundle
+                continue
             mods[module_name(path, root)] = project_imports(ast.parse(path.read_text()))
     # keep only edges to modules (``from pkg import mod`` names a module; a name that is
     # not one is an attribute of the module before it)
@@ -99,17 +109,19 @@ def graph(root: Path) -> dict[str, list[tuple[str, bool]]]:
 def violations(g: dict[str, list[tuple[str, bool]]]) -> list[str]:
     bad = []
     for mod, edges in g.items():
-        layer = mod.split(".")[0]
+        here = room(mod)
+        if here is None:
+            bad.append(f"{mod} lies in no room of LAYERS")
+            continue
         for target, in_func in edges:
-            if target.split(".")[0] not in MAY_IMPORT[layer]:
-                bad.append(
-                    f"{mod} imports {target}: {layer} may import only "
-                    f"{', '.join(sorted(MAY_IMPORT[layer]))}"
-                )
-            for src, dsts in NOT_FROM.items():
-                for dst in dsts:
-                    if (mod == src or mod.startswith(src + ".")) and target.startswith(dst):
-                        bad.append(f"{mod} imports {target}: {src} may not import {dst}")
+            there = room(target)
+            if target.split(".")[0] in BARE:
+                bad.append(f"{mod} imports {target}: a bare name (import it as gpcemu*)")
+            elif there is None:
+                bad.append(f"{mod} imports {target}, which lies in no room of LAYERS")
+            elif there != here and RANK[there] >= RANK[here]:
+                side = "beside" if RANK[there] == RANK[here] else "above"
+                bad.append(f"{mod} imports {target}: {there} lies {side} {here}")
             if in_func and mod not in LAZY_OK:
                 bad.append(f"{mod} imports {target} inside a function")
     return bad
@@ -143,47 +155,99 @@ def test_no_import_cycle():
     assert cycles(graph(ROOT)) == []
 
 
-@pytest.mark.parametrize(
-    "planted,expect",
-    [
-        ("emulator/bad.py", "from host_tools.config import resolve\n"),
-        ("firmware/bad.py", "import emulator.pwm\n"),
-        ("host_tools/bad.py", "def f():\n    from host_tools import config\n"),
-        ("host_tools/campaigns/bad.py", "from host_tools.experiments import paper\n"),
-        ("host_tools/simulate.py", "from host_tools.handoff import cycles\n"),
-        ("host_tools/design/bad.py", "import host_tools.fpga.vcd\n"),
-    ],
-)
+PLANTED = [
+    ("emulator/bad.py", "from gpcemu.core.config import resolve\n"),  # up
+    ("firmware/bad.py", "import gpcemu_emulator.pwm\n"),  # up
+    ("host_tools/bad.py", "def f():\n    from gpcemu.core import config\n"),  # in a function
+    ("host_tools/campaigns/bad.py", "from gpcemu.experiments import paper\n"),  # up
+    ("host_tools/campaigns/bad2.py", "from gpcemu.targets import run\n"),  # beside
+    ("host_tools/core/simulate.py", "from gpcemu.handoff import cycles\n"),  # up
+    ("host_tools/core/design/bad.py", "import gpcemu.fpga.vcd\n"),  # up
+    ("host_tools/output/bad.py", "from gpcemu.core import config\n"),  # up
+    ("host_tools/core/bad.py", "import host_tools.output\n"),  # a bare name
+    ("emulator/bad.py", "from firmware import layout\n"),  # a bare name
+    ("host_tools/loose/bad.py", "import gpcemu.core\n"),  # a new room not ranked
+]
+
+
+def _house(root: Path) -> None:
+    """A skeleton of the real folders, each module the planted lines name."""
+    for folder in FOLDERS.values():
+        (root / folder).mkdir()
+        (root / folder / "__init__.py").write_text("")
+    for sub in (
+        "output",
+        "core",
+        "core/design",
+        "handoff",
+        "fpga",
+        "targets",
+        "campaigns",
+        "experiments",
+    ):
+        (root / "host_tools" / sub).mkdir()
+        (root / "host_tools" / sub / "__init__.py").write_text("")
+    for f in (
+        "core/config.py",
+        "experiments/paper.py",
+        "handoff/cycles.py",
+        "fpga/vcd.py",
+        "targets/run.py",
+    ):
+        (root / "host_tools" / f).write_text("")
+    (root / "emulator" / "pwm.py").write_text("")
+    (root / "firmware" / "layout.py").write_text("")
+
+
+@pytest.mark.parametrize("planted,expect", PLANTED)
 def test_the_checks_catch_a_wrong_way_import(tmp_path, planted, expect):
-    for pkg in PACKAGES:
-        (tmp_path / pkg).mkdir()
-        (tmp_path / pkg / "__init__.py").write_text("")
-    (tmp_path / "host_tools" / "config.py").write_text("")
-    (tmp_path / "emulator" / "pwm.py").write_text("")
-    for sub in ("campaigns", "experiments", "handoff", "fpga", "design"):
-        (tmp_path / "host_tools" / sub).mkdir()
-        (tmp_path / "host_tools" / sub / "__init__.py").write_text("")
-    (tmp_path / "host_tools" / "experiments" / "paper.py").write_text("")
-    (tmp_path / "host_tools" / "handoff" / "cycles.py").write_text("")
-    (tmp_path / "host_tools" / "fpga" / "vcd.py").write_text("")
+    _house(tmp_path)
+    (tmp_path / planted).parent.mkdir(exist_ok=True)
     (tmp_path / planted).write_text(expect)
+    mod = module_name(tmp_path / planted, tmp_path)
     bad = violations(graph(tmp_path))
-    assert bad and all(b.startswith(planted[:-3].replace("/", ".") + " ") for b in bad)
+    assert bad and all(b.startswith(mod + " ") for b in bad), bad
+
+
+def test_the_skeleton_alone_is_clean(tmp_path):
+    """The planted cases fail for their line, not for the skeleton around them."""
+    _house(tmp_path)
+    assert violations(graph(tmp_path)) == []
 
 
 def test_the_cycle_check_catches_a_cycle(tmp_path):
-    for pkg in PACKAGES:
-        (tmp_path / pkg).mkdir()
-    (tmp_path / "host_tools" / "a.py").write_text("from host_tools import b\n")
-    (tmp_path / "host_tools" / "b.py").write_text("import host_tools.a\n")
+    _house(tmp_path)
+    (tmp_path / "host_tools" / "core" / "a.py").write_text("from gpcemu.core import b\n")
+    (tmp_path / "host_tools" / "core" / "b.py").write_text("import gpcemu.core.a\n")
     assert cycles(graph(tmp_path)) != []
 
 
+def test_no_code_or_test_imports_a_bare_name():
+    """Nor the tests, the scripts or the examples: ``firmware``, ``emulator``,
+    ``host_tools`` are folders, not import names, and ``tests`` is not a package."""
+    bad = []
+    for folder in ("tests", "scripts", "examples"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            for target, _ in project_imports(ast.parse(path.read_text())):
+                if target.split(".")[0] in BARE:
+                    bad.append(f"{path.relative_to(ROOT)} imports {target}")
+    assert bad == []
+
+
 def test_the_simulation_loads_no_tool():
-    """``import host_tools.simulate`` in a fresh process loads none of the tools."""
+    """``import gpcemu.core.simulate`` in a fresh process loads none of the tools."""
     code = (
-        "import sys, host_tools.simulate; print([m for m in sys.modules if "
+        "import sys, gpcemu.core.simulate; print([m for m in sys.modules if "
         f"m.startswith({TOOLS!r})])"
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert p.returncode == 0 and p.stdout.strip() == "[]", p.stdout + p.stderr
+
+
+def test_the_import_name_links_agree_with_the_package_dirs():
+    """``.import-names/`` (what pyright and scripts/compare_outputs.py read) links each
+    import name to the folder pyproject.toml maps it to, and holds no other name."""
+    links = {p.name: p for p in (ROOT / ".import-names").iterdir() if p.is_symlink()}
+    assert set(links) == set(FOLDERS)
+    for name, link in links.items():
+        assert link.resolve() == (ROOT / FOLDERS[name]).resolve(), name

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT, run_cli
+from gpcemu_testing import ROOT, run_cli
 
 pytestmark = [pytest.mark.toolchain, pytest.mark.processes]
 

@@ -30,8 +30,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from host_tools.config import SPECS, ConfigError, load_toml, parse_value
-from host_tools.schema import SEED_MAX, is_int, is_real
+from gpcemu.core.config import SPECS, load_toml, parse_value
+from gpcemu.core.schema import SEED_MAX, is_int, is_real
+from gpcemu.output.errors import ConfigError
 
 SAMPLERS = ("lhs", "random", "sobol")
 MAX_RUNS = 10_000_000

@@ -31,8 +31,7 @@ import time
 from collections.abc import Callable, Iterator
 from typing import Any
 
-from host_tools.config import ConfigError
-from host_tools.errors import ToolError
+from gpcemu.output.errors import ConfigError, ToolError
 
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """The environment a local worker process starts with: one BLAS thread (a worker per

@@ -23,10 +23,11 @@ import math
 import time
 from dataclasses import dataclass, field
 
-from host_tools.campaigns.rows import ROW_METRICS, limit_blas_threads, worker_name
-from host_tools.config import Config, ConfigError, with_values
-from host_tools.metrics import ROCKING_METRIC_NAMES, STEP_METRIC_NAMES
-from host_tools.simulate import simulate
+from gpcemu.campaigns.rows import ROW_METRICS, limit_blas_threads, worker_name
+from gpcemu.core.config import Config, with_values
+from gpcemu.core.metrics import ROCKING_METRIC_NAMES, STEP_METRIC_NAMES
+from gpcemu.core.simulate import simulate
+from gpcemu.output.errors import ConfigError
 
 AGGREGATES = ("worst", "mean")
 

@@ -7,8 +7,8 @@ metrics are kept); or ``failed`` when the run raised (a design that does not qua
 one, or a metric that came out non-finite: null, and named), with the message. A failed
 row never stops a campaign.
 
->>> from host_tools.config import resolve
->>> from host_tools.campaigns.axes import RunSpec
+>>> from gpcemu.core.config import resolve
+>>> from gpcemu.campaigns.axes import RunSpec
 >>> row = run_row(resolve(), RunSpec(0, 0, 0, {"controller.alpha": 0.6}, None))
 >>> row["status"], row["controller.alpha"], row["overshoot_pct"] < 10
 ('ok', 0.6, True)
@@ -21,10 +21,10 @@ import os
 import socket
 import time
 
-from host_tools.campaigns.axes import RunSpec
-from host_tools.config import Config, with_values
-from host_tools.metrics import METRIC_NAMES
-from host_tools.simulate import simulate
+from gpcemu.campaigns.axes import RunSpec
+from gpcemu.core.config import Config, with_values
+from gpcemu.core.metrics import METRIC_NAMES
+from gpcemu.core.simulate import simulate
 
 STATUSES = ("ok", "saturated", "failed")
 COUNT_METRICS = ("saturations", "overflows", "missed_writes")

@@ -1,9 +1,9 @@
 """``gpcemu sweep``: every combination of the axes run on Dask, one table row per run.
 
 Every combination is validated before anything runs. The rows are journalled as they
-arrive (:mod:`host_tools.campaigns.table`); the output folder (``results.parquet``,
+arrive (:mod:`gpcemu.campaigns.table`); the output folder (``results.parquet``,
 ``summary.md``, ``sweep.json``, ``base.toml``, the plots) appears whole when the last row
-is in, through :func:`host_tools.outputs.output_folder`, which also keeps a second
+is in, through :func:`gpcemu.output.folders.output_folder`, which also keeps a second
 command off the same folder.
 """
 
@@ -17,9 +17,9 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
-from host_tools.campaigns import cluster
-from host_tools.campaigns.axes import RunSpec, SweepSpec, runs_of
-from host_tools.campaigns.rows import (
+from gpcemu.campaigns import cluster
+from gpcemu.campaigns.axes import RunSpec, SweepSpec, runs_of
+from gpcemu.campaigns.rows import (
     ROW_METRICS,
     STATUSES,
     config_of,
@@ -27,8 +27,8 @@ from host_tools.campaigns.rows import (
     run_batch,
     run_row,
 )
-from host_tools.campaigns.sweep_plots import plot_sweep
-from host_tools.campaigns.table import (
+from gpcemu.campaigns.sweep_plots import plot_sweep
+from gpcemu.campaigns.table import (
     Journal,
     digest,
     discard,
@@ -36,10 +36,11 @@ from host_tools.campaigns.table import (
     to_table,
     write_table,
 )
-from host_tools.config import Config, ConfigError, dump_toml, with_values
-from host_tools.outputs import output_folder
-from host_tools.simulate import simulate
-from host_tools.strict_json import dumps
+from gpcemu.core.config import Config, dump_toml, with_values
+from gpcemu.core.simulate import simulate
+from gpcemu.output.errors import ConfigError
+from gpcemu.output.folders import output_folder
+from gpcemu.output.strict_json import dumps
 
 
 def prepare(base: Config, spec: SweepSpec) -> list[RunSpec]:

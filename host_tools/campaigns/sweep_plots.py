@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from host_tools.campaigns.axes import SweepSpec
+from gpcemu.campaigns.axes import SweepSpec
 
 HEADLINE = (
     "settling_time_2pct_ms",

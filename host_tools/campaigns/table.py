@@ -17,11 +17,11 @@ on stderr, and run again; it never reaches the table.
 
 The journal is a command's own file: it is opened without following a link and without
 blocking, and a link, a FIFO or a folder at its path is refused in one line
-(:func:`host_tools.outputs.open_companion`); a write that fails (a full disk) is one line
+(:func:`gpcemu.output.folders.open_companion`); a write that fails (a full disk) is one line
 naming it.
 
 The table (``results.parquet``) has one row per run, sorted by ``run_index``, its
-columns typed from the configuration keys (:data:`host_tools.config.SPECS`).
+columns typed from the configuration keys (:data:`gpcemu.core.config.SPECS`).
 """
 
 from __future__ import annotations
@@ -38,9 +38,10 @@ from collections.abc import Callable, Iterable
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from host_tools.campaigns.rows import COUNT_METRICS, MACHINE_COLUMNS, ROW_METRICS, STATUSES
-from host_tools.config import SPECS, ConfigError
-from host_tools.outputs import OutputError, open_companion
+from gpcemu.campaigns.rows import COUNT_METRICS, MACHINE_COLUMNS, ROW_METRICS, STATUSES
+from gpcemu.core.config import SPECS
+from gpcemu.output.errors import ConfigError
+from gpcemu.output.folders import OutputError, open_companion
 
 HEAD = ("run_index", "point", "repeat")
 

@@ -1,14 +1,14 @@
 """``gpcemu tune``: search the controller's parameters with Optuna on Dask.
 
 The search is Optuna's TPE sampler (seeded, multivariate, with the constraints of
-:mod:`host_tools.campaigns.objective`), driven ask-and-tell: a round asks ``batch`` trials,
+:mod:`gpcemu.campaigns.objective`), driven ask-and-tell: a round asks ``batch`` trials,
 runs them as Dask tasks in parallel, and tells their results in trial order, so that the
 sequence of trials depends on the seed and the batch only, not on how many workers there
 are or which finishes first. The first trial is the base configuration's own parameters
 (by default the paper's ``proposed``), the yardstick the others are measured against.
 
 A resumed study is the uninterrupted study. Only completed trials are journalled (a
-:class:`~host_tools.campaigns.table.Journal` beside the output folder, one checked row per
+:class:`~gpcemu.campaigns.table.Journal` beside the output folder, one checked row per
 trial, keyed by its number, written as it completes); the study itself lives in memory.
 ``--resume`` builds it again from the seed: the same rounds are asked of the same seeded
 sampler, and a trial the journal holds is told its recorded result instead of being run
@@ -30,13 +30,14 @@ from pathlib import Path
 
 import pyarrow as pa
 
-from host_tools.campaigns import cluster
-from host_tools.campaigns.objective import CONSTRAINTS, Problem, evaluate, evaluate_batch
-from host_tools.campaigns.table import Journal, digest, discard, write_table
-from host_tools.campaigns.tune_report import plot_history, plot_pareto, report
-from host_tools.config import SPECS, Config, ConfigError, dump_toml, with_values
-from host_tools.outputs import output_folder
-from host_tools.strict_json import clean, dumps
+from gpcemu.campaigns import cluster
+from gpcemu.campaigns.objective import CONSTRAINTS, Problem, evaluate, evaluate_batch
+from gpcemu.campaigns.table import Journal, digest, discard, write_table
+from gpcemu.campaigns.tune_report import plot_history, plot_pareto, report
+from gpcemu.core.config import SPECS, Config, dump_toml, with_values
+from gpcemu.output.errors import ConfigError
+from gpcemu.output.folders import output_folder
+from gpcemu.output.strict_json import clean, dumps
 
 
 @dataclass(frozen=True)
@@ -169,7 +170,7 @@ def run_tune(
     dashboard: bool = False,
 ) -> dict:
     """Tune into ``out``; return what ``--json`` prints. ``paper_experiments`` (those of
-    ``host_tools.experiments.paper.experiments()``) are compared in the report."""
+    ``gpcemu.experiments.paper.experiments()``) are compared in the report."""
 
     t_start = time.perf_counter()
     cluster.check_address(scheduler)

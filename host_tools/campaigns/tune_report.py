@@ -12,9 +12,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from host_tools.campaigns.objective import Problem
-from host_tools.config import resolve
-from host_tools.simulate import simulate
+from gpcemu.campaigns.objective import Problem
+from gpcemu.core.config import resolve
+from gpcemu.core.simulate import simulate
 
 
 def plot_history(trials, feasible, path: str) -> None:
@@ -132,7 +132,7 @@ def report(
     problem: Problem, base, best, base_params: dict, best_params: dict, experiments: list
 ) -> dict:
     """``report.md`` and the paper comparison's rows; ``experiments`` are those of
-    ``host_tools.experiments.paper`` (handed in: the experiments sit above the campaigns)."""
+    ``gpcemu.experiments.paper`` (handed in: the experiments sit above the campaigns)."""
     lines = [
         "# Tuning report",
         "",

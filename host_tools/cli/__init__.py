@@ -1,15 +1,15 @@
-"""The ``gpcemu`` command line (:mod:`host_tools.cli.app`).
+"""The ``gpcemu`` command line (:mod:`gpcemu.cli.app`).
 
 Every bad input ends in one line on stderr, ``gpcemu: error: ...``, and exit code 2,
 before any output file is written; an exception that still escapes a command is one
 line, ``gpcemu: internal error: ...``, and exit code 70, never a traceback. Each
-command's module declares its options (:mod:`host_tools.cli.options`: type, range,
+command's module declares its options (:mod:`gpcemu.cli.options`: type, range,
 default and help from one table) and its ``run``; the heavy modules a command uses are
 imported when it runs.
 
 Signals from the first instant: this module imports nothing but the standard library's
 ``signal`` and ``sys``, and when it is the ``gpcemu`` program (the console script, or
-``python -m host_tools.cli``) its first lines install SIGINT and SIGTERM handlers that only
+``python -m gpcemu.cli``) its first lines install SIGINT and SIGTERM handlers that only
 note the signal. A signal during the imports that follow (numpy, Numba, the emulator: the
 first second) is then acted on as soon as they end: ``gpcemu: interrupted``, exit 130 or
 143, nothing else on stderr.
@@ -32,7 +32,7 @@ says otherwise: the design's linear algebra is a few 2x2 to 16x16 matrices, wher
 thread pool only costs (two OpenBLAS threads made a design 10x slower on a loaded
 machine). Set by the program alone, never by an import; a Dask worker, where numpy may
 already be loaded, limits it with threadpoolctl
-(``host_tools.campaigns.rows.limit_blas_threads``)."""
+(``gpcemu.campaigns.rows.limit_blas_threads``)."""
 
 _PROGRAM = _os.path.basename(_sys.argv[0]) in ("gpcemu", "-m")  # not an import
 if _PROGRAM:
@@ -47,10 +47,10 @@ def main(argv: list[str] | None = None) -> int:
     once the command has ended (its line printed, its exit code known) a signal no longer
     changes the outcome: it is held back while the interpreter shuts down. The imports
     compile kernels and write Numba's cache: a write refused there is one line too."""
-    from host_tools.errors import write_refusal
+    from gpcemu.output.errors import write_refusal
 
     try:
-        from host_tools.cli import app
+        from gpcemu.cli import app
     except OSError as exc:
         line = write_refusal(exc)
         if line is None:

@@ -1,7 +1,7 @@
-"""``python -m host_tools.cli``: the ``gpcemu`` command."""
+"""``python -m gpcemu.cli``: the ``gpcemu`` command."""
 
 import sys
 
-from host_tools.cli import main
+from gpcemu.cli import main
 
 sys.exit(main())

@@ -1,10 +1,10 @@
-"""The ``gpcemu`` application behind :func:`host_tools.cli.main`: one module per
+"""The ``gpcemu`` application behind :func:`gpcemu.cli.main`: one module per
 command, each option declared once.
 
 Every bad input ends in one line on stderr, ``gpcemu: error: ...``, and exit code 2,
 before any output file is written; an exception that still escapes a command is one
 line, ``gpcemu: internal error: ...``, and exit code 70, never a traceback. Each
-command's module declares its options (:mod:`host_tools.cli.options`: type, range,
+command's module declares its options (:mod:`gpcemu.cli.options`: type, range,
 default and help from one table) and its ``run``; the heavy modules a command uses are
 imported when it runs, so that ``gpcemu simulate`` does not pay for matplotlib, the C
 compiler or the paper's experiments it does not use.
@@ -20,14 +20,13 @@ import sys
 import threading
 import warnings
 
-import host_tools.cli.options as options
-from host_tools.config import ConfigError
-from host_tools.errors import ToolError, write_refusal
-from host_tools.outputs import Terminated, forget_signals, on_signal, set_command
-from host_tools.version import version
+import gpcemu.cli.options as options
+from gpcemu.output.errors import ConfigError, ToolError, write_refusal
+from gpcemu.output.folders import Terminated, forget_signals, on_signal, set_command
+from gpcemu.version import version
 
 COMMANDS = ("simulate", "sweep", "tune", "quantize", "bench", "codegen", "hdl", "paper", "sil")
-"""The commands, each a module ``host_tools.cli.NAME`` with ``HELP``, ``OPTIONS``, ``run``."""
+"""The commands, each a module ``gpcemu.cli.NAME`` with ``HELP``, ``OPTIONS``, ``run``."""
 INTERNAL_ERROR = 70
 """Exit code of an exception that escaped a command (EX_SOFTWARE of sysexits.h)."""
 
@@ -39,7 +38,7 @@ class _Parser(argparse.ArgumentParser):
 
 def command(name: str):
     """The module of command ``name``."""
-    return importlib.import_module(f"host_tools.cli.{name}")
+    return importlib.import_module(f"gpcemu.cli.{name}")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -66,7 +65,7 @@ def _run(args) -> int:
 def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int:
     """Run the command line ``argv``. Ctrl-C and SIGTERM end the command with one line and
     exit 130 or 143; outputs written so far are discarded, the previous ones kept
-    (:mod:`host_tools.outputs`). ``pending``: signals that arrived before this was called
+    (:mod:`gpcemu.output.folders`). ``pending``: signals that arrived before this was called
     (during the imports); they end the command at once, the same way."""
     in_main = threading.current_thread() is threading.main_thread()
     forget_signals()
@@ -121,7 +120,7 @@ def _internal(exc: BaseException) -> str:
 
 def _unraisable(u) -> None:
     """An interrupt raised inside a finaliser or a weakref callback, which Python cannot
-    raise further: remembered by :func:`host_tools.outputs.on_signal` already, so not
+    raise further: remembered by :func:`gpcemu.output.folders.on_signal` already, so not
     printed ("Exception ignored in ..."); anything else as Python prints it."""
     if u.exc_type is not None and issubclass(u.exc_type, (KeyboardInterrupt, Terminated)):
         return

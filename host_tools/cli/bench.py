@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import os
 
-from host_tools import strict_json
-from host_tools.cli import options as o
-from host_tools.cli.common import check_out_dir
-from host_tools.outputs import output_folder
+from gpcemu.cli import options as o
+from gpcemu.cli.common import check_out_dir
+from gpcemu.output import strict_json
+from gpcemu.output.folders import output_folder
 
 HELP = (
     "benchmarks: host time per step (Numba vs C), DSP cycle budget, the emulated loop's "
@@ -25,7 +25,7 @@ OPTIONS = (
 
 def run(args) -> int:
     check_out_dir(args.out)
-    from host_tools.experiments.bench import bench_all, markdown
+    from gpcemu.experiments.bench import bench_all, markdown
 
     res = bench_all(
         args.seconds,

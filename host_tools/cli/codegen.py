@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from host_tools import strict_json
-from host_tools.cli import options as o
-from host_tools.cli.common import UsageError, check_out_dir
-from host_tools.config import resolve
+from gpcemu.cli import options as o
+from gpcemu.cli.common import UsageError, check_out_dir
+from gpcemu.core.config import resolve
+from gpcemu.output import strict_json
 
 HELP = (
     "C99 for the DSP: sources, test vectors, driver, Makefile (the Q-format step, or with "
@@ -26,21 +26,21 @@ OPTIONS = (
 
 def run(args) -> int:
     cfg = resolve(args.preset, args.config, args.overrides, {"sim.controller": args.controller})
-    from host_tools.design.quantize import quantize
-    from host_tools.handoff.bundle import SCRATCH, write_bundle
+    from gpcemu.core.design.quantize import quantize
+    from gpcemu.handoff.bundle import SCRATCH, write_bundle
 
     check_out_dir(args.out, SCRATCH)
     if cfg.sim.controller != "float32":
         quantize(cfg)  # a design that does not quantise: exit 2
 
     if args.prove:
-        from host_tools.handoff.prove import missing_frama_c
+        from gpcemu.targets.prove import missing_frama_c
 
         if missing_frama_c():
             raise UsageError("--prove needs frama-c (allowed: install it, make setup-tools)")
     info = write_bundle(cfg, args.out)
     if args.prove:
-        from host_tools.handoff.prove import MACHDEPS, prove
+        from gpcemu.targets.prove import MACHDEPS, prove
 
         info["proof"] = [prove(args.out, m) for m in MACHDEPS]
     if args.json:

@@ -3,9 +3,9 @@ the number format of the text reports."""
 
 from __future__ import annotations
 
-from host_tools import strict_json
-from host_tools.cli.options import UsageError
-from host_tools.outputs import check_writable
+from gpcemu.cli.options import UsageError
+from gpcemu.output import strict_json
+from gpcemu.output.folders import check_writable
 
 __all__ = [
     "UsageError",
@@ -68,7 +68,7 @@ def campaign_checks(args) -> None:
         raise UsageError("--dashboard with --scheduler (allowed: your cluster's own dashboard)")
     if args.dashboard and args.workers == 0:
         raise UsageError("--dashboard with --workers 0 (allowed: a cluster to show)")
-    from host_tools.campaigns import cluster
+    from gpcemu.campaigns import cluster
 
     if args.dashboard and not cluster.has_dashboard():
         raise UsageError("--dashboard needs bokeh (allowed: pip install bokeh, or no --dashboard)")

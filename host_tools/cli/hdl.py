@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from host_tools import strict_json
-from host_tools.cli import options as o
-from host_tools.cli.common import check_out_dir
-from host_tools.config import resolve
+from gpcemu.cli import options as o
+from gpcemu.cli.common import check_out_dir
+from gpcemu.core.config import resolve
+from gpcemu.output import strict_json
 
 HELP = (
     "the FPGA PWM block as Verilog: module, parameters, cocotb co-simulation against the "
@@ -20,8 +20,8 @@ OPTIONS = (
 
 
 def run(args) -> int:
-    from host_tools.fpga.bundle import SCRATCH, write_bundle
-    from host_tools.fpga.tools import lint, missing_tools, synth
+    from gpcemu.fpga.bundle import SCRATCH, write_bundle
+    from gpcemu.fpga.tools import lint, missing_tools, synth
 
     cfg = resolve(args.preset, args.config, args.overrides)
     check_out_dir(args.out, SCRATCH)

@@ -17,11 +17,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from emulator.controller import CONTROLLERS
-from emulator.scenarios import SCENARIOS
-from host_tools.campaigns.axes import MAX_RUNS, RUNS_DEFAULT_MAX, SAMPLERS, SAMPLES_MAX, SEEDS_MAX
-from host_tools.config import INT_DIGITS_MAX
-from host_tools.schema import PLANTS, PRESETS, SEED_MAX, Config, ConfigError
+from gpcemu.campaigns.axes import MAX_RUNS, RUNS_DEFAULT_MAX, SAMPLERS, SAMPLES_MAX, SEEDS_MAX
+from gpcemu.core.config import INT_DIGITS_MAX
+from gpcemu.core.schema import PLANTS, PRESETS, SEED_MAX, Config
+from gpcemu.output.errors import ConfigError
+from gpcemu_emulator.controller import CONTROLLERS
+from gpcemu_emulator.scenarios import SCENARIOS
 
 
 class UsageError(ConfigError):
@@ -126,7 +127,11 @@ def _float(text: str) -> float:
 
 _LIST = [
     Opt("--preset", "controller preset", choices=tuple(PRESETS)),
-    Opt("--config", "TOML configuration file", metavar="FILE.toml"),
+    Opt(
+        "--config",
+        "TOML configuration file, or the name of one gpcemu ships",
+        metavar="FILE.toml",
+    ),
     Opt(
         "--set",
         "override, e.g. controller.alpha=0.8",

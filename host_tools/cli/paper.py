@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import os
 
-from host_tools.cli import options as o
-from host_tools.cli.common import check_out_dir
-from host_tools.outputs import output_folder
+from gpcemu.cli import options as o
+from gpcemu.cli.common import check_out_dir
+from gpcemu.output.folders import output_folder
 
 HELP = "reproduce the paper's experiments: report.md, paper.json, figures"
 OPTIONS = (o.out("output folder", default="out/paper"),)
@@ -14,7 +14,7 @@ OPTIONS = (o.out("output folder", default="out/paper"),)
 
 def run(args) -> int:
     check_out_dir(args.out)
-    from host_tools.experiments.paper import run_paper
+    from gpcemu.experiments.paper import run_paper
 
     with output_folder(args.out) as tmp:
         run_paper(tmp)

@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-from host_tools import strict_json
-from host_tools.cli import options as o
-from host_tools.config import resolve
+from gpcemu.cli import options as o
+from gpcemu.core.config import resolve
+from gpcemu.output import strict_json
 
 HELP = "the Q-format table of the fixed-point firmware"
 OPTIONS = (*o.COMMON, "--check-steps")
 
 
 def run(args) -> int:
-    from host_tools.build import pwm_map_table
-    from host_tools.design.float32_bound import step_bound
-    from host_tools.design.quantize import error_bound, quantize, table
+    from gpcemu.core.build import pwm_map_table
+    from gpcemu.core.design.float32_bound import step_bound
+    from gpcemu.core.design.quantize import error_bound, quantize, table
 
     cfg = resolve(args.preset, args.config, args.overrides)
     qz = quantize(cfg)
@@ -22,7 +22,7 @@ def run(args) -> int:
     tab["error_bound_float32"] = step_bound(cfg)
     tab["pwm_map"] = pwm_map_table(cfg)
     if args.check_steps:
-        from host_tools.design.bound_check import observed_error, observed_f32_error
+        from gpcemu.core.design.bound_check import observed_error, observed_f32_error
 
         tab["observed_error"] = observed_error(cfg, qz, args.check_steps)
         tab["observed_error_float32"] = observed_f32_error(cfg, args.check_steps)
@@ -99,11 +99,11 @@ def run(args) -> int:
 def _constrained(cfg, qz) -> dict:
     """The constrained step's formats, solver and certificates, and the a posteriori
     certificate measured over the configured run (fixed point, as configured's plant)."""
-    from host_tools.config import with_values
-    from host_tools.design.qp import certificate
-    from host_tools.design.qp_check import observed
-    from host_tools.design.quantize_qp import quantize_qp
-    from host_tools.simulate import simulate
+    from gpcemu.core.config import with_values
+    from gpcemu.core.design.qp import certificate
+    from gpcemu.core.design.qp_check import observed
+    from gpcemu.core.design.quantize_qp import quantize_qp
+    from gpcemu.core.simulate import simulate
 
     qq = quantize_qp(cfg, qz)
     q = qq.design

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from host_tools import strict_json
-from host_tools.cli.common import UsageError
+from gpcemu.cli.common import UsageError
+from gpcemu.output import strict_json
 
 HELP = "software-in-the-loop: the generated C against the firmware"
 OPTIONS = ("--steps", "--controller", "--json")
 
 
 def run(args) -> int:
-    from host_tools.handoff.silrun import run_sil
+    from gpcemu.handoff.silrun import run_sil
 
     controller = args.controller or "fixed"
     if controller == "float":

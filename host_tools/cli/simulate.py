@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import os
 
-from host_tools import strict_json
-from host_tools.cli import options as o
-from host_tools.cli.common import UsageError, base_flags, check_out_dir, metric_lines
-from host_tools.config import duration_s, resolve
-from host_tools.outputs import MANIFEST, check_file_writable, output_folder
+from gpcemu.cli import options as o
+from gpcemu.cli.common import UsageError, base_flags, check_out_dir, metric_lines
+from gpcemu.core.config import duration_s, resolve
+from gpcemu.output import strict_json
+from gpcemu.output.folders import MANIFEST, check_file_writable, output_folder
 
 HELP = "run one closed-loop experiment"
 OPTIONS = (
@@ -62,7 +62,7 @@ def _vcd_inside(vcd: str, out: str | None) -> str | None:
 
 
 def run(args) -> int:
-    from host_tools.build import n_samples
+    from gpcemu.core.build import n_samples
 
     flags = base_flags(args)
     cfg = resolve(args.preset, args.config, args.overrides, flags)
@@ -70,7 +70,7 @@ def run(args) -> int:
     vcd_ticks = None
     vcd_rel = None
     if args.vcd is not None:
-        from host_tools.build import pwm
+        from gpcemu.core.build import pwm
 
         if not args.vcd:
             check_file_writable(args.vcd, "--vcd")  # refuses the empty path
@@ -104,13 +104,13 @@ def run(args) -> int:
                 "sim.carrier_trace_periods": k1 - k0,
             },
         )
-    from host_tools.simulate import simulate
+    from gpcemu.core.simulate import simulate
 
     if args.out is not None:
         import numpy as np
 
-        from host_tools.experiments.plots import plot_carrier, plot_run
-        from host_tools.simulate import IN_MEMORY_MAX_SAMPLES
+        from gpcemu.core.simulate import IN_MEMORY_MAX_SAMPLES
+        from gpcemu.experiments.plots import plot_carrier, plot_run
 
         with output_folder(args.out) as tmp:
             traces = os.path.join(tmp, "traces")
@@ -151,7 +151,7 @@ def run(args) -> int:
 def _write_vcd(path, cfg, run, vcd_ticks) -> None:
     if vcd_ticks is None or run.carrier is None:
         return
-    from host_tools.build import hardware
-    from host_tools.fpga.vcd import write_vcd
+    from gpcemu.core.build import hardware
+    from gpcemu.fpga.vcd import write_vcd
 
     write_vcd(path, hardware(cfg), run.code, run.carrier, *vcd_ticks)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from host_tools import strict_json
-from host_tools.cli import options as o
-from host_tools.cli.common import base_flags, campaign_checks, campaign_kwargs
-from host_tools.config import resolve
+from gpcemu.cli import options as o
+from gpcemu.cli.common import base_flags, campaign_checks, campaign_kwargs
+from gpcemu.core.config import resolve
+from gpcemu.output import strict_json
 
 HELP = "a campaign: runs over axes of config keys, on Dask"
 OPTIONS = (
@@ -34,8 +34,8 @@ OPTIONS = (
 
 
 def run(args) -> int:
-    from host_tools.campaigns.axes import SweepSpec, grid_axis, read_sweep_file, sampled_axis
-    from host_tools.campaigns.sweep import run_sweep
+    from gpcemu.campaigns.axes import SweepSpec, grid_axis, read_sweep_file, sampled_axis
+    from gpcemu.campaigns.sweep import run_sweep
 
     cfg = resolve(args.preset, args.config, args.overrides, base_flags(args))
     campaign_checks(args)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import sys
 
-from emulator.scenarios import SCENARIOS
-from host_tools import strict_json
-from host_tools.cli import options as o
-from host_tools.cli.common import UsageError, base_flags, campaign_checks, campaign_kwargs, fmt
-from host_tools.config import resolve, with_values
+from gpcemu.cli import options as o
+from gpcemu.cli.common import UsageError, base_flags, campaign_checks, campaign_kwargs, fmt
+from gpcemu.core.config import resolve, with_values
+from gpcemu.output import strict_json
+from gpcemu_emulator.scenarios import SCENARIOS
 
 HELP = "search controller parameters (Optuna TPE on Dask) over a robustness set"
 OPTIONS = (
@@ -44,10 +44,10 @@ OPTIONS = (
 def run(args) -> int:
     import itertools
 
-    from host_tools.campaigns.axes import grid_axis
-    from host_tools.campaigns.objective import parse_objective
-    from host_tools.campaigns.tune import SEARCH, base_problem, param, run_tune
-    from host_tools.experiments.paper import experiments
+    from gpcemu.campaigns.axes import grid_axis
+    from gpcemu.campaigns.objective import parse_objective
+    from gpcemu.campaigns.tune import SEARCH, base_problem, param, run_tune
+    from gpcemu.experiments.paper import experiments
 
     cfg = resolve(args.preset, args.config, args.overrides, base_flags(args))
     campaign_checks(args)

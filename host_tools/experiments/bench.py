@@ -14,24 +14,25 @@ from pathlib import Path
 
 import numpy as np
 
-from emulator.hardware import run as run_hw
-from firmware import layout as L
-from firmware import qp_layout as Q
-from host_tools import build
-from host_tools.config import Config, resolve
-from host_tools.design.quantize import quantize
-from host_tools.design.quantize_qp import quantize_qp
-from host_tools.experiments.bench_campaign import markdown as campaign_markdown
-from host_tools.experiments.bench_campaign import sweep_throughput
-from host_tools.experiments.bench_f32 import bench_f32
-from host_tools.experiments.bench_f32 import markdown as f32_markdown
-from host_tools.experiments.bench_loop import markdown as loop_markdown
-from host_tools.experiments.bench_loop import setup_per_run, startup, yardstick
-from host_tools.experiments.paper import HARDWARE
-from host_tools.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
-from host_tools.handoff import cbuild, sil, targets
-from host_tools.handoff.bundle import write_bundle
-from host_tools.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
+from gpcemu.core import build
+from gpcemu.core.config import Config, resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.experiments.bench_campaign import markdown as campaign_markdown
+from gpcemu.experiments.bench_campaign import sweep_throughput
+from gpcemu.experiments.bench_f32 import bench_f32
+from gpcemu.experiments.bench_f32 import markdown as f32_markdown
+from gpcemu.experiments.bench_loop import markdown as loop_markdown
+from gpcemu.experiments.bench_loop import setup_per_run, startup, yardstick
+from gpcemu.experiments.paper import HARDWARE
+from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
+from gpcemu.handoff import cbuild, sil
+from gpcemu.handoff.bundle import write_bundle
+from gpcemu.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
+from gpcemu.targets import run as targets
+from gpcemu_emulator.hardware import run as run_hw
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
 
 
 def loop_realtime_factor(cfg: Config, repeats: int = 5) -> dict:

@@ -20,12 +20,12 @@ import time
 
 import numpy as np
 
-from host_tools.campaigns import cluster
-from host_tools.campaigns.axes import RunSpec
-from host_tools.campaigns.rows import config_of, limit_blas_threads, run_batch
-from host_tools.campaigns.sweep import warm
-from host_tools.config import resolve
-from host_tools.simulate import simulate
+from gpcemu.campaigns import cluster
+from gpcemu.campaigns.axes import RunSpec
+from gpcemu.campaigns.rows import config_of, limit_blas_threads, run_batch
+from gpcemu.campaigns.sweep import warm
+from gpcemu.core.config import resolve
+from gpcemu.core.simulate import simulate
 
 
 def _runs(n: int) -> list[RunSpec]:

@@ -2,9 +2,9 @@
 Q-format step's, and its host time per step, Numba against the generated C, side by side.
 
 * Cycles: operation counts of the generated single-precision C built as the C28x builds
-  it (``-DGPC_FPU_FTZ``), times :class:`host_tools.design.fpu_cost.FpuCostModel` (every
+  it (``-DGPC_FPU_FTZ``), times :class:`gpcemu.core.design.fpu_cost.FpuCostModel` (every
   figure with its source); beside each, the Q-format step's cycles of the same shape
-  (``host_tools.design.dsp_cost``), and the ratio.
+  (``gpcemu.core.design.dsp_cost``), and the ratio.
 * Host time: the float32 step compiled for its shape and inlined in its loop, the
   generic float32 step (shape read at run time), and the generated C (-O2, the float
   flags), on the same closed-loop inputs, alternating; min and median of the repeats;
@@ -15,17 +15,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from host_tools import build
-from host_tools.config import resolve
-from host_tools.design.dsp_cost import CostModel, step_op_counts
-from host_tools.design.fpu_cost import FpuCostModel
-from host_tools.design.quantize import quantize
-from host_tools.design.quantize_qp import quantize_qp
-from host_tools.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
-from host_tools.handoff import cbuild, sil
-from host_tools.handoff.cycles import budget, budget_f32
+from gpcemu.core import build
+from gpcemu.core.config import resolve
+from gpcemu.core.design.dsp_cost import CostModel, step_op_counts
+from gpcemu.core.design.fpu_cost import FpuCostModel
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
+from gpcemu.handoff import cbuild, sil
+from gpcemu.handoff.cycles import budget, budget_f32
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
 
 HORIZONS_F32 = (1, 6, 16)
 QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]

@@ -1,7 +1,7 @@
 """The emulated loop against its yardstick, the start-up of a command, the set-up of a run.
 
 * Yardstick: the project's compiled loop, the lean kernel and the arithmetic floor
-  (:mod:`host_tools.experiments.lean_loop`), timed alternately in one process on the same
+  (:mod:`gpcemu.experiments.lean_loop`), timed alternately in one process on the same
   inputs (the loop alone: set-up and metrics excluded), the lean kernel's traces checked
   equal to the project's on every repeat; real-time factors and their ratio as min and
   median of the repeats, with and without the dead band.
@@ -9,7 +9,7 @@
   and a fresh process that only imports the CLI and the simulate path (which loads the
   kernels compiled at import from the cache): the difference is the rest.
 * Set-up: in process, the build of a run before its loop starts (controller, hardware,
-  tables, session, inputs: :func:`host_tools.simulate.prepare_emulated`), when only a
+  tables, session, inputs: :func:`gpcemu.core.simulate.prepare_emulated`), when only a
   controller parameter changed and when the plant changed.
 """
 
@@ -22,12 +22,12 @@ import time
 
 import numpy as np
 
-from emulator.hardware import HwSession
-from emulator.hw_loop import Faults, HwTraces, run_emulated
-from host_tools import build
-from host_tools.config import resolve, with_values
-from host_tools.experiments.lean_loop import floor_run, lean_run, supported
-from host_tools.simulate import prepare_emulated, simulate
+from gpcemu.core import build
+from gpcemu.core.config import resolve, with_values
+from gpcemu.core.simulate import prepare_emulated, simulate
+from gpcemu.experiments.lean_loop import floor_run, lean_run, supported
+from gpcemu_emulator.hardware import HwSession
+from gpcemu_emulator.hw_loop import Faults, HwTraces, run_emulated
 
 
 def _mm(xs: list[float]) -> dict:
@@ -95,8 +95,8 @@ def yardstick(sets: list[str], seconds: float, repeats: int) -> dict:
 
 def startup(repeats: int = 3) -> dict:
     """Wall seconds of fresh processes (warm Numba cache); see the module text."""
-    exe = [sys.executable, "-m", "host_tools.cli", "simulate", "--duration", "1", "--json"]
-    imp = [sys.executable, "-c", "import host_tools.cli, host_tools.simulate"]
+    exe = [sys.executable, "-m", "gpcemu.cli", "simulate", "--duration", "1", "--json"]
+    imp = [sys.executable, "-c", "import gpcemu.cli, gpcemu.core.simulate"]
     subprocess.run(exe, capture_output=True, check=True)  # the cache is warm
     whole, imports = [], []
     for _ in range(repeats):

@@ -1,7 +1,7 @@
 """The yardstick of the emulated loop's speed: a lean kernel of the same physics and the
 same firmware step, written for speed alone, and the arithmetic floor under both.
 
-:func:`lean_run` does what :func:`emulator.hw_loop.run_emulated` does for the
+:func:`lean_run` does what :func:`gpcemu_emulator.hw_loop.run_emulated` does for the
 configurations the bench runs (bipolar PWM loaded at zero, the gyro sampled at the
 control period's start, no faults, no friction, nothing recorded), and nothing else: the
 plant state in four locals, the period map's 16 coefficients in locals, one affine map
@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from emulator.controller import to_rate_word
-from emulator.hw_segments import R2D, affine, bridge_volts
-from emulator.pwm import BIPOLAR, LOAD_ZERO, cmpa_of
-from firmware import layout as L
-from firmware.gpc_step import gpc_step
-from firmware.jit import kernel
+from gpcemu_emulator.controller import to_rate_word
+from gpcemu_emulator.hw_segments import R2D, affine, bridge_volts
+from gpcemu_emulator.pwm import BIPOLAR, LOAD_ZERO, cmpa_of
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step import gpc_step
+from gpcemu_firmware.jit import kernel
 
 
 def supported(prm) -> str | None:

@@ -2,7 +2,7 @@
 
 Each run is the fixed-point firmware on the emulated hardware, with the float64
 reference and the single-precision firmware on the same hardware beside it
-(:mod:`host_tools.experiments.paper_f32` weighs the two firmwares against the reference).
+(:mod:`gpcemu.experiments.paper_f32` weighs the two firmwares against the reference).
 Each experiment's table sets our numbers next to the paper's (``PAPER``: the values that
 survive, ``docs/paper-notes.md``, "What the paper gives") with the ratio; a value the
 paper lost is shown as "lost". No number in the report is typed in: every one comes from
@@ -16,12 +16,13 @@ import sys
 import time
 from dataclasses import dataclass, field
 
-from emulator.gyro import noise_sigma_dps
-from host_tools import derived, strict_json
-from host_tools.config import resolve
-from host_tools.experiments.paper_f32 import section
-from host_tools.experiments.paper_plots import plot_experiment
-from host_tools.simulate import Run, simulate
+from gpcemu.core import derived
+from gpcemu.core.config import load_toml, resolve
+from gpcemu.core.simulate import Run, simulate
+from gpcemu.experiments.paper_f32 import section
+from gpcemu.experiments.paper_plots import plot_experiment
+from gpcemu.output import strict_json
+from gpcemu_emulator.gyro import noise_sigma_dps
 
 # The paper's surviving numbers (docs/paper-notes.md, "What the paper gives").
 PAPER = {
@@ -45,12 +46,11 @@ PAPER = {
 PRESETS = ("conventional", "eps1.7", "proposed")
 INERTIAS = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
 HARDWARE = [
-    "gyro.arw_deg_rth=0.05",
-    "gyro.bias_dps=0.00028",
-    "gyro.bandwidth_hz=1000.0",
-    "gyro.lsb_dps=0.0001",
-    "pwm.dead_band_ticks=100",
-]  # = configs/hardware.toml
+    f"{sec}.{key}={value!r}"
+    for sec, values in load_toml("hardware").items()
+    for key, value in values.items()
+]
+"""The hardware runs' settings: the shipped configuration ``hardware`` as ``--set``s."""
 FIG3_EPS = ["controller.eps_slope=1.7"]  # [29] and the integral: eps = 1 + 1.7 (j - 1)
 QP_INPUTS = ["controller.constraints='qp'"]
 QP_ENVELOPE = [*QP_INPUTS, "controller.envelope='step'"]

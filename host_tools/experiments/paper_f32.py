@@ -6,7 +6,7 @@ reference's run on the same emulated hardware (the same gyro noise realisation);
 code each writes to the FPGA is compared period by period: the largest difference,
 where it occurred, and the RMS over every period of every run. Beside them: the
 Q-format step's 32-bit saturations over the runs, the C28x models' cycles per ISR at the
-paper's shape (``host_tools.design.dsp_cost`` and ``fpu_cost``) and the data each
+paper's shape (``gpcemu.core.design.dsp_cost`` and ``fpu_cost``) and the data each
 step's C keeps (table and state words, 32 bits each, exact from the C's layout).
 """
 
@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from host_tools.design import dsp_cost, fpu_cost
+from gpcemu.core.design import dsp_cost, fpu_cost
 
 FIRMWARES = (("fixed", "Q-format (int32)"), ("f32", "single precision (float32)"))
 

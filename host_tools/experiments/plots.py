@@ -12,7 +12,7 @@ PLOT_POINTS = 200_000
 
 
 def plot_run(run, path: str) -> None:
-    """Write a three-panel PNG of ``run`` (a :class:`host_tools.simulate.Run`); a run of more
+    """Write a three-panel PNG of ``run`` (a :class:`gpcemu.core.simulate.Run`); a run of more
     than :data:`PLOT_POINTS` samples is drawn from every k-th sample (a day-long run's
     traces are files; they are read at that stride, never whole)."""
     k = max(1, run.t_s.size // PLOT_POINTS)

@@ -10,8 +10,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from host_tools.config import resolve
-from host_tools.simulate import simulate
+from gpcemu.core.config import resolve
+from gpcemu.core.simulate import simulate
 
 
 def side_by_side(

@@ -6,11 +6,12 @@ from __future__ import annotations
 import os
 import string
 
-from emulator.pwm import LOAD_MODES, MODULATIONS
-from host_tools.config import Config, ConfigError
-from host_tools.fpga.hdl import block_params, generate, template
-from host_tools.outputs import output_folder
-from host_tools.schema import SEED_MAX, is_int
+from gpcemu.core.config import Config
+from gpcemu.core.schema import SEED_MAX, is_int
+from gpcemu.fpga.hdl import block_params, generate, template
+from gpcemu.output.errors import ConfigError
+from gpcemu.output.folders import output_folder
+from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS
 
 SCRATCH = (
     "sim_build",

@@ -3,7 +3,7 @@
 :func:`stimulus` draws code writes at random instants (with the ticks just before, at
 and after each counter zero and period over-weighted), random codes across the whole
 16-bit range, and resets in mid-period; :func:`expected` runs the same stimulus through
-:func:`emulator.pwm_block.run_block`; the cocotb test (``templates/test_gpc_pwm.py``)
+:func:`gpcemu_emulator.pwm_block.run_block`; the cocotb test (``templates/test_gpc_pwm.py``)
 drives the RTL in Icarus Verilog with it and :func:`compare` matches every gate edge and
 every change of the loaded compare value, tick for tick. :func:`run` builds and runs it
 with cocotb's Python runner.
@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from emulator.pwm import PwmSetup, pwm_setup
-from emulator.pwm_block import BlockEvents, run_block
+from gpcemu_emulator.pwm import PwmSetup, pwm_setup
+from gpcemu_emulator.pwm_block import BlockEvents, run_block
 
 TICK_NS = 10
 """The testbench's clock: the rising edge that starts tick k is at 10 k + 5 ns."""

@@ -6,7 +6,7 @@ The module (``gpc_pwm.v``) and its testbench top are fixed Verilog in ``template
 The same configuration gives byte-identical files (the Makefile names the Python that
 generated them, which has gpcemu and cocotb).
 
->>> from host_tools.config import resolve
+>>> from gpcemu.core.config import resolve
 >>> files = generate(resolve(), periods=10, seed=1)
 >>> "`define GPC_PWM_GAIN 19'sd5" in files["gpc_pwm_params.vh"]
 True
@@ -17,10 +17,10 @@ from __future__ import annotations
 import json
 from importlib import resources
 
-from emulator.pwm import LOAD_MODES, MODULATIONS, UNIPOLAR, PwmSetup
-from host_tools import build
-from host_tools.config import Config
-from host_tools.fpga.cosim import expected, gate_word, stimulus
+from gpcemu.core import build
+from gpcemu.core.config import Config
+from gpcemu.fpga.cosim import expected, gate_word, stimulus
+from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS, UNIPOLAR, PwmSetup
 
 STATIC_FILES = (
     "gpc_pwm.v",
@@ -34,7 +34,7 @@ STATIC_FILES = (
 
 def template(name: str) -> str:
     """A file of ``host_tools/fpga/templates``."""
-    return resources.files("host_tools.fpga").joinpath("templates", name).read_text()
+    return resources.files("gpcemu.fpga").joinpath("templates", name).read_text()
 
 
 def widths(p: PwmSetup) -> tuple[int, int]:

@@ -2,7 +2,7 @@
 
 Over a window of the run, on the FPGA clock's timescale (one VCD step is one tick):
 the PWM block as the HDL computes it (the counter, the active and shadow compare values,
-the four switch drives, from :func:`emulator.pwm_block.run_block` fed the run's own code
+the four switch drives, from :func:`gpcemu_emulator.pwm_block.run_block` fed the run's own code
 writes), the power stage and the plant as the emulated loop advanced them (bridge
 voltage, armature current, motor rate at every segment start of the carrier window), and
 the DSP (the ISR's sample instant, the write strobe, the code). Open it in GTKWave beside
@@ -17,10 +17,10 @@ import os
 import numpy as np
 from vcd import VCDWriter
 
-from emulator.hardware import Hardware
-from emulator.pwm import LOAD_MODES, MODULATIONS
-from emulator.pwm_block import run_block
-from host_tools.outputs import output_file
+from gpcemu.output.folders import output_file
+from gpcemu_emulator.hardware import Hardware
+from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS
+from gpcemu_emulator.pwm_block import run_block
 
 
 def _timescale(clock_hz: float) -> tuple[int, str]:
@@ -46,7 +46,7 @@ def write_vcd(
     """Write the window ``[tick0, tick1)`` of a run to ``path``; returns a summary.
 
     ``code`` is the run's code per control period, ``window_rows`` its carrier window
-    (rows of :data:`emulator.hw_loop.WINDOW_COLUMNS`) covering the same span."""
+    (rows of :data:`gpcemu_emulator.hw_loop.WINDOW_COLUMNS`) covering the same span."""
     p = hw.pwm
     lp = hw.loop_params()
     ctrl_ticks = p.periods_per_control * p.period_ticks

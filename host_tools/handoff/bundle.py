@@ -1,7 +1,7 @@
 """The handoff bundle: generated C, the emulator's test vectors, a driver, a README.
 
 ``write_bundle(cfg, folder)`` writes everything through
-:func:`host_tools.outputs.output_folder`: a failure or an interruption leaves the previous
+:func:`gpcemu.output.folders.output_folder`: a failure or an interruption leaves the previous
 bundle as it was. ``make -C folder test`` then builds the step with the engineer's own
 compiler and replays the vectors.
 """
@@ -13,13 +13,13 @@ import string
 
 import numpy as np
 
-from firmware import layout as L
-from host_tools import build
-from host_tools.config import Config, resolve
-from host_tools.design.quantize import Quantized, quantize
-from host_tools.design.quantize_qp import QuantizedQp, quantize_qp
-from host_tools.handoff import misra
-from host_tools.handoff.bundle_f32 import (
+from gpcemu.core import build
+from gpcemu.core.config import Config, resolve
+from gpcemu.core.design.quantize import Quantized, quantize
+from gpcemu.core.design.quantize_qp import QuantizedQp, quantize_qp
+from gpcemu.core.simulate import simulate
+from gpcemu.handoff import misra
+from gpcemu.handoff.bundle_f32 import (
     TINY_CALLS,
     TINY_SEGMENTS,
     limit_inputs_f32,
@@ -27,12 +27,12 @@ from host_tools.handoff.bundle_f32 import (
     tiny_segments,
     vector_text_f32,
 )
-from host_tools.handoff.codegen import generate, template
-from host_tools.handoff.codegen_f32 import generate_f32
-from host_tools.handoff.digest import state_digests, vectors_header
-from host_tools.handoff.sil import numba_states
-from host_tools.outputs import output_folder
-from host_tools.simulate import simulate
+from gpcemu.handoff.codegen import generate, template
+from gpcemu.handoff.codegen_f32 import generate_f32
+from gpcemu.handoff.digest import state_digests, vectors_header
+from gpcemu.handoff.sil import numba_states
+from gpcemu.output.folders import output_folder
+from gpcemu_firmware import layout as L
 
 VECTOR_SCENARIOS = {"step": 0.3, "square": 4.0, "rocking": 2.0}
 LIMIT_VECTORS = 3000
@@ -87,7 +87,7 @@ def vectors(
 def vectors_f32(cfg: Config, prm32: np.ndarray, qp32: np.ndarray | None = None) -> list:
     """:func:`vectors` for the single-precision step: the closed loops under the float32
     firmware, then finite inputs at the limits of single precision, then short runs on
-    tiny inputs (``host_tools.handoff.bundle_f32``)."""
+    tiny inputs (``gpcemu.handoff.bundle_f32``)."""
     segs = [
         (run.rate_meas_dps.astype(np.float32), run.rate_ref_dps.astype(np.float32))
         for run in scenario_runs(cfg, "float32")

@@ -1,5 +1,5 @@
 """The single-precision handoff bundle's vectors: the emulator's float32 step
-(``firmware/gpc_step_f32.py``) over input segments (``host_tools.handoff.bundle`` gives
+(``firmware/gpc_step_f32.py``) over input segments (``gpcemu.handoff.bundle`` gives
 the closed loops; inputs at the limits of single precision and tiny ones are here), with
 the state digest over the floats' bit patterns.
 
@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32, new_state_f32
-from firmware.jit import kernel
-from host_tools.handoff.cbuild import state_map_f32
-from host_tools.handoff.digest import digest_words
+from gpcemu.handoff.cbuild import state_map_f32
+from gpcemu.handoff.digest import digest_words
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32, new_state_f32
+from gpcemu_firmware.jit import kernel
 
 F32_MAX = float(np.finfo(np.float32).max)
 TINY = 2.0**-126  # the smallest normal single

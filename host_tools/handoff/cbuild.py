@@ -3,7 +3,7 @@
 ``build(qz)`` writes the bundle's C and the SIL harness (``templates/gpc_sil.c``) into
 a folder, compiles them with the strict flags into a shared library and returns a
 :class:`CStep`: the C step callable from Python and, as a ctypes function, from the
-compiled loops (software in the loop, ``host_tools.handoff.sil``).
+compiled loops (software in the loop, ``gpcemu.handoff.sil``).
 """
 
 from __future__ import annotations
@@ -17,15 +17,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.layout import P_MAX
-from host_tools.design.fpu_cost import OPS_F32
-from host_tools.design.quantize import Quantized
-from host_tools.design.quantize_qp import QuantizedQp
-from host_tools.errors import ToolError
-from host_tools.handoff.codegen import OPS, generate, template
-from host_tools.handoff.codegen_f32 import generate_f32
+from gpcemu.core.design.fpu_cost import OPS_F32
+from gpcemu.core.design.quantize import Quantized
+from gpcemu.core.design.quantize_qp import QuantizedQp
+from gpcemu.handoff.codegen import OPS, generate, template
+from gpcemu.handoff.codegen_f32 import generate_f32
+from gpcemu.output.errors import ToolError
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.layout import P_MAX
 
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
 FLOAT_FLAGS = ("-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off")
@@ -72,7 +72,7 @@ def compile_library(folder: str, name: str = "libgpc.so", extra: tuple[str, ...]
 def state_map(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
     """For each C state word, its index in the firmware layout (-1: padding); with the
     constrained step (``qp_p`` its horizon), its problem state's words follow, at
-    ``L.ST_SIZE + `` their index in :mod:`firmware.qp_layout` (the firmware's state and
+    ``L.ST_SIZE + `` their index in :mod:`gpcemu_firmware.qp_layout` (the firmware's state and
     problem state side by side)."""
     m = [L.ST_YH + i for i in range(na1)]
     m += [L.ST_DUH + i for i in range(nb)] + ([-1] if nb == 0 else [])
@@ -91,8 +91,8 @@ def state_map_f32(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
 
 
 def c_state_as_layout(cst: np.ndarray, na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
-    """The C struct's words in the firmware layout (firmware.layout ST_*, then with the
-    constrained step firmware.qp_layout QS_*)."""
+    """The C struct's words in the firmware layout (gpcemu_firmware.layout ST_*, then with the
+    constrained step gpcemu_firmware.qp_layout QS_*)."""
     st = np.zeros(L.ST_SIZE + (Q.QS_SIZE if qp_p else 0), dtype=np.int32)
     for word, idx in enumerate(state_map(na1, nb, qp_p)):
         if idx >= 0:

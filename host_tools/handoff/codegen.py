@@ -15,7 +15,7 @@ negative value (floor shifts are written ``~((~x) >> s)``) and no left shift of 
 every shift amount below the width. The same design gives byte-identical files.
 
 Operation counting: built with ``-DGPC_COUNT_OPS`` every primitive increments
-``gpc_op_counts[]``; ``host_tools.handoff.cycles`` turns the counts into DSP cycles.
+``gpc_op_counts[]``; ``gpcemu.handoff.cycles`` turns the counts into DSP cycles.
 """
 
 from __future__ import annotations
@@ -25,15 +25,15 @@ from importlib import resources
 
 import numpy as np
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.layout import P_MAX
-from host_tools.design import dsp_cost
-from host_tools.design.quantize import Quantized
-from host_tools.design.quantize_qp import QuantizedQp
+from gpcemu.core.design import dsp_cost
+from gpcemu.core.design.quantize import Quantized
+from gpcemu.core.design.quantize_qp import QuantizedQp
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.layout import P_MAX
 
 OPS = dsp_cost.OPS
-"""Operation classes counted by the instrumented build (see host_tools.handoff.cycles)."""
+"""Operation classes counted by the instrumented build (see gpcemu.handoff.cycles)."""
 
 
 def _i32(v: int) -> str:
@@ -271,7 +271,7 @@ def qp_params(qq: QuantizedQp | None) -> list[str]:
 
 def template(name: str) -> str:
     """A file of ``host_tools/handoff/templates``."""
-    return resources.files("host_tools.handoff").joinpath("templates", name).read_text()
+    return resources.files("gpcemu.handoff").joinpath("templates", name).read_text()
 
 
 def ctrl_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:

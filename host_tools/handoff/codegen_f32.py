@@ -10,7 +10,7 @@ libm and no library call, static storage, no fused multiply-add
 design gives byte-identical files.
 
 Operation counting: built with ``-DGPC_COUNT_OPS`` every primitive increments
-``gpc_op_counts[]`` (:data:`OPS_F32`); :mod:`host_tools.design.fpu_cost` prices them on
+``gpc_op_counts[]`` (:data:`OPS_F32`); :mod:`gpcemu.core.design.fpu_cost` prices them on
 the C28x FPU.
 """
 
@@ -21,11 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.layout import P_MAX
-from host_tools.design.fpu_cost import OPS_F32
-from host_tools.handoff.codegen import c_table, template
+from gpcemu.core.design.fpu_cost import OPS_F32
+from gpcemu.handoff.codegen import c_table, template
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.layout import P_MAX
 
 
 def hex_float(v: float | np.floating) -> str:
@@ -170,7 +170,7 @@ STATIC_FILES_F32 = ("gpc_ctrl.c", "gpc_digest.h", "gpc_test_driver.c", "Makefile
 
 def generate_f32(prm: np.ndarray, qp: np.ndarray | None = None) -> dict[str, str]:
     """The C sources of the single-precision bundle for the parameter array ``prm``
-    (float32, ``host_tools.design.pack.params_f32``) and, for the constrained step, its
+    (float32, ``gpcemu.core.design.pack.params_f32``) and, for the constrained step, its
     problem's ``qp``, by file name."""
     prm = np.asarray(prm, dtype=np.float32)
     if qp is not None and qp.size == 0:

@@ -1,27 +1,27 @@
 """The DSP28335 timing budget: operation counts from the generated C, times a cost model.
 
 The counts come from the code itself: the generated C built with ``-DGPC_COUNT_OPS``
-counts every primitive it executes (``host_tools.handoff.codegen.OPS``); the step has no
+counts every primitive it executes (``gpcemu.handoff.codegen.OPS``); the step has no
 data-dependent loop, so the count per call is the same for every input (checked), and
-equal to :func:`host_tools.design.dsp_cost.step_op_counts` of its shape (the test suite
-checks it). The cost model itself is in :mod:`host_tools.design.dsp_cost`.
+equal to :func:`gpcemu.core.design.dsp_cost.step_op_counts` of its shape (the test suite
+checks it). The cost model itself is in :mod:`gpcemu.core.design.dsp_cost`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from host_tools.design.dsp_cost import (  # noqa: F401  (re-exported)
+from gpcemu.core.design.dsp_cost import (  # noqa: F401  (re-exported)
     BUDGET_CYCLES,
     LIBRARY_MULTIPLY_CYCLES,
     SYSCLK_HZ,
     Cost,
     CostModel,
 )
-from host_tools.design.fpu_cost import FpuCostModel
-from host_tools.design.quantize import Quantized
-from host_tools.design.quantize_qp import QuantizedQp
-from host_tools.handoff import cbuild
+from gpcemu.core.design.fpu_cost import FpuCostModel
+from gpcemu.core.design.quantize import Quantized
+from gpcemu.core.design.quantize_qp import QuantizedQp
+from gpcemu.handoff import cbuild
 
 
 def count_ops(
@@ -87,7 +87,7 @@ def budget_f32(
 ) -> dict:
     """:func:`budget` for the single-precision step (constrained: its problem's ``qp32``)
     on the C28x FPU: the counts of its C built as the C28x builds it (``-DGPC_FPU_FTZ``),
-    the cost model of :mod:`host_tools.design.fpu_cost`."""
+    the cost model of :mod:`gpcemu.core.design.fpu_cost`."""
     model = model or FpuCostModel()
     cs = cbuild.build_f32(prm32, extra=("-DGPC_COUNT_OPS", "-DGPC_FPU_FTZ"), qp32=qp32)
     meas_w = np.ascontiguousarray(meas32, np.float32).view(np.int32)

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from firmware import layout as L
-from host_tools.handoff.cbuild import state_map
+from gpcemu.handoff.cbuild import state_map
+from gpcemu_firmware import layout as L
 
 FNV_BASIS = 2166136261
 FNV_PRIME = 16777619

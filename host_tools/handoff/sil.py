@@ -12,21 +12,21 @@ from functools import cache
 
 import numpy as np
 
-from emulator.hardware import run as run_hw
-from emulator.ideal_loop import IdealTraces, run_ideal
-from emulator.ideal_plant import zoh_matrices
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
-from firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
-from firmware.jit import kernel
-from host_tools import build
-from host_tools.config import Config
-from host_tools.design.model import plant_tf
-from host_tools.design.quantize import Quantized
-from host_tools.design.quantize_qp import QuantizedQp
-from host_tools.handoff.bundle_f32 import numba_states_f32
-from host_tools.handoff.cbuild import CStep, c_state_as_layout, state_map
+from gpcemu.core import build
+from gpcemu.core.config import Config
+from gpcemu.core.design.model import plant_tf
+from gpcemu.core.design.quantize import Quantized
+from gpcemu.core.design.quantize_qp import QuantizedQp
+from gpcemu.handoff.bundle_f32 import numba_states_f32
+from gpcemu.handoff.cbuild import CStep, c_state_as_layout, state_map
+from gpcemu_emulator.hardware import run as run_hw
+from gpcemu_emulator.ideal_loop import IdealTraces, run_ideal
+from gpcemu_emulator.ideal_plant import zoh_matrices
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
+from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
+from gpcemu_firmware.jit import kernel
 
 
 def _mismatches() -> np.ndarray:
@@ -71,7 +71,7 @@ def numba_run(qst, qprm, meas, ref, code, pred):
 @cache
 def shaped_run(p: int, na1: int, nb: int, mode: int):
     """:func:`numba_run` with the step of one shape inlined (shape as compile-time
-    constants, :func:`firmware.gpc_step.shaped_step`): what a loop that knows its shape
+    constants, :func:`gpcemu_firmware.gpc_step.shaped_step`): what a loop that knows its shape
     runs, the fair partner of the generated C, whose shape is compiled in too."""
     P, NA1, NB, MODE = p, na1, nb, mode
 

@@ -5,13 +5,13 @@ inputs at the range limits, against the Numba firmware; tolerance 0. With
 
 from __future__ import annotations
 
-from host_tools import build
-from host_tools.config import resolve
-from host_tools.design.quantize import quantize
-from host_tools.design.quantize_qp import quantize_qp
-from host_tools.handoff import cbuild, sil
-from host_tools.handoff.bundle import limit_inputs
-from host_tools.handoff.bundle_f32 import limit_inputs_f32
+from gpcemu.core import build
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.handoff import cbuild, sil
+from gpcemu.handoff.bundle import limit_inputs
+from gpcemu.handoff.bundle_f32 import limit_inputs_f32
 
 DESIGNS = {
     "conventional": ("conventional", []),

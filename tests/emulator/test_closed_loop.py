@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from host_tools.config import resolve
-from host_tools.design import model
-from host_tools.simulate import simulate
+from gpcemu.core.config import resolve
+from gpcemu.core.design import model
+from gpcemu.core.simulate import simulate
 
 IDEAL = ["sim.plant='ideal'"]
 

@@ -10,15 +10,15 @@ import pytest
 from scipy.linalg import expm
 from scipy.signal import lti, step
 
-from emulator.hw_plant import ANCHOR_TICKS, system, tick_tables
-from emulator.motor import derive_motor
-from emulator.pwm import duty
-from host_tools import build
-from host_tools.build import hardware
-from host_tools.config import resolve, with_values
-from host_tools.design import model
-from host_tools.simulate import simulate
-from tests.emulator.open_loop import open_loop
+from gpcemu.core import build
+from gpcemu.core.build import hardware
+from gpcemu.core.config import resolve, with_values
+from gpcemu.core.design import model
+from gpcemu.core.simulate import simulate
+from gpcemu_emulator.hw_plant import ANCHOR_TICKS, system, tick_tables
+from gpcemu_emulator.motor import derive_motor
+from gpcemu_emulator.pwm import duty
+from gpcemu_testing.open_loop import open_loop
 
 R2D = 180.0 / math.pi
 

@@ -9,23 +9,23 @@ import numpy as np
 import pytest
 from numba import njit
 
-from emulator import hw_loop
-from emulator.hardware import HwSession
-from emulator.hw_loop import Faults, HwTraces
-from host_tools import build
-from host_tools.config import resolve
-from tests import llvm_ir
+from gpcemu.core import build
+from gpcemu.core.config import resolve
+from gpcemu_emulator import hw_loop
+from gpcemu_emulator.hardware import HwSession
+from gpcemu_emulator.hw_loop import Faults, HwTraces
+from gpcemu_testing import llvm_ir
 
 pytestmark = pytest.mark.slow
 
 ALLOWED_CALLS = (
-    "_ZN8emulator11hw_segments7advance",
-    "_ZN8firmware8gpc_step8gpc_step",
-    "_ZN8firmware12gpc_step_f6412gpc_step_f64",
-    "_ZN8firmware12gpc_step_f3212gpc_step_f32",
-    "_ZN8firmware8gpc_step11gpc_qp_step",  # the constrained steps
-    "_ZN8firmware12gpc_step_f6415gpc_qp_step_f64",
-    "_ZN8firmware12gpc_step_f3215gpc_qp_step_f32",
+    "_ZN15gpcemu_emulator11hw_segments7advance",
+    "_ZN15gpcemu_firmware8gpc_step8gpc_step",
+    "_ZN15gpcemu_firmware12gpc_step_f6412gpc_step_f64",
+    "_ZN15gpcemu_firmware12gpc_step_f3212gpc_step_f32",
+    "_ZN15gpcemu_firmware8gpc_step11gpc_qp_step",  # the constrained steps
+    "_ZN15gpcemu_firmware12gpc_step_f6415gpc_qp_step_f64",
+    "_ZN15gpcemu_firmware12gpc_step_f3215gpc_qp_step_f32",
     "llvm.",
 )
 
@@ -63,13 +63,13 @@ def loop_module() -> str:
 
 
 def test_no_refcount_on_any_loop_of_the_emulated_loop(loop_module):
-    (body,) = llvm_ir.own(loop_module, "_ZN8emulator7hw_loop12run_emulated")
+    (body,) = llvm_ir.own(loop_module, "_ZN15gpcemu_emulator7hw_loop12run_emulated")
     assert len(llvm_ir.loop_blocks(body)) > 10  # the loops were found
     assert llvm_ir.refcounts_in_loops(body) == []
 
 
 def test_its_loops_call_only_refcount_free_functions(loop_module):
-    (body,) = llvm_ir.own(loop_module, "_ZN8emulator7hw_loop12run_emulated")
+    (body,) = llvm_ir.own(loop_module, "_ZN15gpcemu_emulator7hw_loop12run_emulated")
     called = llvm_ir.calls_in_loops(body)
     assert called and all(c.startswith(ALLOWED_CALLS) for c in called), called
     for name in called - {c for c in called if c.startswith("llvm.")}:

@@ -8,9 +8,9 @@ import time
 
 import pytest
 
-from emulator.hardware import HwSession
-from host_tools import build
-from host_tools.config import resolve
+from gpcemu.core import build
+from gpcemu.core.config import resolve
+from gpcemu_emulator.hardware import HwSession
 
 
 @pytest.mark.cores

@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from emulator.hardware import HwSession
-from emulator.hw_segments import segment_marks
-from emulator.pwm import BIPOLAR
-from host_tools import build
-from host_tools.config import resolve
+from gpcemu.core import build
+from gpcemu.core.config import resolve
+from gpcemu_emulator.hardware import HwSession
+from gpcemu_emulator.hw_segments import segment_marks
+from gpcemu_emulator.pwm import BIPOLAR
 
 HW = [
     "gyro.arw_deg_rth=0.05",

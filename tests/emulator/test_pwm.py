@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from emulator.pwm import PwmSetupError, duty, pwm_setup
-from host_tools.config import resolve
-from tests.emulator.open_loop import hw_for, open_loop
+from gpcemu.core.config import resolve
+from gpcemu_emulator.pwm import PwmSetupError, duty, pwm_setup
+from gpcemu_testing.open_loop import hw_for, open_loop
 
 
 def test_duty_is_exact_for_every_code():
@@ -168,7 +168,7 @@ def test_inexact_map_reports_its_true_worst_error():
 def test_a_volts_per_code_one_ulp_off_runs_as_the_decimal_would():
     """Issue 10: the exact ratio had numerators near 1e17 and the int64 mapping wrapped
     (5461 % overshoot); the block's map has bounded widths."""
-    from host_tools.simulate import simulate
+    from gpcemu.core.simulate import simulate
 
     near = simulate(
         resolve(

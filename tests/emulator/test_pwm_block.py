@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from emulator.pwm import LEG_DEAD, LEG_HIGH, LOAD_MODES, MODULATIONS
-from emulator.pwm_block import run_block
-from host_tools.build import hardware
-from host_tools.config import resolve
-from tests.emulator.open_loop import open_loop
+from gpcemu.core.build import hardware
+from gpcemu.core.config import resolve
+from gpcemu_emulator.pwm import LEG_DEAD, LEG_HIGH, LOAD_MODES, MODULATIONS
+from gpcemu_emulator.pwm_block import run_block
+from gpcemu_testing.open_loop import open_loop
 
 
 def leg_volts(hi: int, lo: int, i_out: float, vbus: float) -> float:

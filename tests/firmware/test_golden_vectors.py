@@ -8,11 +8,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from firmware import layout as L
-from firmware.gpc_step import gpc_step
-from host_tools.design.quantize import quantize
-from tests.golden_model import GoldenGpc
-from tests.make_golden import GOLDEN_DIR, PRESETS, SCENARIOS, golden_config
+from gpcemu.core.design.quantize import quantize
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step import gpc_step
+from gpcemu_testing.golden_model import GoldenGpc
+from gpcemu_testing.make_golden import GOLDEN_DIR, PRESETS, SCENARIOS, golden_config
 
 CASES = [(p, s) for p in PRESETS for s in SCENARIOS]
 

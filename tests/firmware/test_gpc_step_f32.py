@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from emulator.ideal_plant import zoh_matrices
-from firmware import layout as L
-from firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
-from host_tools.config import resolve
-from host_tools.design import model
-from host_tools.design.pack import params_f32
-from host_tools.simulate import simulate
-from tests.golden_f32_model import F32, GoldenF32Gpc
+from gpcemu.core.config import resolve
+from gpcemu.core.design import model
+from gpcemu.core.design.pack import params_f32
+from gpcemu.core.simulate import simulate
+from gpcemu_emulator.ideal_plant import zoh_matrices
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
+from gpcemu_testing.golden_f32_model import F32, GoldenF32Gpc
 
 CASES = [
     ("proposed", []),
@@ -149,10 +149,10 @@ def test_the_constrained_step_is_its_float32_model(preset, sets):
     """The constrained step in single precision against tests/golden_f32_qp_model.py:
     the code, the clamp step's state and the multipliers, bit for bit, over set-point
     steps of both signs (the envelope on either side), large errors and the clamps."""
-    from firmware import qp_layout as Q
-    from firmware.gpc_step_f32 import gpc_qp_step_f32
-    from host_tools import build
-    from tests.golden_f32_qp_model import GoldenF32QpGpc
+    from gpcemu.core import build
+    from gpcemu_firmware import qp_layout as Q
+    from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32
+    from gpcemu_testing.golden_f32_qp_model import GoldenF32QpGpc
 
     cfg = resolve(preset, overrides=[*sets, "sim.controller=float32"])
     c = build.controller(cfg)

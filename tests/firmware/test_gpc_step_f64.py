@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from emulator.ideal_plant import zoh_matrices
-from firmware import layout as L
-from firmware.gpc_step_f64 import gpc_step_f64, new_state
-from host_tools.config import eps_weights, q_weights, resolve
-from host_tools.design import model
-from host_tools.design.model import reference_params
-from host_tools.simulate import simulate
-from tests.slow_gpc import SlowGpc
+from gpcemu.core.config import eps_weights, q_weights, resolve
+from gpcemu.core.design import model
+from gpcemu.core.design.model import reference_params
+from gpcemu.core.simulate import simulate
+from gpcemu_emulator.ideal_plant import zoh_matrices
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step_f64 import gpc_step_f64, new_state
+from gpcemu_testing.slow_gpc import SlowGpc
 
 
 def slow_for(cfg):

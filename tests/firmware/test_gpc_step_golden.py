@@ -9,12 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from firmware import layout as L
-from firmware.gpc_step import gpc_step
-from host_tools.config import resolve
-from host_tools.design.quantize import quantize
-from host_tools.simulate import simulate
-from tests.golden_model import GoldenGpc
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.simulate import simulate
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step import gpc_step
+from gpcemu_testing.golden_model import GoldenGpc
 
 PRESET_RUNS = [
     (p, s, d)

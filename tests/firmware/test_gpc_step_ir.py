@@ -7,8 +7,14 @@ import re
 import pytest
 from numba import njit
 
-from firmware.gpc_step import QP_STEP_SIGNATURE, STEP_SIGNATURE, gpc_qp_step, gpc_step, shaped_step
-from firmware.gpc_step_f32 import (
+from gpcemu_firmware.gpc_step import (
+    QP_STEP_SIGNATURE,
+    STEP_SIGNATURE,
+    gpc_qp_step,
+    gpc_step,
+    shaped_step,
+)
+from gpcemu_firmware.gpc_step_f32 import (
     QP_STEP_SIGNATURE_F32,
     STEP_SIGNATURE_F32,
     gpc_qp_step_f32,
@@ -51,10 +57,12 @@ def function_ir(dispatcher, mangled_start: str, signature: str = STEP_SIGNATURE)
 def step_ir(request) -> str:
     """The generic step's IR, the constrained step's, and each shaped step's."""
     if request.param == "generic":
-        return function_ir(gpc_step, "_ZN8firmware8gpc_step8gpc_step")
+        return function_ir(gpc_step, "_ZN15gpcemu_firmware8gpc_step8gpc_step")
     if request.param == "constrained":
-        return function_ir(gpc_qp_step, "_ZN8firmware8gpc_step11gpc_qp_step", QP_STEP_SIGNATURE)
-    ir = function_ir(shaped_step(*request.param), "_ZN8firmware8gpc_step11shaped_step")
+        return function_ir(
+            gpc_qp_step, "_ZN15gpcemu_firmware8gpc_step11gpc_qp_step", QP_STEP_SIGNATURE
+        )
+    ir = function_ir(shaped_step(*request.param), "_ZN15gpcemu_firmware8gpc_step11shaped_step")
     assert "gpc_step_shaped" in ir.split("\n")[0]
     return ir
 
@@ -107,10 +115,12 @@ def f32_ir(request) -> str:
     """The single-precision step's IR, and its constrained step's."""
     if request.param == "clamp":
         return function_ir(
-            gpc_step_f32, "_ZN8firmware12gpc_step_f3212gpc_step_f32", STEP_SIGNATURE_F32
+            gpc_step_f32, "_ZN15gpcemu_firmware12gpc_step_f3212gpc_step_f32", STEP_SIGNATURE_F32
         )
     return function_ir(
-        gpc_qp_step_f32, "_ZN8firmware12gpc_step_f3215gpc_qp_step_f32", QP_STEP_SIGNATURE_F32
+        gpc_qp_step_f32,
+        "_ZN15gpcemu_firmware12gpc_step_f3215gpc_qp_step_f32",
+        QP_STEP_SIGNATURE_F32,
     )
 
 

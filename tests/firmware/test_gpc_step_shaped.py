@@ -6,19 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from firmware import layout as L
-from firmware.gpc_step import gpc_step, shaped_step, step_for
-from host_tools.config import resolve
-from host_tools.design.quantize import quantize
-
-SHAPED_CONFIGS = [
-    ("proposed", []),
-    ("conventional", []),  # correction none
-    ("proposed", ["controller.correction='current'"]),  # mode error
-    ("proposed", ["controller.p=1"]),
-    ("proposed", ["controller.p=16"]),
-    ("proposed", ["model.discretization='zoh'"]),  # nb = 1
-]
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu_firmware import layout as L
+from gpcemu_firmware.gpc_step import gpc_step, shaped_step, step_for
+from gpcemu_testing.cases import SHAPED_CONFIGS
 
 
 @pytest.mark.parametrize("preset, sets", SHAPED_CONFIGS)

@@ -1,5 +1,5 @@
 """One jit policy: every compiled function of the firmware, the emulator and the host
-tools takes its Numba options from :mod:`firmware.jit` (no ``njit`` spelt anywhere else,
+tools takes its Numba options from :mod:`gpcemu_firmware.jit` (no ``njit`` spelt anywhere else,
 no fast-math anywhere), read from the sources."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import re
 
 import pytest
 
-from firmware import jit
-from tests.conftest import ROOT
+from gpcemu_firmware import jit
+from gpcemu_testing import ROOT
 
 PACKAGES = ("firmware", "emulator", "host_tools")
 
@@ -29,7 +29,7 @@ def test_no_kernel_spells_its_own_options():
         if re.search(r"\bnjit\b|\bnumba\.jit\b|fastmath|cache=True", line)
     ]
     assert bad == []
-    users = [f for f in _sources() if "from firmware.jit import" in f.read_text()]
+    users = [f for f in _sources() if "from gpcemu_firmware.jit import" in f.read_text()]
     assert len(users) >= 15  # the kernels are there, and they use the policy
 
 

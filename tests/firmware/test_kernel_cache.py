@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from firmware.kernel_cache import guard
-from tests.conftest import ROOT
+from gpcemu_firmware.kernel_cache import guard
+from gpcemu_testing import ROOT
 
 
 def test_a_changed_dependency_drops_the_cached_kernels(tmp_path):
@@ -32,7 +32,7 @@ def test_a_changed_dependency_drops_the_cached_kernels(tmp_path):
 
 
 LOOP = """
-from firmware.jit import kernel
+from gpcemu_firmware.jit import kernel
 from {layouts}.layout import OFFSET
 
 
@@ -42,7 +42,7 @@ def run(x):
 """
 GUARDED = """
 from pathlib import Path
-from firmware.kernel_cache import guard
+from gpcemu_firmware.kernel_cache import guard
 guard(Path(__file__).parent, [Path(__file__).parent.parent / "{layouts}"])
 """
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from firmware import qmath as qm
+from gpcemu_firmware import qmath as qm
 
 I32 = st.one_of(
     st.integers(-(2**31), 2**31 - 1),

@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from firmware.gpc_step import gpc_qp_step
-from host_tools.config import resolve
-from host_tools.design.quantize import quantize
-from host_tools.design.quantize_qp import quantize_qp
-from host_tools.simulate import simulate
-from tests.golden_qp_model import GoldenQpGpc
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.core.simulate import simulate
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.gpc_step import gpc_qp_step
+from gpcemu_testing.golden_qp_model import GoldenQpGpc
 
 QP = ["controller.constraints='qp'"]
 CASES = [

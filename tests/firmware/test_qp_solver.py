@@ -9,20 +9,20 @@ import math
 import numpy as np
 import pytest
 
-from firmware import qp_layout as Q
-from firmware.layout import P_MAX
-from firmware.qp_solve import qp_first_move
-from firmware.qp_solve_float import qp_first_move_float
-from host_tools.config import resolve
-from host_tools.design import model
-from host_tools.design.qp import certificate, design_qp, feasible_plan, pack_qp, posterior
-from host_tools.design.quantize_qp import quantize_qp
-from tests.slow_qp import Problem, exact, fista, rhs
+from gpcemu.core.config import resolve
+from gpcemu.core.design import model
+from gpcemu.core.design.qp import certificate, design_qp, feasible_plan, pack_qp, posterior
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.layout import P_MAX
+from gpcemu_firmware.qp_solve import qp_first_move
+from gpcemu_firmware.qp_solve_float import qp_first_move_float
+from gpcemu_testing.slow_qp import Problem, exact, fista, rhs
 
 
 def cfg_for(p: int, envelope: str = "step", **flags):
     """A constrained design with N = 12 set (p = 16 has no certified count of its own:
-    tests/host_tools/design/test_qp_iterations.py)."""
+    tests/host_tools/core/design/test_qp_iterations.py)."""
     return resolve(
         "proposed",
         flags={

@@ -15,10 +15,10 @@ import inspect
 import numpy as np
 import pytest
 
-from host_tools import api
-from host_tools.config import parse_value, resolve
-from host_tools.schema import SPECS
-from tests.host_tools.test_config_generative import NAMED_KEY, key_cases
+from gpcemu import api
+from gpcemu.core.config import parse_value, resolve
+from gpcemu.core.schema import SPECS
+from gpcemu_testing.cases import NAMED_KEY, key_cases
 
 
 def _refused_by_set(name: str, text: str) -> str | None:

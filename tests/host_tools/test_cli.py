@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from host_tools.metrics import METRIC_NAMES
-from host_tools.strict_json import dumps
-from tests.conftest import ROOT, run_cli
+from gpcemu.core.metrics import METRIC_NAMES
+from gpcemu.output.strict_json import dumps
+from gpcemu_testing import ROOT, run_cli
 
 
 def test_json_is_one_object_with_config_and_metrics(cli):
@@ -145,7 +145,7 @@ def test_configs_paper_toml_lists_every_key_of_the_schema():
     """Derived from the schema, so that a key added later is missed here, not there."""
     import tomllib
 
-    from host_tools.schema import SPECS
+    from gpcemu.core.schema import SPECS
 
     data = tomllib.loads((ROOT / "configs" / "paper.toml").read_text())
     listed = {f"{sec}.{k}" for sec, vals in data.items() if isinstance(vals, dict) for k in vals}
@@ -153,8 +153,8 @@ def test_configs_paper_toml_lists_every_key_of_the_schema():
 
 
 def test_configs_paper_toml_is_the_default_configuration(tmp_path):
-    from host_tools.config import Config, dump_toml, resolve
-    from tests.conftest import ROOT
+    from gpcemu.core.config import Config, dump_toml, resolve
+    from gpcemu_testing import ROOT
 
     assert resolve(config_file=str(ROOT / "configs" / "paper.toml")) == Config()
     f = tmp_path / "round.toml"
@@ -243,10 +243,10 @@ def test_an_endless_or_unreadable_config_file_is_one_line(cli, tmp_path):
 
 
 def test_a_code_outside_its_16_bits_is_an_error_never_a_metric():
-    from host_tools import build
-    from host_tools.config import resolve
-    from host_tools.errors import InvariantError
-    from host_tools.simulate import CODE_MAX, _finish
+    from gpcemu.core import build
+    from gpcemu.core.config import resolve
+    from gpcemu.core.simulate import CODE_MAX, _finish
+    from gpcemu.output.errors import InvariantError
 
     cfg = resolve()
     ctrl = build.controller(cfg)
@@ -257,7 +257,7 @@ def test_a_code_outside_its_16_bits_is_an_error_never_a_metric():
 
 
 def test_the_text_report_names_what_was_not_finite():
-    from host_tools.cli.common import metric_lines
+    from gpcemu.cli.common import metric_lines
 
     lines = metric_lines({"iae": 0.5, "itse": float("nan"), "code_peak": 3.0})
     assert lines[1].split() == ["itse", "-"]
@@ -269,7 +269,7 @@ def test_the_version_is_stated_once():
     """``gpcemu --version`` and every manifest say pyproject.toml's version."""
     import tomllib
 
-    from host_tools.version import version
+    from gpcemu.version import version
 
     stated = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
     r = run_cli("--version")

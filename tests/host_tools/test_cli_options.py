@@ -7,10 +7,10 @@ import re
 
 import pytest
 
-from host_tools.cli import options
-from host_tools.cli.app import COMMANDS, command, parser
-from host_tools.schema import Config
-from tests.conftest import run_cli
+from gpcemu.cli import options
+from gpcemu.cli.app import COMMANDS, command, parser
+from gpcemu.core.schema import Config
+from gpcemu_testing import run_cli
 
 REQUIRED = {
     "sweep": ["--out", "x"],
@@ -75,7 +75,7 @@ def test_a_bad_option_is_one_line_naming_it(args, needle, tmp_path):
 
 
 def test_an_explicit_sampler_overrides_the_sweep_files(tmp_path):
-    from host_tools.campaigns.axes import read_sweep_file
+    from gpcemu.campaigns.axes import read_sweep_file
 
     f = tmp_path / "s.toml"
     f.write_text('[samples]\nmethod = "sobol"\nn = 4\n"controller.alpha" = [0.6, 0.8]\n')
@@ -102,6 +102,6 @@ def test_an_explicit_sampler_overrides_the_sweep_files(tmp_path):
 
 
 def test_the_seed_range_is_the_schemas():
-    from host_tools.schema import SEED_MAX, SPECS
+    from gpcemu.core.schema import SEED_MAX, SPECS
 
     assert SPECS["gyro.seed"].le == SEED_MAX == options.seed("", None).hi

@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from host_tools.campaigns.table import read_table
+from gpcemu.campaigns.table import read_table
 
 
 def test_simulate_runs_the_single_precision_firmware(cli):

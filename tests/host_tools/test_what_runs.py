@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import pytest
 
-from host_tools import api
-from host_tools.derived import CONSTRAINED_ONLY
-from host_tools.schema import SPECS
-from tests.conftest import run_cli
+from gpcemu import api
+from gpcemu.core.derived import CONSTRAINED_ONLY
+from gpcemu.core.schema import SPECS
+from gpcemu_testing import run_cli
 
 QP = ["--set", "controller.constraints=qp"]
 SHORT = ["--duration", "0.05", "--json"]

@@ -3,7 +3,7 @@ emulator (``make test``); prints the edges compared and the mismatches."""
 
 import sys
 
-from host_tools.fpga.cosim import run
+from gpcemu.fpga.cosim import run
 
 if __name__ == "__main__":
     res = run(".", dump="--dump" in sys.argv)

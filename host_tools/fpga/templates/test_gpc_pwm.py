@@ -2,7 +2,7 @@
 
 Run by run_cosim.py (``make test``). The stimulus comes from cosim.json (seeded); every
 change of the gate drives and of the loaded compare value is recorded with its tick and
-compared with emulator.pwm_block; the counts go to the file GPC_PWM_RESULT names.
+compared with gpcemu_emulator.pwm_block; the counts go to the file GPC_PWM_RESULT names.
 """
 
 import json
@@ -13,7 +13,7 @@ import numpy as np
 from cocotb.triggers import Timer
 from cocotb.utils import get_sim_time
 
-from host_tools.fpga.cosim import TICK_NS, compare, expected, gate_word, stimulus
+from gpcemu.fpga.cosim import TICK_NS, compare, expected, gate_word, stimulus
 
 
 async def watch(signal, out):

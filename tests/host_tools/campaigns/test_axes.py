@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from host_tools.campaigns.axes import (
+from gpcemu.campaigns.axes import (
     SweepSpec,
     grid_axis,
     read_sweep_file,
@@ -12,7 +12,7 @@ from host_tools.campaigns.axes import (
     runs_of,
     sampled_axis,
 )
-from host_tools.config import ConfigError
+from gpcemu.output.errors import ConfigError
 
 
 def test_grid_list_and_linear_range():

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.conftest import run_cli
+from gpcemu_testing import run_cli
 
 
 @pytest.mark.parametrize(

@@ -15,8 +15,8 @@ import urllib.request
 
 import pytest
 
-from host_tools.campaigns import cluster
-from tests.conftest import run_cli
+from gpcemu.campaigns import cluster
+from gpcemu_testing import run_cli
 
 pytestmark = pytest.mark.processes
 

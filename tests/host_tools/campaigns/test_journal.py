@@ -15,13 +15,13 @@ from pathlib import Path
 
 import pytest
 
-from host_tools.campaigns.axes import SweepSpec, grid_axis
-from host_tools.campaigns.rows import run_row
-from host_tools.campaigns.sweep import campaign_of, journal_path, prepare
-from host_tools.campaigns.table import Journal, check_row, row_sum, schema
-from host_tools.config import resolve
-from tests.conftest import run_cli
-from tests.host_tools.campaigns.test_sweep import rows_of, same
+from gpcemu.campaigns.axes import SweepSpec, grid_axis
+from gpcemu.campaigns.rows import run_row
+from gpcemu.campaigns.sweep import campaign_of, journal_path, prepare
+from gpcemu.campaigns.table import Journal, check_row, row_sum, schema
+from gpcemu.core.config import resolve
+from gpcemu_testing import run_cli
+from gpcemu_testing.cases import rows_of, same
 
 GRID = "controller.alpha=0.6,0.65,0.7,0.75,0.8,0.85"
 ARGS = ["sweep", "--grid", GRID, "--workers", "0", "--duration", "0.1", "--no-progress"]

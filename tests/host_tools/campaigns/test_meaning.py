@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from tests.conftest import run_cli
+from gpcemu_testing import run_cli
 
 SHORT = ["--workers", "0", "--duration", "0.05", "--no-progress"]
 

@@ -4,7 +4,6 @@ worker, an interrupted and resumed sweep, bad axes, failing rows."""
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import signal
@@ -16,35 +15,16 @@ from pathlib import Path
 
 import pytest
 
-from host_tools.campaigns.axes import SweepSpec, grid_axis
-from host_tools.campaigns.rows import MACHINE_COLUMNS
-from host_tools.campaigns.sweep import journal_path, run_sweep
-from host_tools.campaigns.table import read_table
-from host_tools.config import resolve
-from tests.conftest import ROOT, run_cli
-from tests.host_tools.campaigns.dask_procs import DaskProcesses
+from gpcemu.campaigns.axes import SweepSpec, grid_axis
+from gpcemu.campaigns.sweep import journal_path, run_sweep
+from gpcemu.campaigns.table import read_table
+from gpcemu.core.config import resolve
+from gpcemu_testing import ROOT, run_cli
+from gpcemu_testing.cases import rows_of, same
+from gpcemu_testing.dask_procs import DaskProcesses
 
 pytestmark = [pytest.mark.slow, pytest.mark.processes]
 HARDWARE = str(ROOT / "configs" / "hardware.toml")
-
-
-def rows_of(out) -> list[dict]:
-    """The table's rows without the machine columns (where and how fast a row ran)."""
-    rows = read_table(os.path.join(out, "results.parquet")).to_pylist()
-    return [{k: v for k, v in r.items() if k not in MACHINE_COLUMNS} for r in rows]
-
-
-def same(a: list[dict], b: list[dict]) -> bool:
-    """Value for value (NaN equal to NaN)."""
-
-    def eq(x, y):
-        return x == y or (
-            isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y)
-        )
-
-    return len(a) == len(b) and all(
-        r.keys() == s.keys() and all(eq(r[k], s[k]) for k in r) for r, s in zip(a, b)
-    )
 
 
 def done_when_spec() -> SweepSpec:

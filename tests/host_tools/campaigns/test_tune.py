@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pytest
 
-from host_tools.campaigns.table import read_table
-from host_tools.campaigns.tune import journal_path
-from tests.conftest import run_cli
+from gpcemu.campaigns.table import read_table
+from gpcemu.campaigns.tune import journal_path
+from gpcemu_testing import run_cli
 
 pytestmark = [pytest.mark.slow, pytest.mark.processes]
 

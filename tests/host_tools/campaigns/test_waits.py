@@ -13,8 +13,8 @@ import time
 import distributed  # noqa: F401 (imported before the clock starts: the wait is timed)
 import pytest
 
-from host_tools.campaigns.cluster import CONNECT_S
-from tests.conftest import run_cli
+from gpcemu.campaigns.cluster import CONNECT_S
+from gpcemu_testing import run_cli
 
 pytestmark = pytest.mark.processes
 

@@ -7,16 +7,16 @@ import json
 import numpy as np
 import pytest
 
-from emulator.hardware import HwSession
-from host_tools.build import carrier_base_dps, controller, hardware, scenario_signals
-from host_tools.config import resolve
-from host_tools.design.quantize import quantize
-from host_tools.experiments.bench import HORIZONS, bench_all, markdown
-from host_tools.experiments.lean_loop import lean_run
-from host_tools.experiments.paper import HARDWARE
-from host_tools.handoff import targets
-from host_tools.handoff.cycles import CostModel, budget
-from host_tools.simulate import simulate
+from gpcemu.core.build import carrier_base_dps, controller, hardware, scenario_signals
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.simulate import simulate
+from gpcemu.experiments.bench import HORIZONS, bench_all, markdown
+from gpcemu.experiments.lean_loop import lean_run
+from gpcemu.experiments.paper import HARDWARE
+from gpcemu.handoff.cycles import CostModel, budget
+from gpcemu.targets import run as targets
+from gpcemu_emulator.hardware import HwSession
 
 
 @pytest.mark.slow

@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from host_tools.experiments.paper import experiments, run_case
+from gpcemu.experiments.paper import experiments, run_case
 
 
 @pytest.fixture(scope="module")

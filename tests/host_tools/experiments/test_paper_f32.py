@@ -7,8 +7,8 @@ from types import SimpleNamespace as NS
 import numpy as np
 import pytest
 
-from host_tools.design import dsp_cost, fpu_cost
-from host_tools.experiments.paper_f32 import comparison, costs, section
+from gpcemu.core.design import dsp_cost, fpu_cost
+from gpcemu.experiments.paper_f32 import comparison, costs, section
 
 
 def _run(codes, overflows=0):

@@ -7,11 +7,12 @@ import json
 
 import pytest
 
-from host_tools.config import resolve
-from host_tools.fpga import cosim
-from host_tools.fpga.bundle import write_bundle
-from host_tools.fpga.hdl import generate
-from host_tools.fpga.tools import lint, missing_tools, synth
+from gpcemu.core.config import resolve
+from gpcemu.fpga import cosim
+from gpcemu.fpga.bundle import write_bundle
+from gpcemu.fpga.hdl import generate
+from gpcemu.fpga.tools import lint, missing_tools, synth
+from gpcemu_testing.cases import HDL_CONFIGS
 
 pytestmark = pytest.mark.toolchain
 
@@ -19,28 +20,6 @@ MISSING = missing_tools()
 needs_hdl = pytest.mark.skipif(
     bool(MISSING), reason=f"HDL tools not installed ({', '.join(MISSING)}): make setup-tools"
 )
-
-# Small counter periods keep 10^4 carrier periods to a million ticks per configuration.
-CONFIGS = {
-    "bipolar-zero": ["pwm.carrier_hz=1e6"],
-    "unipolar-zero_period-db3": [
-        "pwm.carrier_hz=1e6",
-        "pwm.modulation='unipolar'",
-        "pwm.load='zero_period'",
-        "pwm.dead_band_ticks=3",
-    ],
-    "bipolar-zero_period-db5-28V": [
-        "pwm.carrier_hz=1e6",
-        "pwm.load='zero_period'",
-        "pwm.dead_band_ticks=5",
-        "pwm.bus_v=28.0",
-    ],
-    "unipolar-zero-db2-500kHz": [
-        "pwm.carrier_hz=5e5",
-        "pwm.modulation='unipolar'",
-        "pwm.dead_band_ticks=2",
-    ],
-}
 
 
 def bundle(tmp_path, sets, periods, seed=1):
@@ -51,9 +30,9 @@ def bundle(tmp_path, sets, periods, seed=1):
 
 @needs_hdl
 @pytest.mark.slow
-@pytest.mark.parametrize("name", list(CONFIGS))
+@pytest.mark.parametrize("name", list(HDL_CONFIGS))
 def test_cosimulation_matches_the_emulator_tick_for_tick(tmp_path, name):
-    res = cosim.run(bundle(tmp_path, CONFIGS[name], 10_000))
+    res = cosim.run(bundle(tmp_path, HDL_CONFIGS[name], 10_000))
     assert res["periods"] == 10_000 and res["gate_edges"] > 10_000
     assert res["writes"] > 10_000 and res["resets"] >= 10 and res["compare_loads"] > 1000
     assert res["mismatches"] == 0, res
@@ -61,7 +40,7 @@ def test_cosimulation_matches_the_emulator_tick_for_tick(tmp_path, name):
 
 @needs_hdl
 def test_a_load_one_tick_late_is_caught(tmp_path):
-    d = bundle(tmp_path, CONFIGS["unipolar-zero_period-db3"], 2000)
+    d = bundle(tmp_path, HDL_CONFIGS["unipolar-zero_period-db3"], 2000)
     v = d / "gpc_pwm.v"
     good = "(tau_n == 0 || (`GPC_PWM_LOAD_ZP && tau_n == TB))"
     assert good in v.read_text()
@@ -72,7 +51,7 @@ def test_a_load_one_tick_late_is_caught(tmp_path):
 
 @needs_hdl
 def test_rtl_waveform_is_written(tmp_path):
-    d = bundle(tmp_path, CONFIGS["bipolar-zero"], 200)
+    d = bundle(tmp_path, HDL_CONFIGS["bipolar-zero"], 200)
     res = cosim.run(d, dump=True)
     assert res["mismatches"] == 0
     text = (d / "rtl.vcd").read_text()

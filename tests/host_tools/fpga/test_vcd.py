@@ -7,9 +7,9 @@ import bisect
 
 import pytest
 
-from host_tools import build
-from host_tools.config import resolve
-from host_tools.simulate import simulate
+from gpcemu.core import build
+from gpcemu.core.config import resolve
+from gpcemu.core.simulate import simulate
 
 
 def read_vcd(path) -> tuple[str, dict[str, list[tuple[int, object]]]]:

@@ -7,40 +7,17 @@ carries a path of the machine that generated it."""
 from __future__ import annotations
 
 import os
-import shutil
-import subprocess
 import sys
 
 import pytest
 
-from host_tools.config import resolve
-from host_tools.fpga import cosim
-from host_tools.fpga.bundle import write_bundle
-from tests.conftest import ROOT
-from tests.host_tools.fpga.test_hdl import CONFIGS as HDL_CONFIGS
+from gpcemu.core.config import resolve
+from gpcemu.fpga import cosim
+from gpcemu.fpga.bundle import write_bundle
+from gpcemu_testing import ROOT
+from gpcemu_testing.cases import VECTOR_CONFIGS, make_in, needs_sims
 
 pytestmark = pytest.mark.toolchain
-
-needs_sims = pytest.mark.skipif(
-    shutil.which("iverilog") is None or shutil.which("verilator") is None,
-    reason="needs iverilog and verilator (make setup-tools)",
-)
-CONFIGS = {k: HDL_CONFIGS[k] for k in ("bipolar-zero", "unipolar-zero_period-db3")}
-CLEAN_ENV = {
-    "PATH": "/usr/local/bin:/usr/bin:/bin",  # the simulators, not gpcemu's .venv
-    "HOME": os.environ.get("HOME", "/tmp"),
-}
-
-
-def _make(d, target: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        ["make", "-C", str(d), target],
-        env=CLEAN_ENV,
-        cwd="/",
-        capture_output=True,
-        text=True,
-        timeout=900,
-    )
 
 
 def _bundle(tmp_path, sets, periods=2000):
@@ -50,10 +27,10 @@ def _bundle(tmp_path, sets, periods=2000):
 
 
 @needs_sims
-@pytest.mark.parametrize("name", list(CONFIGS))
+@pytest.mark.parametrize("name", list(VECTOR_CONFIGS))
 def test_the_vectors_pass_in_both_simulators_without_gpcemu(tmp_path, name):
-    d = _bundle(tmp_path, CONFIGS[name])
-    r = _make(d, "test-vectors")
+    d = _bundle(tmp_path, VECTOR_CONFIGS[name])
+    r = make_in(d, "test-vectors")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     passes = [x for x in r.stdout.splitlines() if x.startswith("PASS: ")]
     assert len(passes) == 2 and passes[0] == passes[1], r.stdout  # Icarus, then Verilator
@@ -68,17 +45,17 @@ def test_the_vectors_pass_in_both_simulators_without_gpcemu(tmp_path, name):
 @needs_sims
 @pytest.mark.parametrize("target", ["test-icarus", "test-verilator"])
 def test_a_one_tick_error_in_the_rtl_fails_the_vectors(tmp_path, target):
-    d = _bundle(tmp_path, CONFIGS["bipolar-zero"], 300)
+    d = _bundle(tmp_path, VECTOR_CONFIGS["bipolar-zero"], 300)
     v = d / "gpc_pwm.v"
     good = "leg = (t >= rise && t < fall) ? HIGH : LOW;"
     assert good in v.read_text()
     v.write_text(v.read_text().replace(good, "leg = (t >= rise && t <= fall) ? HIGH : LOW;"))
-    r = _make(d, target)
+    r = make_in(d, target)
     assert r.returncode != 0 and "FAIL: gates" in r.stdout, r.stdout[-2000:]
 
 
 def test_no_bundle_file_names_the_generating_machine(tmp_path):
-    from host_tools.handoff.bundle import write_bundle as write_c
+    from gpcemu.handoff.bundle import write_bundle as write_c
 
     cfg = resolve()
     write_bundle(cfg, str(tmp_path / "hdl"), 100, 1)

@@ -10,10 +10,10 @@ import subprocess
 
 import pytest
 
-from host_tools.config import resolve
-from host_tools.fpga.bundle import write_bundle
-from tests.conftest import run_cli
-from tests.host_tools.fpga.test_vectors import CLEAN_ENV, CONFIGS, _make, needs_sims
+from gpcemu.core.config import resolve
+from gpcemu.fpga.bundle import write_bundle
+from gpcemu_testing import run_cli
+from gpcemu_testing.cases import CLEAN_ENV, VECTOR_CONFIGS, make_in, needs_sims
 
 pytestmark = pytest.mark.toolchain
 
@@ -44,8 +44,8 @@ RUN = {"icarus": ["vvp", "-n", "tb_vectors.vvp"], "verilator": ["./obj_dir/tb_ve
 @pytest.fixture(scope="module")
 def hdl_bundle(tmp_path_factory):
     d = tmp_path_factory.mktemp("hdl-evidence") / "hdl"
-    write_bundle(resolve(overrides=CONFIGS["bipolar-zero"]), str(d), 300, 3)
-    r = _make(d, "test-vectors")  # builds both, and the whole files pass
+    write_bundle(resolve(overrides=VECTOR_CONFIGS["bipolar-zero"]), str(d), 300, 3)
+    r = make_in(d, "test-vectors")  # builds both, and the whole files pass
     assert r.returncode == 0 and r.stdout.count("PASS: ") == 2, r.stdout[-2000:]
     return d
 

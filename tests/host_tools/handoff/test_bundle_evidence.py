@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from host_tools.handoff.digest import vector_evidence
-from tests.conftest import BUNDLE_KINDS
+from gpcemu.handoff.digest import vector_evidence
+from gpcemu_testing import BUNDLE_KINDS
 
 
 def _lines(text: str) -> list[str]:

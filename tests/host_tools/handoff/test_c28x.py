@@ -11,7 +11,7 @@ import subprocess
 
 import pytest
 
-from tests.conftest import BUNDLE_KINDS, ROOT
+from gpcemu_testing import BUNDLE_KINDS, ROOT
 
 C28X_INCLUDE = ROOT / "tests" / "c28x_include"
 C28X_PLATFORM = ROOT / "tests" / "c28x_platform.xml"

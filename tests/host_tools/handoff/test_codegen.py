@@ -15,16 +15,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from firmware import layout as L
-from host_tools.config import resolve
-from host_tools.design.quantize import quantize
-from host_tools.design.quantize_qp import quantize_qp
-from host_tools.handoff import cbuild, sil
-from host_tools.handoff.bundle import limit_inputs, vector_text, write_bundle
-from host_tools.handoff.codegen import OPS, generate
-from host_tools.handoff.cycles import count_ops
-from host_tools.handoff.digest import digest_words, state_digests, vectors_header
-from tests.conftest import run_cli
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.handoff import cbuild, sil
+from gpcemu.handoff.bundle import limit_inputs, vector_text, write_bundle
+from gpcemu.handoff.codegen import OPS, generate
+from gpcemu.handoff.cycles import count_ops
+from gpcemu.handoff.digest import digest_words, state_digests, vectors_header
+from gpcemu_firmware import layout as L
+from gpcemu_testing import run_cli
 
 DESIGNS = {
     "proposed": ("proposed", []),

@@ -12,23 +12,23 @@ from functools import cache
 import numpy as np
 import pytest
 
-from firmware import layout as L
-from firmware import qp_layout as Q
-from host_tools import build
-from host_tools.config import resolve
-from host_tools.design import fpu_cost
-from host_tools.handoff import cbuild, sil
-from host_tools.handoff.bundle_f32 import (
+from gpcemu.core import build
+from gpcemu.core.config import resolve
+from gpcemu.core.design import fpu_cost
+from gpcemu.handoff import cbuild, sil
+from gpcemu.handoff.bundle_f32 import (
     TINY,
     f32_words,
     limit_inputs_f32,
     numba_states_f32,
     state_digests_f32,
 )
-from host_tools.handoff.codegen_f32 import generate_f32, hex_float
-from host_tools.handoff.cycles import budget_f32
-from host_tools.handoff.silrun import run_sil
-from tests.conftest import run_cli
+from gpcemu.handoff.codegen_f32 import generate_f32, hex_float
+from gpcemu.handoff.cycles import budget_f32
+from gpcemu.handoff.silrun import run_sil
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_testing import run_cli
 
 DESIGNS = {
     "proposed": ("proposed", []),
@@ -188,7 +188,7 @@ def test_the_vectors_are_the_float32_firmware_from_reset():
     prm = prm_of("proposed")
     meas = np.array([1.0, 2.5, -3.0], np.float32)
     code, states = numba_states_f32(prm, meas, np.full(3, 10.0, np.float32))
-    from firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
+    from gpcemu_firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
 
     st = new_state_f32()
     for i in range(3):

@@ -9,10 +9,10 @@ import subprocess
 
 import pytest
 
-from host_tools.config import resolve
-from host_tools.handoff import misra
-from host_tools.handoff.bundle import write_bundle
-from host_tools.schema import PRESETS
+from gpcemu.core.config import resolve
+from gpcemu.core.schema import PRESETS
+from gpcemu.handoff import misra
+from gpcemu.handoff.bundle import write_bundle
 
 pytestmark = [
     pytest.mark.toolchain,

@@ -1,0 +1,178 @@
+"""From a configuration to the objects the loops run: hardware, controller, signals.
+
+>>> from gpcemu.core.config import resolve
+>>> cfg = resolve(preset="proposed")
+>>> hardware(cfg).pwm.tbprd, controller(resolve(flags={"sim.controller": "fixed"})).rate_frac
+(2500, 17)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gpcemu.core import derived
+from gpcemu.core.design.model import reference_params
+from gpcemu.core.design.pack import params_f32
+from gpcemu.core.design.qp import design_qp, pack_qp
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import iterations, quantize_qp
+from gpcemu.core.scenario import n_samples as n_samples
+from gpcemu.core.scenario import scenario_signals as scenario_signals
+from gpcemu.core.schema import Config
+from gpcemu_emulator.controller import FIXED, FLOAT, FLOAT32, Controller, no_f32, no_qp
+from gpcemu_emulator.gyro import GyroParams
+from gpcemu_emulator.hardware import Hardware
+from gpcemu_emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
+from gpcemu_emulator.pwm import PwmSetup, pwm_setup
+from gpcemu_emulator.scenarios import base_rate_dps
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.gpc_step_f64 import new_state
+
+motor = derived.motor_params
+"""The motor of a configuration (:func:`gpcemu.core.derived.motor_params`)."""
+
+
+def gyro(cfg: Config) -> GyroParams:
+    """The gyro's parameters."""
+    g = cfg.gyro
+    return GyroParams(
+        g.bandwidth_hz,
+        g.damping,
+        g.arw_deg_rth,
+        g.bias_dps,
+        g.lsb_dps,
+        g.sample_offset_us * 1e-6,
+        g.seed,
+    )
+
+
+def pwm(cfg: Config) -> PwmSetup:
+    """The PWM block's integer description."""
+    p = cfg.pwm
+    return pwm_setup(
+        p.clock_hz, p.carrier_hz, p.bus_v, cfg.controller.volts_per_code, 1.0 / cfg.sim.ts_s
+    )
+
+
+def pwm_map_table(cfg: Config) -> dict:
+    """The PWM block's code-to-compare map of ``cfg`` and its error, JSON-ready."""
+    p = pwm(cfg)
+    m = p.map
+    return {
+        "tbprd": p.tbprd,
+        "gain": m.gain,
+        "shift": m.shift,
+        "offset": m.offset,
+        "acc_bits": m.acc_bits,
+        "exact": m.exact,
+        "worst_ticks": m.worst_ticks,
+        "worst_volts": m.worst_volts,
+        "ideal_ticks_per_code": f"{p.num}/{p.den}",
+    }
+
+
+def hardware(cfg: Config) -> Hardware:
+    """The emulated hardware of ``cfg``."""
+    return Hardware(
+        pwm(cfg),
+        motor(cfg),
+        gyro(cfg),
+        cfg.pwm.modulation,
+        cfg.pwm.load,
+        cfg.pwm.dead_band_ticks,
+        derived.latency_s(cfg),
+        cfg.motor.friction_substep_ticks,
+        1.0 / cfg.sim.ts_s,
+    )
+
+
+def controller(cfg: Config) -> Controller:
+    """The controller bundle of ``cfg``, fresh states: the float64 reference's arrays
+    always, the firmware's quantised parameters when ``sim.controller = "fixed"``, the
+    single-precision parameters (the reference's rounded to single) when ``"float32"``,
+    the constrained problem's arrays when ``controller.constraints = "qp"``."""
+    qst = np.zeros(L.ST_SIZE, dtype=np.int32)
+    fqs, fqp, qqs, qqp = no_qp()
+    if cfg.controller.constraints == "qp":
+        fqs, fqp = np.zeros(Q.QS_SIZE), pack_qp(design_qp(cfg, iterations(cfg)))
+    fprm = reference_params(cfg)
+    if cfg.sim.controller == "fixed":
+        qz = quantize(cfg)
+        if cfg.controller.constraints == "qp":
+            qqs, qqp = np.zeros(Q.QS_SIZE, dtype=np.int32), quantize_qp(cfg, qz).prm
+        qp = (fqs, fqp, qqs, qqp)
+        return Controller(FIXED, new_state(), fprm, qst, qz.prm, qz.qy, *qp, *no_f32())
+    none = np.zeros(L.PRM_SIZE, dtype=np.int32)
+    qp = (fqs, fqp, qqs, qqp)
+    if cfg.sim.controller == "float32":
+        sst = np.zeros(L.ST_SIZE, dtype=np.float32)
+        sqs, sqp = no_f32()[2:]
+        if cfg.controller.constraints == "qp":
+            sqs, sqp = np.zeros(Q.QS_SIZE, dtype=np.float32), params_f32(fqp)
+        f32 = (sst, params_f32(fprm), sqs, sqp)
+        return Controller(FLOAT32, new_state(), fprm, qst, none, 0, *qp, *f32)
+    return Controller(FLOAT, new_state(), fprm, qst, none, 0, *qp, *no_f32())
+
+
+def carrier_base_dps(cfg: Config, hw: Hardware, n_control: int, start: int = 0) -> np.ndarray:
+    """The base rate held over each carrier period (its value at the period's middle), for
+    control periods ``start .. start + n_control - 1``; empty when the base is still."""
+    per_s = hw.pwm.period_ticks / hw.pwm.clock_hz
+    s = cfg.scenario
+    k = hw.pwm.periods_per_control
+    if s.name != "rocking":  # a still base: no array (the loop takes empty as zero)
+        return np.zeros(0)
+    return base_rate_dps(
+        (np.arange(start * k, (start + n_control) * k) + 0.5) * per_s,
+        s.name,
+        s.rocking_amplitude_deg,
+        s.rocking_freq_hz,
+    )
+
+
+def fault_window(cfg: Config) -> tuple[float, float] | None:
+    """``(first start, last end)`` of the configured faults in seconds, or None."""
+    f = cfg.faults
+    spans = [
+        (a, b)
+        for a, b, on in (
+            (f.gyro_start_s, f.gyro_end_s, f.gyro != "none"),
+            (f.overrun_start_s, f.overrun_end_s, True),
+            (f.bus_sag_start_s, f.bus_sag_end_s, True),
+        )
+        if on and b > a
+    ]
+    if not spans:
+        return None
+    return min(a for a, _ in spans), max(b for _, b in spans)
+
+
+def fault_arrays(cfg: Config, start: int, count: int) -> Faults | None:
+    """The faults of control periods ``start .. start + count - 1`` (None: no fault)."""
+    if fault_window(cfg) is None:
+        return None
+    f, ts = cfg.faults, cfg.sim.ts_s
+    k = start + np.arange(count)
+    t = k * ts
+    mode = np.zeros(count, np.int64)
+    value = np.zeros(count)
+    w = (t >= f.gyro_start_s) & (t < f.gyro_end_s)
+    if f.gyro == "dropout":
+        mode[w] = GYRO_HOLD
+    elif f.gyro in ("stuck", "saturation"):
+        mode[w] = GYRO_REPLACE
+        fs = cfg.firmware.rate_fullscale_dps * (1.0 if f.gyro_value_dps >= 0 else -1.0)
+        value[w] = f.gyro_value_dps if f.gyro == "stuck" else fs
+    elif f.gyro == "bias_step":
+        mode[w] = GYRO_ADD
+        value[w] = f.gyro_value_dps
+    elif f.gyro == "spikes":
+        first = int(np.ceil(f.gyro_start_s / ts - 1e-9))
+        spike = w & ((k - first) % f.gyro_spike_every == 0)
+        mode[spike] = GYRO_ADD
+        value[spike] = f.gyro_value_dps
+    skip = (t >= f.overrun_start_s) & (t < f.overrun_end_s)
+    sag = (t >= f.bus_sag_start_s) & (t < f.bus_sag_end_s)
+    bus = np.where(sag, f.bus_sag_v, cfg.pwm.bus_v)
+    return Faults(mode, value, skip, bus)

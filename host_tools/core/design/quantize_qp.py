@@ -1,0 +1,338 @@
+"""Quantisation of the constrained step (:mod:`gpcemu_firmware.qp_solve`): its formats, its
+constants, its shifts, the fixed point's gradient error and the certificate with it.
+
+The signal formats come from the operating range ``controller.qp_range_dps`` (row errors,
+set-point errors and steps within it): the moves' QZ from the largest unconstrained move
+and the code bounds, the multipliers' QD from their box, ``A' y``'s QV and the residuals'
+QR from those, each widened by ``firmware.range_margin``. Each constant gets the largest
+fraction length that fits 32 bits (:func:`gpcemu.core.design.quantize.frac_for`) and keeps
+its products' shifts in 0..62; the step size is rounded down, so that it stays at most
+``1/L`` and the certificate holds.
+
+>>> from gpcemu.core.config import resolve
+>>> cfg = resolve(preset="proposed", flags={"controller.constraints": "qp"})
+>>> qq = quantize_qp(cfg)
+>>> qq.formats["QZ"] <= qq.formats["QU"], qq.certificate["valid"]
+(True, True)
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gpcemu.core.config import with_values
+from gpcemu.core.design import model
+from gpcemu.core.design.qp import QpDesign, certificate, design_qp
+from gpcemu.core.design.qp_check import replay_ideal
+from gpcemu.core.design.quantize import (
+    DESIGN_KEYS,
+    INT32_MAX,
+    SHIFT_MAX,
+    Quantized,
+    QuantizeError,
+    frac_for,
+    quantize,
+)
+from gpcemu.core.schema import Config
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.layout import P_MAX
+
+KEYS = f"{DESIGN_KEYS}, controller.qp_range_dps, firmware.range_margin"
+
+
+@dataclass
+class QuantizedQp:
+    """The constrained step's int32 parameter array and what made it."""
+
+    prm: np.ndarray  # int32[QP_PRM_SIZE]
+    design: QpDesign
+    formats: dict[str, int]  # QE, QZ, QD, QV, QR, QU, QY
+    fracs: dict[str, int]  # each constant's fraction length
+    shifts: dict[str, int]
+    ranges: dict[str, float]  # each signal's range, real units
+    grad_err: float  # bound of the computed gradient's error (scaled units)
+    certificate: dict
+
+    def to_float(self, qs: np.ndarray) -> dict[str, np.ndarray]:
+        """The problem's words of a fixed-point state in real units (the multipliers and
+        their bounds scaled, as the float64 solver holds them)."""
+        f = self.formats
+        p = self.design.p
+
+        def blk(at, q, n=P_MAX):
+            return np.asarray(qs[at : at + n], dtype=float) / 2.0**q
+
+        rows = lambda at: blk(at, f["QD"], Q.ROWS_MAX).reshape(Q.GROUPS, P_MAX)[:, :p]
+        return {
+            "rc": blk(Q.QS_RC, f["QE"])[:p],
+            "fc": blk(Q.QS_FC, f["QE"])[:p],
+            "zu": blk(Q.QS_ZU, f["QZ"])[:p],
+            "y": rows(Q.QS_Y),
+            "ubh": rows(Q.QS_UBH),
+            "ubl": rows(Q.QS_UBL),
+            "th": rows(Q.QS_TH),
+            "tl": rows(Q.QS_TL),
+        }
+
+    @property
+    def step(self) -> float:
+        """The step size the fixed point uses (rounded down from 1/L)."""
+        return self.certificate["step"]
+
+
+def _frac(name: str, values, offsets: tuple[int, ...], acc_terms: float = 1.0) -> int:
+    """The largest fraction length for ``values`` that fits 32 bits, whose products stay
+    below 2^62 for ``acc_terms`` terms of full-scale words, and whose shifts
+    ``n + offset`` are within 0..62 for every offset."""
+    v = float(np.max(np.abs(values))) if np.size(values) else 0.0
+    n = min(frac_for(v), SHIFT_MAX - max(offsets))
+    while v and v * 2.0**n * 2.0**31 * acc_terms >= 2.0**62:
+        n -= 1
+    if n + min(offsets) < 0:
+        raise QuantizeError(
+            f"constant {name} of the constrained step: its products would need a shift of "
+            f"{n + min(offsets)} (allowed: 0 to {SHIFT_MAX}); the design does not quantise "
+            f"({KEYS})"
+        )
+    return n
+
+
+def _format(name: str, bound: float, margin: float) -> int:
+    n = frac_for(margin * bound)
+    if n < 0:
+        raise QuantizeError(
+            f"signal {name} of the constrained step, range +-{bound:.6g}, does not fit 32 "
+            f"bits ({KEYS})"
+        )
+    return n
+
+
+def quantize_qp(cfg: Config, qz: Quantized | None = None) -> QuantizedQp:
+    """Quantise the constrained step of ``cfg`` (``qz``: the clamp step's quantisation),
+    with ``controller.qp_iterations`` iterations, or (0) the count :func:`iterations`
+    chooses."""
+    qz = quantize(cfg) if qz is None else qz
+    return _quantize_qp(cfg, qz, iterations(cfg, qz))
+
+
+def iterations(cfg: Config, qz: Quantized | None = None) -> int:
+    """The solver's iteration count N: ``controller.qp_iterations``, or (0) the smallest
+    N whose a posteriori certificate keeps every predicted rate within
+    ``controller.qp_rate_tol_dps`` of the optimal plan's in every period of the design
+    run: a step of ``scenario.step_dps`` over the step scenario's default length, in
+    fixed point in the loop with the design's own plant (the nominal one, ideal). N is
+    the design's, not the scenario's or the plant's under test. A design no N up to
+    ``N_MAX`` certifies is refused."""
+    n = cfg.controller.qp_iterations
+    if n > 0:
+        return n
+    run = design_run(cfg)
+    key = json.dumps({k: run.to_dict()[k] for k in _REPLAY_SECTIONS}, sort_keys=True)
+    if key not in _CHOSEN:
+        _CHOSEN[key] = _choose(run, quantize(run) if qz is None else qz)
+    return _CHOSEN[key]
+
+
+_CHOSEN: dict[str, int] = {}
+_REPLAY_SECTIONS = ("plant", "model", "controller", "scenario", "firmware", "sim")
+"""What the design run reads: the hardware, the gyro and the faults do not enter the
+ideal loop, so a sweep over them chooses N once."""
+
+
+def design_run(cfg: Config) -> Config:
+    """The run :func:`iterations` certifies N over: ``cfg``'s design, a step of
+    ``scenario.step_dps`` over the step's default length, fixed point, the nominal ideal
+    plant."""
+    return with_values(
+        cfg,
+        {
+            "plant.inertia_factor": 1.0,
+            "sim.plant": "ideal",
+            "sim.controller": "fixed",
+            "scenario.name": "step",
+            "scenario.duration_s": 0.0,
+        },
+    )
+
+
+def _choose(cfg: Config, qz: Quantized) -> int:
+    tol = cfg.controller.qp_rate_tol_dps
+    best = (math.inf, 0)
+    for n in range(1, Q.N_MAX + 1):
+        worst = replay_ideal(cfg, qz, _quantize_qp(cfg, qz, n))["rate_dps"]
+        if worst <= tol:
+            return n
+        best = min(best, (worst, n))
+    raise QuantizeError(
+        f"controller.qp_rate_tol_dps = {tol:g}: no iteration count up to {Q.N_MAX} certifies "
+        f"it (the best, N = {best[1]}, certifies {best[0]:.3g} deg/s); allowed: a larger "
+        "tolerance, or controller.qp_iterations set"
+    )
+
+
+def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
+    q = design_qp(cfg, n_iter)
+    p = q.p
+    u_max, du_max = model.limits(cfg)
+    margin = cfg.firmware.range_margin
+    fs = cfg.firmware.rate_fullscale_dps
+    R = q.range_dps
+    qe, qy, qu = qz.qe, qz.qy, qz.qu
+    s_in = np.r_[q.s_du, q.s_u]
+    gs = q.G * q.s_y[:, None]
+    ub_max = max(q.ub_hard, float(q.ub_soft.max()))
+    zu_max = float(np.abs(q.Kf).sum(1).max()) * R
+    z_range = 2.0 * max(zu_max + du_max, 2.0 * u_max + du_max)
+    v_range = (
+        float(
+            (
+                q.s_du * q.ub_hard
+                + np.cumsum(q.s_u[::-1])[::-1] * q.ub_hard
+                + (np.abs(gs) * q.ub_soft[:, None]).sum(0)
+            ).max()
+        )
+        * 3.0
+    )
+    rate_far = 2.0 * (fs + R) + (1.0 + q.pct) * R
+    r_range = max(
+        float(s_in.max()) * (p * z_range + 2.0 * u_max + du_max),
+        float(np.abs(gs).sum(1).max()) * z_range + float(q.s_y.max()) * rate_far,
+    )
+    ranges = {
+        "z": z_range,
+        "y": 3.0 * ub_max + q.step * r_range,
+        "v": v_range,
+        "az": r_range,
+        "rc": 2.0 * R,
+        "fc": fs + R,
+    }
+    qzf = min(_format("z", z_range, margin), qu)
+    qd = _format("y", ranges["y"], margin)
+    qv = _format("v", v_range, margin)
+    qr = _format("az", r_range, margin)
+    fr = {
+        "eps": _frac("eps", q.eps, (qy - qe,)),
+        "Kf": _frac("Kf", q.Kf, (qe - qzf,), p),
+        "Hinv": _frac("Hinv", q.Hinv, (qv - qzf,), p),
+        "S": _frac("S", s_in, (qzf - qr, qd - qv), p + 1),
+        "GS": _frac("GS", gs, (qzf - qr, qd - qv), p),
+        "S_y": _frac("S_y", q.s_y, (qe - qr,), 2),  # times a difference of two words
+        "step": _frac("step", [q.step], (qr - qd,)),
+        "beta": _frac("beta", [1.0], (0,), 2),
+        "pct": _frac("pct", [max(q.pct, 1e-9)], (qy - qe,)),
+    }
+    sh = {
+        "eps": fr["eps"] + qy - qe,
+        "Kf": fr["Kf"] + qe - qzf,
+        "Hinv": fr["Hinv"] + qv - qzf,
+        "S.z": fr["S"] + qzf - qr,
+        "S.y": fr["S"] + qd - qv,
+        "GS.z": fr["GS"] + qzf - qr,
+        "GS.y": fr["GS"] + qd - qv,
+        "S_y": fr["S_y"] + qe - qr,
+        "step": fr["step"] + qr - qd,
+        "beta": fr["beta"],
+        "pct": fr["pct"] + qy - qe,
+        "z.u": qu - qzf,
+        "y.e": qy - qe,
+    }
+    bad = [k for k, v in sh.items() if not 0 <= v <= (31 if k == "z.u" else SHIFT_MAX)]
+    if bad:
+        raise QuantizeError(
+            f"shift {bad[0]} = {sh[bad[0]]} of the constrained step (allowed: 0 to "
+            f"{SHIFT_MAX}); the design does not quantise ({KEYS})"
+        )
+
+    def st(x, n):
+        return np.round(np.asarray(x, dtype=float) * 2.0**n).astype(np.int64)
+
+    prm = np.zeros(Q.QP_PRM_SIZE, dtype=np.int64)
+    prm[Q.QP_N] = q.n_iter
+    prm[Q.QP_ENV] = 1 if q.envelope else 0
+    prm[Q.QP_PCT] = st(q.pct, fr["pct"])
+    prm[Q.QP_RLIM] = st(q.rate_limit_dps, qe)
+    if q.rate_limit_dps != 0 and prm[Q.QP_RLIM] == 0:  # 0 is "no bound" to the firmware
+        raise QuantizeError(
+            f"config key 'controller.rate_limit_dps' = {q.rate_limit_dps:g} quantises to 0, "
+            f"which the firmware reads as no bound (allowed: 0, or more than "
+            f"{2.0 ** -(qe + 1):.3g} deg/s, half its LSB)"
+        )
+    step_q = math.floor(q.step * 2.0 ** fr["step"])  # rounded down: at most 1/L
+    prm[Q.QP_STEP] = step_q
+    prm[Q.QP_UB_HARD] = st(q.ub_hard, qd)
+    for key, idx in (
+        ("eps", Q.QP_SH_EPS),
+        ("Kf", Q.QP_SH_KF),
+        ("Hinv", Q.QP_SH_HI),
+        ("S.z", Q.QP_SH_SZ),
+        ("S.y", Q.QP_SH_SY),
+        ("GS.z", Q.QP_SH_GSZ),
+        ("GS.y", Q.QP_SH_GSY),
+        ("S_y", Q.QP_SH_SM),
+        ("step", Q.QP_SH_STEP),
+        ("beta", Q.QP_SH_BETA),
+        ("pct", Q.QP_SH_PCT),
+        ("z.u", Q.QP_SH_ZU),
+        ("z.u", Q.QP_SH_UZ),
+        ("y.e", Q.QP_SH_YE),
+    ):
+        prm[idx] = sh[key]
+    prm[Q.QP_SA : Q.QP_SA + p] = st(q.s_du, fr["S"])
+    prm[Q.QP_SC : Q.QP_SC + p] = st(q.s_u, fr["S"])
+    prm[Q.QP_SM : Q.QP_SM + p] = st(q.s_y, fr["S_y"])
+    prm[Q.QP_EPS : Q.QP_EPS + p] = st(q.eps, fr["eps"])
+    prm[Q.QP_UB_SOFT : Q.QP_UB_SOFT + p] = st(q.ub_soft, qd)
+    prm[Q.QP_BETA : Q.QP_BETA + q.n_iter] = st(q.beta, fr["beta"])
+    for i in range(p):
+        prm[Q.QP_KF + i * P_MAX : Q.QP_KF + i * P_MAX + p] = st(q.Kf[i], fr["Kf"])
+        prm[Q.QP_HINV + i * P_MAX : Q.QP_HINV + i * P_MAX + p] = st(q.Hinv[i], fr["Hinv"])
+        prm[Q.QP_GS + i * P_MAX : Q.QP_GS + i * P_MAX + p] = st(gs[i], fr["GS"])
+    wide = np.nonzero(np.abs(prm) > INT32_MAX)[0]
+    if wide.size:
+        raise QuantizeError(
+            f"constrained-step parameter word {int(wide[0])} = {int(prm[wide[0]])} does not "
+            f"fit 32 bits ({KEYS})"
+        )
+    formats = {"QE": qe, "QZ": qzf, "QD": qd, "QV": qv, "QR": qr, "QU": qu, "QY": qy}
+    step_used = step_q / 2.0 ** fr["step"]
+    grad_err = _gradient_error(q, formats, fr, step_used, ranges)
+    return QuantizedQp(
+        prm.astype(np.int32),
+        q,
+        formats,
+        fr,
+        sh,
+        ranges,
+        grad_err,
+        certificate(q, grad_err, step_used),
+    )
+
+
+def _gradient_error(q: QpDesign, f: dict, fr: dict, step: float, rng: dict) -> float:
+    """A bound on the 2-norm of the error of each fixed-point gradient step against the
+    exact one at the same point, scaled units: the constants' rounding times the ranges
+    they multiply, half an LSB per rounding shift, carried through ``H^-1`` and ``A_s``;
+    the rounding of the extrapolated point counts twice (its own and the gradient's
+    change there, ``L`` times it); the roundings in QD are divided by the step."""
+    p = q.p
+    lz, ld, lv, lr = (2.0 ** -f[k] for k in ("QZ", "QD", "QV", "QR"))
+    ds = 2.0 ** -(fr["S"] + 1)
+    dgs = 2.0 ** -(fr["GS"] + 1)
+    y_box = 2.0 * max(q.ub_hard, float(q.ub_soft.max()))  # the extrapolated point's range
+    dv = (ds * (p + 1) + dgs * p) * y_box + lv
+    dhi = 2.0 ** -(fr["Hinv"] + 1)
+    dkf = 2.0 ** -(fr["Kf"] + 1)
+    hinv_row = float(np.abs(q.Hinv).sum(1).max())
+    dz = dkf * p * rng["rc"] + 2.0 ** -(f["QE"] + 1) * float(np.abs(q.Kf).sum(1).max())
+    dz += 2 * lz + hinv_row * dv + dhi * p * rng["v"]
+    gs_row = float(np.abs(q.G * q.s_y[:, None]).sum(1).max())
+    a_row = max(float(np.abs(np.r_[q.s_du, q.s_u]).max()) * p, gs_row)
+    daz = a_row * dz + (ds + dgs) * p * rng["z"] + lr
+    dbound = 2.0 ** -(fr["S_y"] + 1) * 2 * rng["fc"] + lr + ld / step  # thresholds
+    rows = Q.GROUPS * p
+    per_row = daz + dbound + (ld / 2.0) / step + (ld / 2.0) * (q.lipschitz + 1.0 / step)
+    return math.sqrt(rows) * per_row

@@ -1,0 +1,486 @@
+"""The C handoff run where it will run: an AVR ATmega2560 (16-bit ``int``) in simavr and
+a Cortex-M4 bare metal in QEMU, the bundle's sources unmodified.
+
+* **AVR**: the bundle's ``gpc_ctrl.c`` with gpcemu's harness (``targets/avr/harness.c``),
+  built with ``avr-gcc -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Os``. The
+  bundle's vectors go into far flash (``vectors_avr.c``, written from ``vectors.txt``;
+  the one file that needs GNU C, for its ``__memx`` address space); the harness checks
+  every code and state digest and times every call with Timer 1 at the CPU clock.
+* **Cortex-M4**: the bundle's ``gpc_ctrl.c`` and its own test driver, built with
+  ``arm-none-eabi-gcc`` and the same flags, on QEMU's MPS2-AN386 with semihosting (a
+  startup file and linker script of gpcemu's, ``targets/cortex_m4/``); the driver reads
+  ``vectors.txt`` through semihosting and its exit code is QEMU's.
+
+``python -m gpcemu.targets.run`` (``make targets``) runs both for every preset
+and for horizons 1 and 16, with the static proof of ``gpcemu.targets.prove``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.handoff import misra
+from gpcemu.handoff.bundle import write_bundle
+from gpcemu.handoff.codegen_f32 import is_single_precision
+from gpcemu.handoff.cycles import count_ops
+from gpcemu.output.errors import ToolError
+from gpcemu.targets.prove import prove
+
+CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion"]
+AVR_TOOLS = ("avr-gcc", "simavr")
+ARM_TOOLS = ("arm-none-eabi-gcc", "qemu-system-arm")
+NO_LIBRARY_CALLS = ["-fno-tree-loop-distribute-patterns"]
+"""GCC turns a loop that only zeroes an array (``gpc_init``'s of the constrained step's
+multipliers) into a call of ``memset`` unless told not to; the step's own code calls
+nothing, and the targets are built so that the object shows it."""
+AVR_MCU_HEADER_DIR = "/usr/include/simavr/avr"  # avr_mcu_section.h (Debian libsimavr-dev)
+VECTORS_PER_CHUNK = 2000  # 32000 bytes: under AVR's object size limit
+
+
+class TargetError(ToolError):
+    """A target tool failed (message has its command and output)."""
+
+
+def missing(tools: tuple[str, ...]) -> list[str]:
+    """The tools not on PATH (``make setup-tools`` installs them)."""
+    out = [t for t in tools if shutil.which(t) is None]
+    if tools is AVR_TOOLS and not Path(AVR_MCU_HEADER_DIR, "avr_mcu_section.h").exists():
+        out.append("libsimavr-dev")
+    return out
+
+
+def _files(kind: str) -> Path:
+    return Path(str(resources.files("gpcemu.handoff").joinpath("targets", kind)))
+
+
+def _run(cmd: list[str], cwd: Path, timeout: float = 900) -> subprocess.CompletedProcess:
+    r = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    if r.returncode != 0 and cmd[0].endswith("gcc"):
+        raise TargetError(f"{' '.join(cmd)}\n{r.stdout}{r.stderr}")
+    return r
+
+
+def head_vectors(text: str, n: int) -> str:
+    """The bundle's vectors up to the n-th (with their resets).
+
+    >>> head_vectors("# c\\nR\\nV 1 2 3 4\\nV 5 6 7 8\\nR\\nV 9 10 11 12\\n", 1)
+    '# c\\nR\\nV 1 2 3 4\\n'
+    """
+    out, seen = [], 0
+    for line in text.splitlines():
+        if line.startswith("V"):
+            if seen == n:
+                break
+            seen += 1
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def parse_vectors(text: str) -> list[list[tuple[int, int, int, int]]]:
+    """The bundle's vectors: segments (each after an ``R``) of (meas, ref, code, digest)."""
+    segs: list[list[tuple[int, int, int, int]]] = []
+    for line in text.splitlines():
+        if line.startswith("R"):
+            segs.append([])
+        elif line.startswith("V"):
+            a, b, c, d = (int(x) for x in line.split()[1:5])
+            segs[-1].append((a, b, c, d))
+    return segs
+
+
+def _lit(x: int) -> str:
+    return f"(-INT32_C({-x}))" if x < 0 else f"INT32_C({x})"
+
+
+def avr_vectors(text: str) -> tuple[str, str]:
+    """``(vectors_avr.h, vectors_avr.c)``: the vectors in far flash, in chunks."""
+    segs = parse_vectors(text)
+    vecs = [v for s in segs for v in s]
+    starts, n = [], 0
+    for s in segs:
+        starts.append(n)
+        n += len(s)
+    h = "\n".join(
+        [
+            "/* vectors_avr.h: the bundle's vectors in far flash (written by gpcemu). */",
+            "#include <stdint.h>",
+            "struct gpc_vec { int32_t meas, ref, code; uint32_t digest; };",
+            f"#define GPC_N_VECTORS UINT32_C({len(vecs)})",
+            f"#define GPC_N_SEGMENTS {len(segs)}u",
+            "extern const uint32_t gpc_segment_start[GPC_N_SEGMENTS];",
+            "struct gpc_vec gpc_vector(uint32_t k);",
+            "",
+        ]
+    )
+    c = [
+        '#include "vectors_avr.h"',
+        "const uint32_t gpc_segment_start[GPC_N_SEGMENTS] = {"
+        + ", ".join(f"UINT32_C({s})" for s in starts)
+        + "};",
+    ]
+    ch = VECTORS_PER_CHUNK
+    n_ch = -(-len(vecs) // ch)
+    for k in range(n_ch):
+        part = vecs[k * ch : (k + 1) * ch]
+        c.append(f"static const __memx struct gpc_vec chunk{k}[{len(part)}] = {{")
+        c += [f"    {{{_lit(a)}, {_lit(b)}, {_lit(d3)}, UINT32_C({d})}}," for a, b, d3, d in part]
+        c.append("};")
+    c += [
+        "struct gpc_vec gpc_vector(uint32_t k)",
+        "{",
+        f"    uint16_t i = (uint16_t)(k % {ch}U);",
+        f"    switch ((uint16_t)(k / {ch}U)) {{",
+    ]
+    c += [f"    case {k}u: return chunk{k}[i];" for k in range(n_ch)]
+    c += ["    default: return chunk0[0];", "    }", "}", ""]
+    return h, "\n".join(c)
+
+
+def run_avr(bundle: str | Path, work: str | Path | None = None, vectors: str | None = None) -> dict:
+    """Build and run the bundle on the ATmega2560 in simavr; ``vectors`` replaces the
+    bundle's vectors.txt text (a planted corruption)."""
+    b = Path(bundle)
+    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-avr-"))
+    w.mkdir(parents=True, exist_ok=True)
+    h, c = avr_vectors(vectors if vectors is not None else (b / "vectors.txt").read_text())
+    (w / "vectors_avr.h").write_text(h)
+    (w / "vectors_avr.c").write_text(c)
+    for name in ("harness.c", "avr_console.h"):
+        shutil.copy(_files("avr") / name, w / name)
+    mcu = ["-mmcu=atmega2560", "-DF_CPU=16000000UL", "-Os", *NO_LIBRARY_CALLS]
+    inc = [f"-I{b.resolve()}", f"-I{AVR_MCU_HEADER_DIR}"]
+    for src, std in (
+        (b.resolve() / "gpc_ctrl.c", "-std=c99"),
+        (w / "harness.c", "-std=c99"),
+        (w / "vectors_avr.c", "-std=gnu99"),
+    ):
+        flags = [f if f != "-std=c99" else std for f in CFLAGS]
+        _run(["avr-gcc", *mcu, *flags, *inc, "-c", str(src), "-o", f"{src.stem}.o"], w)
+    _run(
+        [
+            "avr-gcc",
+            "-mmcu=atmega2560",
+            "-Wl,--section-start=.mmcu=0x910000",
+            "-o",
+            "harness.elf",
+            "harness.o",
+            "gpc_ctrl.o",
+            "vectors_avr.o",
+        ],
+        w,
+    )
+    r = _run(["simavr", "harness.elf"], w)
+    out = r.stdout + r.stderr
+    res: dict = {"target": "avr-atmega2560", "passed": False, "vectors": 0, "mismatches": None}
+    m = re.search(r"PASS (\d+)", out)
+    if m:
+        res.update(passed=True, vectors=int(m.group(1)), mismatches=0)
+    f = re.search(r"FAIL vector (\d+) (\w+)", out)
+    if f:
+        res.update(mismatches=1, first_mismatch=int(f.group(1)), what=f.group(2))
+    cy = re.search(r"CYCLES (\d+) (\d+) (\d+) (\d+)", out)
+    if cy:
+        lo, hi, total, calls = (int(x) for x in cy.groups())
+        res["cycles"] = {"min": lo, "max": hi, "mean": total / calls, "calls": calls}
+    if not m and not f:
+        raise TargetError(f"simavr gave no verdict:\n{out}")
+    return res
+
+
+FPU_FLAGS = ["-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-DGPC_FPU_FTZ"]
+"""The single-precision bundle on the Cortex-M4F: hardware single precision, and the
+FPU's own flush to zero (set by ``targets/cortex_m4/startup.c``) in place of the step's."""
+FLOAT_CFLAGS = ["-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off"]
+FORBIDDEN_M4F = re.compile(r"^(vdiv|vsqrt|sdiv|udiv)(\.|$)|\.f64")
+"""In the step's disassembly, a mnemonic that is a division (floating or integer), a
+square root, or double precision. A call of a helper or of the library shows as an
+undefined symbol of the object (``library_calls``); a call of the step's own functions
+is not one."""
+
+
+def object_check(obj: Path, work: Path) -> dict:
+    """The step's object on the Cortex-M4F: every forbidden instruction
+    (:data:`FORBIDDEN_M4F`) and the count of single-precision ones."""
+    dis = _run(["arm-none-eabi-objdump", "-d", "--no-show-raw-insn", str(obj)], work).stdout
+    mnemonics = [
+        ln.split("\t")[1].strip()
+        for ln in dis.splitlines()
+        if re.match(r"\s+[0-9a-f]+:\t", ln) and len(ln.split("\t")) > 1
+    ]
+    return {
+        "forbidden": sorted({m for m in mnemonics if FORBIDDEN_M4F.search(m)}),
+        "single_precision_instructions": sum(1 for m in mnemonics if m.endswith(".f32")),
+        "instructions": len(mnemonics),
+    }
+
+
+def run_cortex_m4(
+    bundle: str | Path,
+    work: str | Path | None = None,
+    vectors: str | None = None,
+    fpu_ftz: bool = True,
+) -> dict:
+    """Build and run the bundle's own driver on the MPS2-AN386 Cortex-M4 in QEMU (the
+    single-precision bundle on its FPU, flush-to-zero set unless ``fpu_ftz`` is False:
+    a planted fault)."""
+    b = Path(bundle).resolve()
+    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-m4-"))
+    w.mkdir(parents=True, exist_ok=True)
+    (w / "vectors.txt").write_text(
+        vectors if vectors is not None else (b / "vectors.txt").read_text()
+    )
+    for name in ("startup.c", "mps2.ld"):
+        shutil.copy(_files("cortex_m4") / name, w / name)
+    single = is_single_precision(b)
+    cpu = ["-mcpu=cortex-m4", "-mthumb", "-O2", *NO_LIBRARY_CALLS]
+    if single:
+        cpu += [*FPU_FLAGS, *FLOAT_CFLAGS]
+    _run(
+        [
+            "arm-none-eabi-gcc",
+            *cpu,
+            *CFLAGS,
+            f"-I{b}",
+            "-c",
+            str(b / "gpc_ctrl.c"),
+            "-o",
+            "gpc_ctrl.o",
+        ],
+        w,
+    )
+    undefined = _run(["arm-none-eabi-nm", "-u", "gpc_ctrl.o"], w).stdout.split()
+    obj = object_check(w / "gpc_ctrl.o", w) if single else None
+    start = cpu if fpu_ftz else [f for f in cpu if f != "-DGPC_FPU_FTZ"]
+    _run(
+        [
+            "arm-none-eabi-gcc",
+            *start,
+            *CFLAGS,
+            "-c",
+            "startup.c",
+            "-o",
+            "startup.o",
+        ],
+        w,
+    )
+    _run(
+        [
+            "arm-none-eabi-gcc",
+            *cpu,
+            *CFLAGS,
+            f"-I{b}",
+            "--specs=rdimon.specs",
+            "-nostartfiles",
+            "-T",
+            "mps2.ld",
+            "-o",
+            "gpc_test.elf",
+            "startup.o",
+            "gpc_ctrl.o",
+            str(b / "gpc_test_driver.c"),
+        ],
+        w,
+    )
+    r = _run(
+        [
+            "qemu-system-arm",
+            "-M",
+            "mps2-an386",
+            "-nographic",
+            "-monitor",
+            "none",
+            "-serial",
+            "none",
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-kernel",
+            "gpc_test.elf",
+        ],
+        w,
+    )
+    m = re.search(r"PASS: (\d+) vectors", r.stdout)
+    f = re.search(r"FAIL at vector (\d+)", r.stdout)
+    if not m and not f:
+        raise TargetError(
+            f"qemu-system-arm gave no verdict (exit {r.returncode}):\n{r.stdout}{r.stderr}"
+        )
+    return {
+        "target": "cortex-m4f-mps2-an386" if single else "cortex-m4-mps2-an386",
+        "object": obj,
+        "passed": r.returncode == 0 and bool(m),
+        "exit_code": r.returncode,
+        "vectors": int(m.group(1)) if m else 0,
+        "mismatches": 0 if m else 1,
+        "first_mismatch": int(f.group(1)) if f else None,
+        "library_calls": undefined,
+    }
+
+
+BUNDLES = {
+    "conventional": ("conventional", []),
+    "eps1.7": ("eps1.7", []),
+    "proposed": ("proposed", []),
+    "proposed-p1": ("proposed", ["controller.p=1"]),
+    "proposed-p16": ("proposed", ["controller.p=16"]),
+    "proposed-qp": ("proposed", ["controller.constraints=qp", "controller.envelope=step"]),
+    "float32": ("proposed", ["sim.controller=float32"]),
+    "float32-p16": ("proposed", ["sim.controller=float32", "controller.p=16"]),
+    "float32-qp": (
+        "proposed",
+        ["sim.controller=float32", "controller.constraints=qp", "controller.envelope=step"],
+    ),
+}
+"""The bundles ``make targets`` runs: every preset, horizons 1 and 16, the constrained
+step with the envelope, and the single-precision step (on the Cortex-M4F only: the AVR
+has no FPU)."""
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``make targets``: every bundle on both targets, and the EVA proof
+    (``--bundle NAME``, repeatable: only those)."""
+    parser = argparse.ArgumentParser(prog="make targets", description=main.__doc__)
+    parser.add_argument("--bundle", action="append", choices=list(BUNDLES), default=[])
+    args = parser.parse_args(argv)
+    chosen = {k: v for k, v in BUNDLES.items() if not args.bundle or k in args.bundle}
+    gaps = missing(AVR_TOOLS) + missing(ARM_TOOLS) + missing(("cppcheck",))
+    if gaps:
+        print(f"make targets: missing {', '.join(gaps)} (make setup-tools installs them)")
+        return 2
+    bad = 0
+    with tempfile.TemporaryDirectory(prefix="gpcemu-targets-") as tmp:
+        for name, (preset, sets) in chosen.items():
+            d = Path(tmp) / name
+            cfg = resolve(preset, overrides=sets)
+            write_bundle(cfg, str(d))
+            runs = (run_cortex_m4,) if is_single_precision(d) else (run_avr, run_cortex_m4)
+            for run in runs:
+                res = run(d, Path(tmp) / f"{name}-{run.__name__}")
+                obj = res.get("object")
+                bad += 0 if res["passed"] and not (obj and obj["forbidden"]) else 1
+                cyc = res.get("cycles")
+                extra = (
+                    f", {cyc['mean']:.0f} cycles a call"
+                    if cyc
+                    else f", library calls: {res['library_calls'] or 'none'}"
+                )
+                if obj:
+                    extra += (
+                        f"; the step's object: {obj['single_precision_instructions']} of "
+                        f"{obj['instructions']} instructions single precision, division "
+                        f"or double: {', '.join(obj['forbidden']) or 'none'}"
+                    )
+                print(
+                    f"{res['target']:<22} {name:<14} {res['vectors']} vectors compared, "
+                    f"{res['mismatches']} mismatches{extra}",
+                    flush=True,
+                )
+                if cyc:
+                    z = np.zeros(4, np.int32)
+                    qz = quantize(cfg)
+                    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
+                    chk = avr_cycle_check(d, count_ops(qz, z, z, qq), cyc)
+                    print(
+                        f"{'avr cycle model':<22} {name:<14} predicted "
+                        f"{chk['predicted']:.0f}, measured {chk['measured_mean']:.0f} "
+                        f"cycles (predicted/measured {chk['ratio']:.3f})",
+                        flush=True,
+                    )
+            for machdep in ("x86_16", "x86_64"):
+                pr = prove(d, machdep)
+                bad += 0 if pr["alarms"] == 0 else 1
+                print(
+                    f"{'frama-c eva ' + machdep:<22} {name:<14} {pr['alarms']} alarms "
+                    f"({pr['verdict']}, {pr['seconds']:.0f} s)",
+                    flush=True,
+                )
+            found, beyond = misra.findings(d), misra.findings(d, suppress=True)
+            bad += 0 if not beyond else 1
+            print(
+                f"{'misra c:2012 cppcheck':<22} {name:<14} {len(beyond)} findings beyond "
+                f"the {len(found)} documented deviation lines "
+                f"(rules {', '.join(sorted({r for r, _, _ in found}))})",
+                flush=True,
+            )
+    print(
+        "make targets: "
+        + ("all bit-exact, no alarm, MISRA as documented" if bad == 0 else f"{bad} failures")
+    )
+    return 0 if bad == 0 else 1
+
+
+AVR_BRANCH_CYCLES = 5
+"""A loop iteration or test on the AVR: a taken BRNE (2 cycles) and the CP/CPC compare of
+a 16-bit counter with its increment (3), from the AVR instruction set's cycle counts."""
+
+
+def avr_op_costs(bundle: str | Path, work: str | Path | None = None) -> dict[str, dict]:
+    """The AVR cost of each operation class of the bundle's step, measured in simavr by
+    ``targets/avr/calib.c`` on the bundle's own primitives (built as the step is built),
+    with the instruction set's figure for a branch; each with its source."""
+    b = Path(bundle).resolve()
+    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-avrcal-"))
+    w.mkdir(parents=True, exist_ok=True)
+    for name in ("calib.c", "avr_console.h"):
+        shutil.copy(_files("avr") / name, w / name)
+    _run(
+        [
+            "avr-gcc",
+            "-mmcu=atmega2560",
+            "-DF_CPU=16000000UL",
+            "-Os",
+            *CFLAGS,
+            f"-I{b}",
+            f"-I{AVR_MCU_HEADER_DIR}",
+            "-Wl,--section-start=.mmcu=0x910000",
+            "-o",
+            "calib.elf",
+            "calib.c",
+        ],
+        w,
+    )
+    r = _run(["simavr", "calib.elf"], w)
+    out = {}
+    for name, total, n in re.findall(r"COST (\w+) (\d+) (\d+)", r.stdout + r.stderr):
+        out[name] = {
+            "cycles": int(total) / int(n),
+            "source": "measured in simavr: the bundle's "
+            "own primitive, as the step uses it (targets/avr/calib.c)",
+        }
+    if len(out) != 7:
+        raise TargetError(f"the AVR calibration gave {sorted(out)}")
+    out["branch"] = {
+        "cycles": AVR_BRANCH_CYCLES,
+        "source": "AVR instruction set: taken BRNE 2 cycles, CP/CPC and the counter's increment 3",
+    }
+    return out
+
+
+def avr_cycle_check(bundle: str | Path, counts: dict[str, float], measured: dict) -> dict:
+    """Predicted cycles of one call (the instrumented build's operation counts times the
+    AVR cost model) against the cycles simavr measured; ``ratio`` = predicted/measured."""
+    costs = avr_op_costs(bundle)
+    predicted = sum(counts[k] * costs[k]["cycles"] for k in counts)
+    return {
+        "predicted": predicted,
+        "measured_mean": measured["mean"],
+        "measured_min": measured["min"],
+        "measured_max": measured["max"],
+        "ratio": predicted / measured["mean"],
+        "cost_model": costs,
+    }
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,193 @@
+"""The C handoff where it will run: an ATmega2560 in simavr, a Cortex-M4 in QEMU, and
+Frama-C's proof of no run-time error; each with a planted fault that must be caught."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gpcemu.core.config import resolve
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.handoff.bundle import write_bundle
+from gpcemu.handoff.cycles import count_ops
+from gpcemu.targets import run as targets
+from gpcemu.targets.prove import MACHDEPS, missing_frama_c, prove
+
+pytestmark = pytest.mark.toolchain
+
+AVR_MISSING = targets.missing(targets.AVR_TOOLS)
+ARM_MISSING = targets.missing(targets.ARM_TOOLS)
+needs_avr = pytest.mark.skipif(
+    bool(AVR_MISSING),
+    reason=f"AVR toolchain not installed ({', '.join(AVR_MISSING)}): make setup-tools",
+)
+needs_arm = pytest.mark.skipif(
+    bool(ARM_MISSING),
+    reason=f"ARM toolchain not installed ({', '.join(ARM_MISSING)}): make setup-tools",
+)
+needs_frama_c = pytest.mark.skipif(
+    missing_frama_c(), reason="frama-c not installed: make setup-tools"
+)
+
+
+QP_P1 = (
+    "proposed",
+    [
+        "controller.constraints=qp",
+        "controller.envelope=step",
+        "controller.p=1",
+        "controller.qp_iterations=12",
+    ],
+)
+"""The constrained step at p = 1: EVA proves it in about a minute a machine model, where
+the p = 6 bundle of ``make targets`` takes about eight (make targets proves that one)."""
+QP_P1_F32 = ("proposed", [*QP_P1[1], "sim.controller=float32"])
+"""The same in single precision (its p = 6 bundle takes EVA about two and a half minutes
+a machine model: make targets proves that one)."""
+EVA_CASES = [
+    (name, machdep)
+    for name in [n for n in targets.BUNDLES if not n.endswith("qp")]
+    + [
+        "proposed-qp-p1",
+        "float32-qp-p1",
+    ]
+    for machdep in MACHDEPS
+    if not (name.endswith("qp-p1") and machdep == "x86_64")  # make targets proves both
+]
+
+
+@pytest.fixture(scope="module")
+def bundles(tmp_path_factory):
+    """Every bundle ``make targets`` runs, and the constrained one at p = 1, written once
+    for this module."""
+    out = {}
+    extra = {"proposed-qp-p1": QP_P1, "float32-qp-p1": QP_P1_F32}
+    for name, (preset, sets) in {**targets.BUNDLES, **extra}.items():
+        d = tmp_path_factory.mktemp("bundles") / name
+        write_bundle(resolve(preset, overrides=sets), str(d))
+        out[name] = d
+    return out
+
+
+def corrupt(text: str, k: int) -> str:
+    """The vectors with the state digest of the k-th vector changed."""
+    lines = text.splitlines()
+    i = [n for n, line in enumerate(lines) if line.startswith("V")][k]
+    v = lines[i].split()
+    lines[i] = " ".join(v[:4] + [str((int(v[4]) + 1) % 2**32)])
+    return "\n".join(lines) + "\n"
+
+
+FIXED_POINT = [n for n in targets.BUNDLES if not n.startswith("float32")]
+"""The Q-format bundles (the single-precision ones run on the Cortex-M4F only)."""
+
+
+def n_vectors(bundle) -> int:
+    return sum(1 for line in (bundle / "vectors.txt").read_text().splitlines() if line[:1] == "V")
+
+
+@needs_avr
+@pytest.mark.slow
+@pytest.mark.parametrize("name", FIXED_POINT)
+def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
+    """Every vector; the constrained step's first 300 (its 9300 take simavr minutes:
+    ``make targets`` runs them all)."""
+    text = (bundles[name] / "vectors.txt").read_text()
+    n = 300 if name == "proposed-qp" else 9300
+    res = targets.run_avr(bundles[name], tmp_path, vectors=targets.head_vectors(text, n))
+    assert res["passed"] and res["vectors"] == n and res["mismatches"] == 0
+    assert 0 < res["cycles"]["min"] <= res["cycles"]["mean"] <= res["cycles"]["max"]
+    preset, sets = targets.BUNDLES[name]
+    z = np.zeros(4, np.int32)
+    cfg = resolve(preset, overrides=sets)
+    qz = quantize(cfg)
+    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
+    counts = count_ops(qz, z, z, qq)
+    chk = targets.avr_cycle_check(bundles[name], counts, res["cycles"])
+    assert 0.75 <= chk["ratio"] <= 1.25, chk  # the issue's floor: within 25 %
+
+
+@needs_arm
+@pytest.mark.parametrize("name", list(targets.BUNDLES))
+def test_cortex_m4_runs_the_bundles_own_driver_bit_exact(bundles, tmp_path, name):
+    res = targets.run_cortex_m4(bundles[name], tmp_path)
+    assert res["passed"] and res["exit_code"] == 0 and res["vectors"] == n_vectors(bundles[name])
+    assert res["library_calls"] == []  # gpc_ctrl.o calls nothing
+    if name.startswith("float32"):  # on the FPU: single precision, no division, double, call
+        assert res["target"] == "cortex-m4f-mps2-an386"
+        assert (
+            res["object"]["forbidden"] == [] and res["object"]["single_precision_instructions"] > 20
+        )
+
+
+@needs_arm
+def test_the_m4f_without_flush_to_zero_fails_the_single_precision_vectors(bundles, tmp_path):
+    """The step built for an FPU that flushes (GPC_FPU_FTZ), on one that does not: the
+    vectors' subnormal results are then kept, and a state differs."""
+    res = targets.run_cortex_m4(bundles["float32"], tmp_path, fpu_ftz=False)
+    assert not res["passed"] and res["exit_code"] == 1 and res["first_mismatch"] is not None
+
+
+def test_the_object_check_sees_a_division_and_a_double(tmp_path):
+    """:func:`targets.object_check`'s pattern on the mnemonics it must refuse."""
+    bad = ["vdiv.f32", "vsqrt.f32", "vmul.f64", "vcvt.f64.f32", "sdiv", "udiv"]
+    good = ["vmul.f32", "vadd.f32", "vcvt.s32.f32", "vcmpe.f32", "bx", "ble.n", "bl", "vmov"]
+    assert all(targets.FORBIDDEN_M4F.search(m) for m in bad)
+    assert not any(targets.FORBIDDEN_M4F.search(m) for m in good)
+
+
+@needs_avr
+@needs_arm
+def test_a_corrupted_vector_is_caught_on_each_target(bundles, tmp_path):
+    bad = corrupt((bundles["proposed"] / "vectors.txt").read_text(), 4321)
+    avr = targets.run_avr(bundles["proposed"], tmp_path / "avr", vectors=bad)
+    assert not avr["passed"] and avr["first_mismatch"] == 4322 and avr["what"] == "state"
+    m4 = targets.run_cortex_m4(bundles["proposed"], tmp_path / "m4", vectors=bad)
+    assert not m4["passed"] and m4["exit_code"] == 1 and m4["first_mismatch"] == 4322
+
+
+def test_far_flash_vectors_keep_every_vector():
+    text = "R\nV 1 2 3 4\nV -5 6 -7 8\nR\nV 9 10 11 12\n"
+    h, c = targets.avr_vectors(text)
+    assert "GPC_N_VECTORS UINT32_C(3)" in h and "GPC_N_SEGMENTS 2u" in h
+    assert "{UINT32_C(0), UINT32_C(2)}" in c and "{(-INT32_C(5)), INT32_C(6), (-INT32_C(7))" in c
+
+
+@needs_frama_c
+@pytest.mark.slow
+@pytest.mark.parametrize("name,machdep", EVA_CASES)
+def test_eva_proves_no_run_time_error(bundles, name, machdep):
+    res = prove(bundles[name], machdep)
+    assert res["alarms"] == 0 and res["coverage_pct"] == 100
+
+
+@needs_frama_c
+def test_eva_catches_a_single_precision_rate_left_unclamped(bundles):
+    """The measured rate used without its clamp: the largest finite singles times the
+    free response overflow to infinity, and EVA says so (non-finite values are alarms)."""
+    src = (bundles["float32"] / "gpc_ctrl.c").read_text()
+    clamp = "y = gpc_clamp(gpc_flush(rate_meas_dps), -GPC_RATE_MAX, GPC_RATE_MAX);"
+    planted = src.replace(clamp, "y = gpc_flush(rate_meas_dps);")
+    assert planted != src
+    assert prove(bundles["float32"], "x86_16", source=planted)["alarms"] > 0
+
+
+@needs_frama_c
+def test_eva_catches_a_multiply_done_in_32_bits(bundles):
+    src = (bundles["proposed-p1"] / "gpc_ctrl.c").read_text()
+    planted = src.replace("return acc + (a * b);", "return acc + ((int32_t)a * (int32_t)b);")
+    assert planted != src
+    assert prove(bundles["proposed-p1"], "x86_16", source=planted)["alarms"] > 0
+
+
+@needs_frama_c
+@pytest.mark.slow
+def test_eva_catches_a_multiplier_left_without_its_box(bundles):
+    """The constrained step's multipliers unclipped: an iterate can leave 32 bits, and
+    EVA says so."""
+    src = (bundles["proposed-qp-p1"] / "gpc_ctrl.c").read_text()
+    box = "return (int32_t)gpc_clamp(v, -(int64_t)gpc_qp_ubl[r], gpc_qp_ubh[r]);"
+    planted = src.replace(box, "return (int32_t)v;")
+    assert planted != src
+    assert prove(bundles["proposed-qp-p1"], "x86_16", source=planted)["alarms"] > 0
