@@ -33,8 +33,11 @@ from typing import Any
 
 import numpy as np
 
+from gpcemu.campaigns.axes import SEEDS_MAX, WORKERS_MAX
 from gpcemu.core.config import resolve, validate, with_values
+from gpcemu.core.design.bound_check import CHECK_STEPS_MAX
 from gpcemu.core.schema import SEED_MAX, Config, is_int
+from gpcemu.fpga.bundle import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
 
 __all__ = [
@@ -63,13 +66,14 @@ class Arg:
 
 
 ARGS: dict[str, Arg] = {
-    "steps": Arg(1, 10_000_000, "steps of the firmware-against-reference check"),
+    "steps": Arg(1, CHECK_STEPS_MAX, "steps of the firmware-against-reference check"),
     "seed": Arg(0, SEED_MAX, "a seed of numpy's generators"),
-    "periods": Arg(100, 10_000_000, "carrier periods of the HDL co-simulation"),
-    "seeds": Arg(0, 10_000, "gyro-noise seeds per point (0: the base's seed)"),
-    "workers": Arg(0, 4096, "0: in this process; None: one worker a core", none=True),
+    "periods": Arg(PERIODS_MIN, PERIODS_MAX, "carrier periods of the HDL co-simulation"),
+    "seeds": Arg(0, SEEDS_MAX, "gyro-noise seeds per point (0: the base's seed)"),
+    "workers": Arg(0, WORKERS_MAX, "0: in this process; None: one worker a core", none=True),
 }
-"""Every argument of the calls below but the configuration and the paths."""
+"""Every argument of the calls below but the configuration and the paths; each range is
+the one its owner declares, the command line's too."""
 
 
 def _arg(call: str, name: str, value: Any) -> Any:

@@ -42,6 +42,8 @@ RUNS_DEFAULT_MAX = 20_000
 before anything runs (about half a millisecond each), and its row is kept in memory."""
 SEEDS_MAX = 10_000
 """The most gyro-noise seeds per point (0: the base configuration's seed alone)."""
+WORKERS_MAX = 1024
+"""The most local Dask workers a campaign starts (0: it runs in the calling process)."""
 SAMPLES_MAX = 1_000_000
 AXIS_POINTS_MAX = 1_000_000
 """The most points of one evenly spaced grid axis (checked before it is built)."""

@@ -17,9 +17,18 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from gpcemu.campaigns.axes import MAX_RUNS, RUNS_DEFAULT_MAX, SAMPLERS, SAMPLES_MAX, SEEDS_MAX
+from gpcemu.campaigns.axes import (
+    MAX_RUNS,
+    RUNS_DEFAULT_MAX,
+    SAMPLERS,
+    SAMPLES_MAX,
+    SEEDS_MAX,
+    WORKERS_MAX,
+)
 from gpcemu.core.config import INT_DIGITS_MAX
-from gpcemu.core.schema import PLANTS, PRESETS, SEED_MAX, Config
+from gpcemu.core.design.bound_check import CHECK_STEPS_MAX
+from gpcemu.core.schema import MONTH_S, PLANTS, PRESETS, SEED_MAX, Config
+from gpcemu.fpga.bundle import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
 from gpcemu_emulator.controller import CONTROLLERS
 from gpcemu_emulator.scenarios import SCENARIOS
@@ -143,14 +152,14 @@ _LIST = [
     Opt("--scenario", "the scenario", choices=tuple(SCENARIOS), config_key="scenario.name"),
     Opt("--controller", "the firmware", choices=tuple(CONTROLLERS), config_key="sim.controller"),
     Opt("--plant", "the plant", choices=tuple(PLANTS), config_key="sim.plant"),
-    Opt("--duration", "run length in seconds", kind=_float, metavar="S", lo=0.0, hi=2592000.0),
+    Opt("--duration", "run length in seconds", kind=_float, metavar="S", lo=0.0, hi=MONTH_S),
     Opt(
         "--workers",
         "local Dask workers (0: in this process)",
         kind=_int,
         metavar="N",
         lo=0,
-        hi=1024,
+        hi=WORKERS_MAX,
     ),
     Opt("--scheduler", "run on this Dask cluster instead", metavar="tcp://HOST:PORT"),
     Opt("--batch", "runs per task", kind=_int, metavar="N", lo=1, hi=100_000),
@@ -201,7 +210,7 @@ _LIST = [
         kind=_int,
         metavar="N",
         lo=0,
-        hi=10_000_000,
+        hi=CHECK_STEPS_MAX,
         default=0,
     ),
     Opt(
@@ -241,8 +250,8 @@ _LIST = [
         "carrier periods the bundle's co-simulation runs",
         kind=_int,
         metavar="N",
-        lo=100,
-        hi=10_000_000,
+        lo=PERIODS_MIN,
+        hi=PERIODS_MAX,
         default=10_000,
     ),
     Opt(

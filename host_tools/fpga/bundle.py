@@ -48,6 +48,7 @@ def readme(bp: dict, periods: int) -> str:
 
 
 PERIODS_MIN, PERIODS_MAX = 100, 10_000_000
+"""The carrier periods a bundle's co-simulation may run (``--periods``, ``api.hdl``)."""
 """The carrier periods a bundle's co-simulation runs (``--periods``)."""
 TICKS_MAX = 2**31 - 1
 """The most clock ticks the testbench counts (a Verilog ``integer`` is 32 bits)."""

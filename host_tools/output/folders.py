@@ -11,9 +11,10 @@ removed and the previous output is left exactly as it was.
   target is replaced only if it is empty or every file in it is one its manifest lists,
   unchanged since (or a product of the bundle's own ``make``, which its ``make clean``
   removes); otherwise the command exits 2 naming the folder and the entries gpcemu did
-  not write (or that changed), and nothing is touched. It is judged before the work and
-  again at the swap: the old folder is moved aside first and judged where it lies, so a
-  file a user adds while the command runs puts the old folder back, whole. There is no
+  not write (or that changed), and nothing is touched. It is judged before the work (by
+  names, kinds and sizes: a folder of traces is read once) and again at the swap, by
+  content too: the old folder is moved aside first and judged where it lies, so a file a
+  user adds or edits while the command runs puts the old folder back, whole. There is no
   ``--force``: a folder holding a user's file is the user's to empty.
 * **Paths resolved first.** ``..`` and symbolic links are resolved before anything is
   checked: a link's target is the folder judged and replaced (the link stays).
@@ -157,16 +158,21 @@ def _fingerprint(path: Path) -> dict | None:
     return {"size": st.st_size, "sha256": h.hexdigest()}
 
 
-def _unchanged(folder: Path, rel: str, was) -> bool:
+def _unchanged(folder: Path, rel: str, was, deep: bool) -> bool:
     """Whether ``rel`` is as the manifest entry ``was`` says gpcemu wrote it (``True``:
-    an earlier version's manifest, which lists names alone)."""
+    an earlier version's manifest, which lists names alone); ``deep=False`` compares a
+    regular file's size alone (the early check; the swap's is deep)."""
     if was is True:
         return True
     if not isinstance(was, dict):
         return False
     try:
-        if "size" in was and os.lstat(folder / rel).st_size != was["size"]:  # cheap first
-            return False
+        if "size" in was:  # a regular file: the cheap test first
+            st = os.lstat(folder / rel)
+            if not stat.S_ISREG(st.st_mode) or st.st_size != was["size"]:
+                return False
+            if not deep:
+                return True
         return _fingerprint(folder / rel) == was
     except OSError:
         return False
@@ -183,12 +189,12 @@ def _listed(folder: Path) -> dict:
     return files if isinstance(files, dict) else {}
 
 
-def foreign_entries(folder: Path, scratch: Iterable[str] = ()) -> list[str]:
+def foreign_entries(folder: Path, scratch: Iterable[str] = (), deep: bool = True) -> list[str]:
     """The files under an existing ``folder`` that gpcemu did not write there, or that
     changed since it did: all of them without a readable manifest; else those its
     manifest does not list, and those it lists with another size, hash or kind (named
     ``NAME (changed)``), apart from the ``scratch`` names (top-level entries a bundle's
-    own make produces)."""
+    own make produces). ``deep=False``: a regular file judged by its size alone."""
     listed = _listed(folder)
     scratch = tuple(scratch)
     out = []
@@ -197,7 +203,7 @@ def foreign_entries(folder: Path, scratch: Iterable[str] = ()) -> list[str]:
             continue
         if f not in listed:
             out.append(f)
-        elif not _unchanged(folder, f, listed[f]):
+        elif not _unchanged(folder, f, listed[f], deep):
             out.append(f"{f} (changed)")
     return out
 
@@ -250,12 +256,17 @@ def check_writable(target: str | os.PathLike, scratch: Iterable[str] = ()) -> No
             f"(allowed: at most {longest}, room for its hidden companions)"
         )
     if t.is_dir():
-        _check_owned(target, t, scratch)
+        _check_owned(target, t, scratch, deep=False)
 
 
-def _check_owned(target, t: Path, scratch: Iterable[str], shown_as: Path | None = None) -> None:
+def _check_owned(
+    target, t: Path, scratch: Iterable[str], shown_as: Path | None = None, deep: bool = True
+) -> None:
+    """Refuse a folder that holds entries gpcemu did not write. Before the work the check
+    is by names, kinds and sizes (a folder of gigabytes of traces is read once, not three
+    times); at the swap, where it decides, by content too."""
     try:
-        foreign = foreign_entries(t, scratch)
+        foreign = foreign_entries(t, scratch, deep)
     except OSError as exc:
         raise OutputError(
             f"--out '{target}': {_why(exc)} (allowed: a folder you can read)"
@@ -360,8 +371,6 @@ def output_folder(target: str | os.PathLike, scratch: Iterable[str] = ()) -> Ite
             tmp = _temp_dir(t, "new")
         except OSError as exc:
             raise _os_error(target, exc, "allowed: a folder you can write") from None
-        if t.is_dir():  # again, now that no other writer can change it
-            _check_owned(target, t, scratch)
         try:
             try:
                 yield str(tmp)

@@ -29,14 +29,18 @@ def _refused_by_set(name: str, text: str) -> str | None:
     return None
 
 
-CASES = [(k, v) for k, v in key_cases(fast=True) if len(v) < 60]
+REFUSED = [
+    (k, v) for k, v in key_cases(fast=True) if len(v) < 60 and _refused_by_set(k, v) is not None
+]
+"""The generated cases ``--set`` refuses (the others are values inside the ranges)."""
 
 
-@pytest.mark.parametrize("name,text", CASES, ids=[f"{k}={v}" for k, v in CASES])
+def test_every_key_has_cases_the_command_line_refuses():
+    assert {k for k, _ in REFUSED} == set(SPECS)
+
+
+@pytest.mark.parametrize("name,text", REFUSED, ids=[f"{k}={v}" for k, v in REFUSED])
 def test_a_config_edited_out_of_range_is_refused_as_set_refuses_it(name, text):
-    why = _refused_by_set(name, text)
-    if why is None:
-        pytest.skip("accepted by --set too")
     cfg = api.config()
     sec, k = name.split(".")
     setattr(getattr(cfg, sec), k, parse_value(text, name))  # edited behind the door
@@ -99,6 +103,20 @@ def test_every_integer_argument_of_the_api_is_declared():
             if p.annotation in ("int", "int | None"):
                 assert p.name in api.ARGS, (call, p.name)
     assert len(_declared()) >= 6
+
+
+CLI_TWINS = {"periods": "--periods", "seeds": "--seeds", "workers": "--workers", "seed": "--seed"}
+"""API arguments the command line takes too (``--check-steps`` also allows 0: off)."""
+
+
+@pytest.mark.parametrize("arg,flag", CLI_TWINS.items())
+def test_the_api_and_the_command_line_allow_one_range(arg, flag):
+    from gpcemu.cli import options
+
+    opt = options.OPTS.get(flag) or options.seed("", None)
+    assert (opt.lo, opt.hi) == (api.ARGS[arg].lo, api.ARGS[arg].hi), arg
+    steps = options.OPTS["--check-steps"]
+    assert (steps.lo, steps.hi) == (0, api.ARGS["steps"].hi)
 
 
 def _bad_values(a: api.Arg) -> list:

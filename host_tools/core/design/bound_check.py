@@ -33,6 +33,11 @@ def check_inputs(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     return y, sp
 
 
+CHECK_STEPS_MAX = 10_000_000
+"""The most steps a firmware-against-reference check runs (``quantize --check-steps``,
+``api.firmware_against_reference``): seconds to a minute of stepping."""
+
+
 def observed_error(cfg: Config, qz: Quantized, n: int, seed: int = 0) -> dict[str, float]:
     """Largest per-step difference over ``n`` steps: internal code and written code."""
     fprm = reference_params(cfg)

@@ -112,8 +112,9 @@ CHANGES = {
 @pytest.mark.parametrize("change", CHANGES, ids=list(CHANGES))
 @pytest.mark.parametrize("when", ["before", "during"])
 def test_a_folder_changed_by_its_user_is_theirs(tmp_path, change, when):
-    """Before the command (refused at the start) or while it runs (refused at the swap):
-    either way the folder is left exactly as the user left it."""
+    """Before the command (refused at the start; an edit that keeps the size, at the swap,
+    where content is read) or while it runs (refused at the swap): either way the folder
+    is left exactly as the user left it."""
     out = tmp_path / "out"
     _owned(out)
     if when == "before":
