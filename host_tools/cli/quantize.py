@@ -81,12 +81,14 @@ def run(args) -> int:
     if "observed_error" in tab:
         o = tab["observed_error"]
         print(
-            f"  observed over {o['steps']} steps: {o['u_code']:.4g} code internal "
+            f"  observed over {o['steps']} steps (half from adversarial states): "
+            f"{o['u_code']:.4g} code internal "
             f"({o['u_code'] / b['u_code']:.2f} of the bound), {o['code']:.0f} code at the output"
         )
         o = tab["observed_error_float32"]
         print(
-            f"  float32 observed over {o['steps']} steps: {o['u_code']:.4g} code internal "
+            f"  float32 observed over {o['steps']} steps (half from adversarial states): "
+            f"{o['u_code']:.4g} code internal "
             f"({o['u_code'] / b32['u_code']:.3f} of the bound; each step within its running "
             f"bound, at most {o['worst_of_running']:.2f} of it), {o['code']:.0f} code at the "
             "output"

@@ -72,6 +72,12 @@ class Constant:
         return float(np.max(np.abs(self.abs_err))) / scale if scale else 0.0
 
 
+RATE_ENTRIES = [*range(L.ST_YH, L.ST_YH + L.NA1_MAX), L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR]
+"""The state's entries in the rate format QY (deg/s)."""
+CODE_ENTRIES = [*range(L.ST_DUH, L.ST_DUH + L.NB_MAX), L.ST_U]
+"""The state's entries in the code format QU (code)."""
+
+
 @dataclass
 class Quantized:
     """A design in Q formats: the firmware's parameter array and what made it."""
@@ -93,11 +99,17 @@ class Quantized:
     def state_to_float(self, qst: np.ndarray) -> np.ndarray:
         """A firmware state array in the reference's units (deg/s, code)."""
         st = np.asarray(qst, dtype=float).copy()
-        rate = [*range(L.ST_YH, L.ST_YH + L.NA1_MAX), L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR]
-        code = [*range(L.ST_DUH, L.ST_DUH + L.NB_MAX), L.ST_U]
-        st[rate] /= 2.0**self.qy
-        st[code] /= 2.0**self.qu
+        st[RATE_ENTRIES] /= 2.0**self.qy
+        st[CODE_ENTRIES] /= 2.0**self.qu
         return st
+
+    def state_to_q(self, st: np.ndarray) -> np.ndarray:
+        """A reference state (deg/s, code) as the firmware's words: each entry rounded
+        half up to its format (QY or QU), the counters zero."""
+        q = np.zeros(L.ST_SIZE, dtype=np.int64)
+        q[RATE_ENTRIES] = np.floor(np.asarray(st)[RATE_ENTRIES] * 2.0**self.qy + 0.5)
+        q[CODE_ENTRIES] = np.floor(np.asarray(st)[CODE_ENTRIES] * 2.0**self.qu + 0.5)
+        return np.clip(q, -(2**31), INT32_MAX).astype(np.int32)
 
 
 def frac_for(max_abs: float) -> int:

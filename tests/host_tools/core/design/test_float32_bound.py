@@ -7,10 +7,16 @@ import numpy as np
 import pytest
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.bound_check import check_inputs, observed_f32_error
+from gpcemu.core.design.bound_check import (
+    adversarial_states,
+    check_inputs,
+    observed_error,
+    observed_f32_error,
+)
 from gpcemu.core.design.float32_bound import running_bound, step_bound
 from gpcemu.core.design.model import reference_params
 from gpcemu.core.design.pack import params_f32
+from gpcemu.core.design.quantize import quantize
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step_f32 import gpc_step_f32
 from gpcemu_firmware.gpc_step_f64 import gpc_step_f64
@@ -68,3 +74,30 @@ def test_constants_rounded_coarser_than_single_break_the_running_bound():
         if bound > 0:
             worst = max(worst, abs(float(st32[L.ST_U]) - st64[L.ST_U]) / bound)
     assert worst > 1.0
+
+
+def test_the_adversarial_states_reach_every_limit_and_stay_inside():
+    fprm = reference_params(resolve())
+    states, y, sp = adversarial_states(fprm, 4000, seed=1)
+    lim = np.abs(states).max(axis=0)
+    for i, name in [(L.ST_YH, "rate"), (L.ST_DUH, "du"), (L.ST_U, "u"), (L.ST_E, "E")]:
+        limit = {
+            "rate": fprm[L.PRM_RATE_MAX],
+            "du": fprm[L.PRM_DU_MAX],
+            "u": fprm[L.PRM_U_MAX],
+            "E": fprm[L.PRM_E_MAX],
+        }[name]
+        assert lim[i] == limit, name  # reached, and never beyond
+    assert np.abs(y).max() == fprm[L.PRM_RATE_MAX] == np.abs(sp).max()
+
+
+def test_the_check_searches_beyond_the_typical_case():
+    """The worst the check prints comes from the adversarial states: several times what
+    a trajectory from rest meets (the check once printed the typical case, 70 times
+    under the worst an independent search found)."""
+    cfg = resolve()
+    typical = observed_f32_error(cfg, 2000, share=0.0)
+    searched = observed_f32_error(cfg, 2000)
+    assert searched["u_code"] > 5 * typical["u_code"] > 0
+    fixed = observed_error(cfg, quantize(cfg), 2000)  # the Q-format step's trajectory is
+    assert fixed["adversarial_code"] <= 1  # already near its worst; within its 1 code
