@@ -17,26 +17,19 @@ controller: the set-point array holds the codes). The host builds it in one plac
 
 from __future__ import annotations
 
-from typing import Any, Literal, NamedTuple, get_args
+from typing import Any, NamedTuple
 
 import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+from gpcemu_emulator.names import FIXED, FLOAT, FLOAT32
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step
 from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
 from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 from gpcemu_firmware.jit import inline, kernel
-
-ControllerName = Literal["float", "fixed", "float32"]
-"""The controller implementations a configuration can choose (``sim.controller``)."""
-CONTROLLERS: tuple[str, ...] = get_args(ControllerName)
-FLOAT = CONTROLLERS.index("float")
-FIXED = CONTROLLERS.index("fixed")
-FLOAT32 = CONTROLLERS.index("float32")
-OPEN_LOOP = len(CONTROLLERS)  # the code is given: for tests and identification
 
 
 class Controller(NamedTuple):

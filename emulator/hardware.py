@@ -21,7 +21,8 @@ from gpcemu_emulator.hw_loop import (
 from gpcemu_emulator.hw_plant import system, tick_tables
 from gpcemu_emulator.hw_segments import PeriodTables, period_tables
 from gpcemu_emulator.motor import MotorParams
-from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS, PwmSetup
+from gpcemu_emulator.names import LOAD_MODES, MODULATIONS
+from gpcemu_emulator.pwm import PwmSetup
 
 
 @dataclass(frozen=True)

@@ -32,9 +32,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gpcemu_emulator.controller import FIXED, FLOAT, FLOAT32, sil_step, sil_step_f32, to_rate_word
+from gpcemu_emulator.controller import sil_step, sil_step_f32, to_rate_word
 from gpcemu_emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
-from gpcemu_emulator.pwm import LOAD_ZERO_PERIOD, cmpa_of
+from gpcemu_emulator.names import FIXED, FLOAT, FLOAT32, LOAD_ZERO_PERIOD
+from gpcemu_emulator.pwm import cmpa_of
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step
 from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
@@ -53,8 +54,8 @@ class LoopParams(NamedTuple):
     cmp_gain: int  # the compare map (gpcemu_emulator.pwm.cmpa_of): ticks per code in Q(cmp_shift)
     cmp_shift: int
     cmp_offset: int
-    modulation: int  # gpcemu_emulator.pwm.BIPOLAR or UNIPOLAR
-    load: int  # gpcemu_emulator.pwm.LOAD_ZERO or LOAD_ZERO_PERIOD
+    modulation: int  # gpcemu_emulator.names.BIPOLAR or UNIPOLAR
+    load: int  # gpcemu_emulator.names.LOAD_ZERO or LOAD_ZERO_PERIOD
     dead_band_ticks: int
     sample_ticks: int  # gyro sample (and ISR) after the control period's start
     latency_ticks: int  # from the sample to the code's write

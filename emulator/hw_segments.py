@@ -30,7 +30,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gpcemu_emulator.pwm import BIPOLAR, LEG_HIGH, LEG_LOW, legs
+from gpcemu_emulator.names import BIPOLAR
+from gpcemu_emulator.pwm import LEG_HIGH, LEG_LOW, legs
 from gpcemu_firmware.jit import inline, kernel
 
 R2D = 57.29577951308232  # 180 / pi, as the loops have always used it

@@ -33,22 +33,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from typing import Literal, get_args
 
+from gpcemu_emulator.names import (
+    BIPOLAR,
+)
 from gpcemu_firmware.jit import inline, kernel
-
-Modulation = Literal["bipolar", "unipolar"]
-"""bipolar: legs A and B complementary, bridge voltage +-V_bus; unipolar: leg B on the
-mirrored compare, bridge voltage +V_bus, 0, -V_bus."""
-MODULATIONS: tuple[str, ...] = get_args(Modulation)
-BIPOLAR = MODULATIONS.index("bipolar")
-UNIPOLAR = MODULATIONS.index("unipolar")
-
-LoadMode = Literal["zero", "zero_period"]
-"""When the shadow compare loads: at counter zero, or at zero and at counter = period."""
-LOAD_MODES: tuple[str, ...] = get_args(LoadMode)
-LOAD_ZERO = LOAD_MODES.index("zero")
-LOAD_ZERO_PERIOD = LOAD_MODES.index("zero_period")
 
 
 class PwmSetupError(ValueError):

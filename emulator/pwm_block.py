@@ -26,7 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gpcemu_emulator.pwm import LEG_HIGH, LEG_LOW, LOAD_ZERO_PERIOD, PwmSetup, cmpa_of, legs
+from gpcemu_emulator.names import LOAD_ZERO_PERIOD
+from gpcemu_emulator.pwm import LEG_HIGH, LEG_LOW, PwmSetup, cmpa_of, legs
 from gpcemu_firmware.jit import inline, kernel
 
 

@@ -11,13 +11,9 @@ so its rate ``A 2 pi f cos(2 pi f t)`` (deg/s) adds to the rate the gyro measure
 
 from __future__ import annotations
 
-from typing import Literal, get_args
-
 import numpy as np
 
-ScenarioName = Literal["step", "square", "rocking"]
-"""A rate step, a square wave of steps, or a rocking base with set-point 0."""
-SCENARIOS: tuple[str, ...] = get_args(ScenarioName)
+from gpcemu_emulator.names import SCENARIOS
 
 
 def signals(

@@ -33,11 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from gpcemu.campaigns.axes import SEEDS_MAX, WORKERS_MAX
+from gpcemu.campaigns.limits import SEEDS_MAX, WORKERS_MAX
 from gpcemu.core.config import resolve, validate, with_values
-from gpcemu.core.design.bound_check import CHECK_STEPS_MAX
+from gpcemu.core.limits import CHECK_STEPS_MAX
 from gpcemu.core.schema import SEED_MAX, Config, is_int
-from gpcemu.fpga.bundle import PERIODS_MAX, PERIODS_MIN
+from gpcemu.fpga.limits import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
 
 __all__ = [

@@ -30,7 +30,7 @@ BARE = ("firmware", "emulator", "host_tools", "tests")
 LAYERS: list[tuple[str, ...]] = [
     ("gpcemu_firmware",),
     ("gpcemu_emulator",),
-    ("gpcemu", "gpcemu.version"),
+    ("gpcemu",),
     ("gpcemu.output",),
     ("gpcemu.core",),
     ("gpcemu.handoff", "gpcemu.fpga"),
@@ -40,8 +40,8 @@ LAYERS: list[tuple[str, ...]] = [
     ("gpcemu.cli",),
 ]
 """The rooms from the bottom up: the firmware; the emulated hardware; the package's face
-(the kernel-cache guard, the version); the output layer (folders written by content,
-strict JSON, the errors a user sees); the core (configuration, design, build, simulation,
+(the program's first code, the kernel-cache guard, the version); the output layer
+(folders written by content, strict JSON, the errors a user sees); the core (configuration, design, build, simulation,
 metrics); the C handoff and the FPGA handoff; the targets the C runs on and the
 campaigns' engine; the experiments (paper, bench); the library surface; the command
 line. Rooms of one rank do not import each other."""
@@ -56,9 +56,15 @@ each command's module when that command runs, to keep start-up light; the librar
 surface (``gpcemu.api``) imports a tool (C, HDL, campaigns) when it is called."""
 
 
+FACE = {"gpcemu", "gpcemu.program", "gpcemu.version"}
+"""The package's face, one room: its ``__init__``, the program's first code, the version."""
+
+
 def room(module: str) -> str | None:
     """The room of ``module``: the longest room name it is or lies under (the face,
-    ``gpcemu``, holds only the package's ``__init__``)."""
+    ``gpcemu``, holds only :data:`FACE`)."""
+    if module in FACE:
+        return "gpcemu"
     best = None
     for r in RANK:
         if module == r or (r != "gpcemu" and module.startswith(r + ".")):

@@ -30,24 +30,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gpcemu.campaigns.limits import (
+    AXIS_POINTS_MAX,
+    MAX_RUNS,
+    RUNS_DEFAULT_MAX,
+    SAMPLERS,
+    SAMPLES_MAX,
+    SEEDS_MAX,
+)
 from gpcemu.core.config import SPECS, load_toml, parse_value
 from gpcemu.core.schema import SEED_MAX, is_int, is_real
 from gpcemu.output.errors import ConfigError
-
-SAMPLERS = ("lhs", "random", "sobol")
-MAX_RUNS = 10_000_000
-"""The most runs a campaign can span at all (grid points x samples x seeds)."""
-RUNS_DEFAULT_MAX = 20_000
-"""The most runs a sweep spans unless ``--max-runs`` lifts it: every run is validated
-before anything runs (about half a millisecond each), and its row is kept in memory."""
-SEEDS_MAX = 10_000
-"""The most gyro-noise seeds per point (0: the base configuration's seed alone)."""
-WORKERS_MAX = 1024
-"""The most local Dask workers a campaign starts (0: it runs in the calling process)."""
-SAMPLES_MAX = 1_000_000
-AXIS_POINTS_MAX = 1_000_000
-"""The most points of one evenly spaced grid axis (checked before it is built)."""
-"""The most sampled points."""
 
 
 @dataclass(frozen=True)

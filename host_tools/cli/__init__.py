@@ -7,39 +7,21 @@ command's module declares its options (:mod:`gpcemu.cli.options`: type, range,
 default and help from one table) and its ``run``; the heavy modules a command uses are
 imported when it runs.
 
-Signals from the first instant: this module imports nothing but the standard library's
-``signal`` and ``sys``, and when it is the ``gpcemu`` program (the console script, or
-``python -m gpcemu.cli``) its first lines install SIGINT and SIGTERM handlers that only
+Signals from the first instant: the package's first code (:mod:`gpcemu.program`), when
+this process is the ``gpcemu`` program, installs SIGINT and SIGTERM handlers that only
 note the signal. A signal during the imports that follow (numpy, Numba, the emulator: the
 first second) is then acted on as soon as they end: ``gpcemu: interrupted``, exit 130 or
 143, nothing else on stderr.
 """
 
-import os as _os
 import signal as _signal
 import sys as _sys
 
-_pending: list[int] = []
+from gpcemu.program import IS_PROGRAM as _PROGRAM
+from gpcemu.program import ONE_BLAS_THREAD
+from gpcemu.program import pending as _pending
 
-
-def _note(signum, frame) -> None:
-    _pending.append(signum)
-
-
-ONE_BLAS_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-"""What the ``gpcemu`` program asks of the BLAS before numpy loads, unless the environment
-says otherwise: the design's linear algebra is a few 2x2 to 16x16 matrices, where a
-thread pool only costs (two OpenBLAS threads made a design 10x slower on a loaded
-machine). Set by the program alone, never by an import; a Dask worker, where numpy may
-already be loaded, limits it with threadpoolctl
-(``gpcemu.campaigns.rows.limit_blas_threads``)."""
-
-_PROGRAM = _os.path.basename(_sys.argv[0]) in ("gpcemu", "-m")  # not an import
-if _PROGRAM:
-    _signal.signal(_signal.SIGINT, _note)
-    _signal.signal(_signal.SIGTERM, _note)
-    for _var, _value in ONE_BLAS_THREAD.items():
-        _os.environ.setdefault(_var, _value)
+__all__ = ["ONE_BLAS_THREAD", "main"]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from gpcemu.cli import options as o
 from gpcemu.cli.common import UsageError, check_out_dir
-from gpcemu.core.config import resolve
 from gpcemu.output import strict_json
 
 HELP = (
@@ -25,6 +24,8 @@ OPTIONS = (
 
 
 def run(args) -> int:
+    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
+
     cfg = resolve(args.preset, args.config, args.overrides, {"sim.controller": args.controller})
     from gpcemu.core.design.quantize import quantize
     from gpcemu.handoff.bundle import SCRATCH, write_bundle

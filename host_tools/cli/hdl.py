@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from gpcemu.cli import options as o
 from gpcemu.cli.common import check_out_dir
-from gpcemu.core.config import resolve
 from gpcemu.output import strict_json
 
 HELP = (
@@ -20,6 +19,7 @@ OPTIONS = (
 
 
 def run(args) -> int:
+    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
     from gpcemu.fpga.bundle import SCRATCH, write_bundle
     from gpcemu.fpga.tools import lint, missing_tools, synth
 

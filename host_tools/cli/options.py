@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from gpcemu.campaigns.axes import (
+from gpcemu.campaigns.limits import (
     MAX_RUNS,
     RUNS_DEFAULT_MAX,
     SAMPLERS,
@@ -25,13 +25,11 @@ from gpcemu.campaigns.axes import (
     SEEDS_MAX,
     WORKERS_MAX,
 )
-from gpcemu.core.config import INT_DIGITS_MAX
-from gpcemu.core.design.bound_check import CHECK_STEPS_MAX
-from gpcemu.core.schema import MONTH_S, PLANTS, PRESETS, SEED_MAX, Config
-from gpcemu.fpga.bundle import PERIODS_MAX, PERIODS_MIN
+from gpcemu.core.limits import CHECK_STEPS_MAX
+from gpcemu.core.schema import INT_DIGITS_MAX, MONTH_S, PLANTS, PRESETS, SEED_MAX, Config
+from gpcemu.fpga.limits import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
-from gpcemu_emulator.controller import CONTROLLERS
-from gpcemu_emulator.scenarios import SCENARIOS
+from gpcemu_emulator.names import CONTROLLERS, SCENARIOS
 
 
 class UsageError(ConfigError):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from gpcemu.cli import options as o
-from gpcemu.core.config import resolve
 from gpcemu.output import strict_json
 
 HELP = "the Q-format table of the fixed-point firmware"
@@ -12,6 +11,7 @@ OPTIONS = (*o.COMMON, "--check-steps")
 
 def run(args) -> int:
     from gpcemu.core.build import pwm_map_table
+    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
     from gpcemu.core.design.float32_bound import step_bound
     from gpcemu.core.design.quantize import error_bound, quantize, table
 

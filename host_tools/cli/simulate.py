@@ -6,7 +6,6 @@ import os
 
 from gpcemu.cli import options as o
 from gpcemu.cli.common import UsageError, base_flags, check_out_dir, metric_lines
-from gpcemu.core.config import duration_s, resolve
 from gpcemu.output import strict_json
 from gpcemu.output.folders import MANIFEST, check_file_writable, output_folder
 
@@ -63,6 +62,10 @@ def _vcd_inside(vcd: str, out: str | None) -> str | None:
 
 def run(args) -> int:
     from gpcemu.core.build import n_samples
+    from gpcemu.core.config import (  # at run: the configuration's checks load the design
+        duration_s,
+        resolve,
+    )
 
     flags = base_flags(args)
     cfg = resolve(args.preset, args.config, args.overrides, flags)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from gpcemu.cli import options as o
 from gpcemu.cli.common import base_flags, campaign_checks, campaign_kwargs
-from gpcemu.core.config import resolve
 from gpcemu.output import strict_json
 
 HELP = "a campaign: runs over axes of config keys, on Dask"
@@ -36,6 +35,7 @@ OPTIONS = (
 def run(args) -> int:
     from gpcemu.campaigns.axes import SweepSpec, grid_axis, read_sweep_file, sampled_axis
     from gpcemu.campaigns.sweep import run_sweep
+    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
 
     cfg = resolve(args.preset, args.config, args.overrides, base_flags(args))
     campaign_checks(args)

@@ -6,9 +6,8 @@ import sys
 
 from gpcemu.cli import options as o
 from gpcemu.cli.common import UsageError, base_flags, campaign_checks, campaign_kwargs, fmt
-from gpcemu.core.config import resolve, with_values
 from gpcemu.output import strict_json
-from gpcemu_emulator.scenarios import SCENARIOS
+from gpcemu_emulator.names import SCENARIOS
 
 HELP = "search controller parameters (Optuna TPE on Dask) over a robustness set"
 OPTIONS = (
@@ -47,6 +46,10 @@ def run(args) -> int:
     from gpcemu.campaigns.axes import grid_axis
     from gpcemu.campaigns.objective import parse_objective
     from gpcemu.campaigns.tune import SEARCH, base_problem, param, run_tune
+    from gpcemu.core.config import (  # at run: the configuration's checks load the design
+        resolve,
+        with_values,
+    )
     from gpcemu.experiments.paper import experiments
 
     cfg = resolve(args.preset, args.config, args.overrides, base_flags(args))

@@ -19,10 +19,11 @@ from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.scenario import n_samples as n_samples
 from gpcemu.core.scenario import scenario_signals as scenario_signals
 from gpcemu.core.schema import Config
-from gpcemu_emulator.controller import FIXED, FLOAT, FLOAT32, Controller, no_f32, no_qp
+from gpcemu_emulator.controller import Controller, no_f32, no_qp
 from gpcemu_emulator.gyro import GyroParams
 from gpcemu_emulator.hardware import Hardware
 from gpcemu_emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
+from gpcemu_emulator.names import FIXED, FLOAT, FLOAT32
 from gpcemu_emulator.pwm import PwmSetup, pwm_setup
 from gpcemu_emulator.scenarios import base_rate_dps
 from gpcemu_firmware import layout as L

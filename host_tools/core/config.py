@@ -40,7 +40,9 @@ from gpcemu.core import derived
 from gpcemu.core.schema import (
     CONFIG_FILE_MAX_BYTES,
     DEFAULT_DURATION_S,
+    INT_DIGITS_MAX,
     MONTH_S,
+    NESTING_MAX,
     PLANTS,
     PRESETS,
     SEED_MAX,
@@ -80,10 +82,6 @@ __all__ = [
     "with_values",
 ]
 
-INT_DIGITS_MAX = 30
-"""The longest integer literal read (every integer key fits in 10 digits)."""
-NESTING_MAX = 4
-"""The deepest nesting of arrays and tables read (the schema needs 1)."""
 _LONG_INT = re.compile(r"(?<![.\d_])\d[\d_]{" + str(INT_DIGITS_MAX) + r",}(?![\d_]*[.eE])")
 
 

@@ -23,12 +23,16 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from gpcemu.core.design.gpc import ORDER_MAX, P_MAX, Correction, Discretization, weights
-from gpcemu.core.design.pack import ErrorReference
+from gpcemu.core.design.names import (
+    ORDER_MAX,
+    P_MAX,
+    Correction,
+    Discretization,
+    ErrorReference,
+    weight_list,
+)
 from gpcemu.output.errors import ConfigError
-from gpcemu_emulator.controller import ControllerName
-from gpcemu_emulator.pwm import LoadMode, Modulation
-from gpcemu_emulator.scenarios import ScenarioName
+from gpcemu_emulator.names import ControllerName, LoadMode, Modulation, ScenarioName
 
 Constraints = Literal["clamp", "qp"]
 """The increment the controller applies: the unconstrained one clamped (the paper's soft
@@ -42,6 +46,10 @@ MotorSource = Literal["derived", "given"]
 LatencySource = Literal["given", "cost_model"]
 
 CONFIG_FILE_MAX_BYTES = 1 << 20
+INT_DIGITS_MAX = 30
+"""The longest integer literal read (every integer key fits in 10 digits)."""
+NESTING_MAX = 4
+"""The deepest nesting of arrays and tables read (the schema needs 1)."""
 TICK_TABLE_MAX_MIB = 512
 """The emulated loop keeps a 4x4 and a 4x3 float64 table per tick of a carrier period."""
 MONTH_S = 30 * 86400.0
@@ -458,12 +466,12 @@ def bad(name: str, value, allowed: str, where: str = "") -> ConfigError:
 
 def q_weights(c: ControllerConfig):
     """The error weights q_1..q_p of a controller configuration."""
-    return c.q if c.q else list(weights(c.p, c.q_slope, c.q_index_origin))
+    return c.q if c.q else weight_list(c.p, c.q_slope, c.q_index_origin)
 
 
 def eps_weights(c: ControllerConfig):
     """The correction weights eps_1..eps_p of a controller configuration."""
-    return c.eps if c.eps else list(weights(c.p, c.eps_slope, c.eps_index_origin))
+    return c.eps if c.eps else weight_list(c.p, c.eps_slope, c.eps_index_origin)
 
 
 def duration_s(cfg: Config) -> float:

@@ -24,10 +24,10 @@ from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.metrics import all_metrics
 from gpcemu.core.stream_metrics import RecoveryAccumulator, StreamMetrics
 from gpcemu.output.errors import ConfigError, InvariantError
-from gpcemu_emulator.controller import FIXED, FLOAT32
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.ideal_loop import IdealTraces, run_ideal
 from gpcemu_emulator.ideal_plant import zoh_matrices
+from gpcemu_emulator.names import FIXED, FLOAT32
 from gpcemu_emulator.scenarios import edges
 from gpcemu_firmware import layout as L
 

@@ -97,20 +97,25 @@ def startup(repeats: int = 3) -> dict:
     """Wall seconds of fresh processes (warm Numba cache); see the module text."""
     exe = [sys.executable, "-m", "gpcemu.cli", "simulate", "--duration", "1", "--json"]
     imp = [sys.executable, "-c", "import gpcemu.cli, gpcemu.core.simulate"]
+    helps = [sys.executable, "-m", "gpcemu.cli", "--help"]
     subprocess.run(exe, capture_output=True, check=True)  # the cache is warm
-    whole, imports = [], []
+    whole, imports, helped = [], [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
         subprocess.run(exe, capture_output=True, check=True)
         t1 = time.perf_counter()
         subprocess.run(imp, capture_output=True, check=True)
         t2 = time.perf_counter()
+        subprocess.run(helps, capture_output=True, check=True)
+        t3 = time.perf_counter()
         whole.append(t1 - t0)
         imports.append(t2 - t1)
+        helped.append(t3 - t2)
     return {
         "command": "gpcemu simulate --duration 1 --json",
         "wall_s": _mm(whole),
         "imports_s": _mm(imports),
+        "help_s": _mm(helped),
         "rest_s": {"median": max(0.0, statistics.median(whole) - statistics.median(imports))},
     }
 
@@ -178,6 +183,8 @@ def markdown(loops: list[dict], start: dict, setup: dict) -> list[str]:
         f"(numba, numpy, scipy.linalg and the kernels compiled at import, loaded from the "
         f"cache) {i['median']:.2f} s, the rest (the other kernels' loading, the run, the "
         f"output) {start['rest_s']['median']:.2f} s.",
+        f"- `gpcemu --help`, a fresh process (it loads no numpy, no Numba): "
+        f"{start['help_s']['min']:.3f} s (min), {start['help_s']['median']:.3f} s (median).",
         f"- set-up of a 1 s run in process (controller, hardware, tables, session, "
         f"inputs): {1e3 * c['min']:.3f} / {1e3 * c['median']:.3f} ms (min / median) when "
         f"`{c['key']}` changes, {1e3 * p['min']:.3f} / {1e3 * p['median']:.3f} ms when "

@@ -21,7 +21,8 @@ import numpy as np
 
 from gpcemu_emulator.controller import to_rate_word
 from gpcemu_emulator.hw_segments import R2D, affine, bridge_volts
-from gpcemu_emulator.pwm import BIPOLAR, LOAD_ZERO, cmpa_of
+from gpcemu_emulator.names import BIPOLAR, LOAD_ZERO
+from gpcemu_emulator.pwm import cmpa_of
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
 from gpcemu_firmware.jit import kernel

@@ -9,9 +9,10 @@ import string
 from gpcemu.core.config import Config
 from gpcemu.core.schema import SEED_MAX, is_int
 from gpcemu.fpga.hdl import block_params, generate, template
+from gpcemu.fpga.limits import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
 from gpcemu.output.folders import output_folder
-from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS
+from gpcemu_emulator.names import LOAD_MODES, MODULATIONS
 
 SCRATCH = (
     "sim_build",
@@ -47,8 +48,6 @@ def readme(bp: dict, periods: int) -> str:
     )
 
 
-PERIODS_MIN, PERIODS_MAX = 100, 10_000_000
-"""The carrier periods a bundle's co-simulation may run (``--periods``, ``api.hdl``)."""
 """The carrier periods a bundle's co-simulation runs (``--periods``)."""
 TICKS_MAX = 2**31 - 1
 """The most clock ticks the testbench counts (a Verilog ``integer`` is 32 bits)."""

@@ -20,7 +20,8 @@ from importlib import resources
 from gpcemu.core import build
 from gpcemu.core.config import Config
 from gpcemu.fpga.cosim import expected, gate_word, stimulus
-from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS, UNIPOLAR, PwmSetup
+from gpcemu_emulator.names import LOAD_MODES, MODULATIONS, UNIPOLAR
+from gpcemu_emulator.pwm import PwmSetup
 
 STATIC_FILES = (
     "gpc_pwm.v",

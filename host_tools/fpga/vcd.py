@@ -19,7 +19,7 @@ from vcd import VCDWriter
 
 from gpcemu.output.folders import output_file
 from gpcemu_emulator.hardware import Hardware
-from gpcemu_emulator.pwm import LOAD_MODES, MODULATIONS
+from gpcemu_emulator.names import LOAD_MODES, MODULATIONS
 from gpcemu_emulator.pwm_block import run_block
 
 

@@ -53,7 +53,7 @@ def prove(bundle: str | Path, machdep: str = "x86_16", source: str | None = None
         w = Path(tmp)
         single = is_single_precision(b)
         name = "eva_main_f32.c" if single else "eva_main.c"
-        harness = resources.files("gpcemu.handoff").joinpath("targets", "eva", name)
+        harness = resources.files("gpcemu.targets").joinpath("eva", name)
         (w / "eva_main.c").write_text(harness.read_text())
         ctrl = w / "gpc_ctrl.c"
         ctrl.write_text(source if source is not None else (b / "gpc_ctrl.c").read_text())

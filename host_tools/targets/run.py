@@ -62,7 +62,7 @@ def missing(tools: tuple[str, ...]) -> list[str]:
 
 
 def _files(kind: str) -> Path:
-    return Path(str(resources.files("gpcemu.handoff").joinpath("targets", kind)))
+    return Path(str(resources.files("gpcemu.targets").joinpath(kind)))
 
 
 def _run(cmd: list[str], cwd: Path, timeout: float = 900) -> subprocess.CompletedProcess:

@@ -11,7 +11,7 @@ from gpcemu.core import build
 from gpcemu.core.config import resolve
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.hw_segments import segment_marks
-from gpcemu_emulator.pwm import BIPOLAR
+from gpcemu_emulator.names import BIPOLAR
 
 HW = [
     "gyro.arw_deg_rth=0.05",

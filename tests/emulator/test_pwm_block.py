@@ -7,7 +7,8 @@ import pytest
 
 from gpcemu.core.build import hardware
 from gpcemu.core.config import resolve
-from gpcemu_emulator.pwm import LEG_DEAD, LEG_HIGH, LOAD_MODES, MODULATIONS
+from gpcemu_emulator.names import LOAD_MODES, MODULATIONS
+from gpcemu_emulator.pwm import LEG_DEAD, LEG_HIGH
 from gpcemu_emulator.pwm_block import run_block
 from gpcemu_testing.open_loop import open_loop
 

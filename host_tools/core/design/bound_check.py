@@ -67,11 +67,6 @@ def adversarial_states(fprm: np.ndarray, n: int, seed: int):
     return states, _extreme(rng, rate, n), _extreme(rng, rate, n)
 
 
-CHECK_STEPS_MAX = 10_000_000
-"""The most steps a firmware-against-reference check runs (``quantize --check-steps``,
-``api.firmware_against_reference``): seconds to a minute of stepping."""
-
-
 ADVERSARIAL_SHARE = 0.5
 """The share of a check's steps that start from :func:`adversarial_states`."""
 

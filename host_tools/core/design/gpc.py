@@ -24,24 +24,17 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, get_args
 
 import numpy as np
 from scipy import linalg
 
-P_MAX = 16
-"""Largest prediction horizon the design (and the firmware layout) supports."""
-ORDER_MAX = 3
-"""Largest order of the model's A and B polynomials."""
-
-Correction = Literal["none", "current", "weighted", "integral"]
-"""Correction modes: none; ref. [28] (current error on every row); ref. [29]
-(current error, one weight per row); the paper's weighted integral eps_j E(t)."""
-CORRECTIONS: tuple[str, ...] = get_args(Correction)
-
-Discretization = Literal["bilinear", "zoh"]
-"""Discretisation of the plant: Tustin (the paper's eq. (24)) or zero-order hold."""
-DISCRETIZATIONS: tuple[str, ...] = get_args(Discretization)
+from gpcemu.core.design.names import (
+    CORRECTIONS,
+    DISCRETIZATIONS,
+    ORDER_MAX,
+    P_MAX,
+    weight_list,
+)
 
 
 def discretize(
@@ -111,8 +104,7 @@ def weights(p: int, slope: float, index_origin: int, base: float = 1.0) -> np.nd
     >>> weights(3, 3.4, 1).round(3).tolist()
     [1.0, 4.4, 7.8]
     """
-    j = np.arange(1, p + 1, dtype=float)
-    return base + slope * (j - index_origin)
+    return np.array(weight_list(p, slope, index_origin, base))
 
 
 @dataclass(frozen=True)

@@ -9,17 +9,10 @@
 
 from __future__ import annotations
 
-from typing import Literal, get_args
-
 import numpy as np
 
 from gpcemu.core.design.gpc import GpcDesign
 from gpcemu_firmware import layout as L
-
-ErrorReference = Literal["corrected", "model"]
-"""What the prediction error is measured against: the corrected one-step prediction
-(the project's reading) or the model's alone (docs/paper-notes.md, reading 3)."""
-ERROR_REFERENCES: tuple[str, ...] = get_args(ErrorReference)
 
 MODE_OF = {
     "none": L.MODE_NONE,

@@ -8,8 +8,9 @@ from types import SimpleNamespace
 import numpy as np
 
 from gpcemu.core.build import hardware
-from gpcemu_emulator.controller import OPEN_LOOP, Controller, no_f32, no_qp
+from gpcemu_emulator.controller import Controller, no_f32, no_qp
 from gpcemu_emulator.hardware import run
+from gpcemu_emulator.names import OPEN_LOOP
 from gpcemu_firmware import layout as L
 
 
