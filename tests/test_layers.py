@@ -42,9 +42,9 @@ LAYERS: list[tuple[str, ...]] = [
 """The rooms from the bottom up: the firmware; the emulated hardware; the package's face
 (the program's first code, the kernel-cache guard, the version); the output layer
 (folders written by content, strict JSON, the errors a user sees); the core
-(configuration, design, build, simulation, metrics); the C handoff and the FPGA handoff; the targets the C runs on and the
-campaigns' engine; the experiments (paper, bench); the library surface; the command
-line. Rooms of one rank do not import each other."""
+(configuration, design, build, simulation, metrics); the C handoff and the FPGA handoff;
+the targets the C runs on and the campaigns' engine; the experiments (paper, bench); the
+library surface; the command line. Rooms of one rank do not import each other."""
 RANK = {room: rank for rank, rooms in enumerate(LAYERS) for room in rooms}
 TOOLS = tuple(room for room, rank in RANK.items() if rank > RANK["gpcemu.core"])
 LAZY_OK = {"gpcemu.api"} | {
