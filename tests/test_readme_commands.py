@@ -191,7 +191,9 @@ def test_make_targets_fails_on_a_planted_exit_before_a_definition(tmp_path):
     why = _skip_reason("make targets")
     if why:
         pytest.skip(why)  # without the toolchains main returns before the planted call
-    src = (ROOT / "host_tools" / "handoff" / "targets.py").read_text()
+    from gpcemu.targets import run as targets_run
+
+    src = Path(targets_run.__file__).read_text()
     tail = '\n\nif __name__ == "__main__":\n    sys.exit(main())\n'
     assert src.endswith(tail)
     body = src[: -len(tail)]

@@ -11,17 +11,31 @@ from gpcemu.core.build import carrier_base_dps, controller, hardware, scenario_s
 from gpcemu.core.config import resolve
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.simulate import simulate
-from gpcemu.experiments.bench import HORIZONS, bench_all, markdown
+from gpcemu.experiments.bench import HORIZONS, markdown
 from gpcemu.experiments.lean_loop import lean_run
 from gpcemu.experiments.paper import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
 from gpcemu.targets import run as targets
 from gpcemu_emulator.hardware import HwSession
+from gpcemu_testing import run_cli
+
+
+@pytest.fixture(scope="module")
+def bench_run(tmp_path_factory):
+    """One ``gpcemu bench`` for the module (it is the suite's heaviest command): its JSON
+    and its folder."""
+    out = tmp_path_factory.mktemp("bench")
+    r = run_cli(
+        "bench", "--seconds", "0.05", "--repeats", "1",
+        "--campaign-runs", "16", "--out", str(out), "--json",
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout), out
 
 
 @pytest.mark.slow
-def test_bench_reports_every_figure():
-    res = bench_all(seconds=0.05, repeats=1, steps=2000, on_targets=False, campaign_runs=16)
+def test_bench_reports_every_figure(bench_run):
+    res, out = bench_run
     presets = ["conventional", "eps1.7", "proposed", "proposed-qp"]
     assert [r["preset"] for r in res["host_step"]] == presets
     for r in res["host_step"]:
@@ -51,7 +65,8 @@ def test_bench_reports_every_figure():
     assert c["tls_over_plain_tcp_2_workers"]["median_of_walls"] > 0
     assert 50 < c["workers_2"]["worker_footprint_mib"] < 4 * 1024
     assert c["speedup_2_over_1"]["min_of_walls"] > 0
-    md = markdown(res)
+    md = (out / "bench.md").read_text()
+    assert md == markdown(res)  # the file is the report of the figures printed
     assert "## Campaign throughput" in md and "- validation of each run's configuration" in md
     f32 = res["float32"]  # the single-precision step: p = 1, 6, 16 and the host rows
     rows = {(r["preset"], r["p"]): r for r in f32["cycles"]}
@@ -66,29 +81,17 @@ def test_bench_reports_every_figure():
     assert [r["preset"] for r in f32["host_step"]] == presets
     assert all(r["numba_over_c"] > 0 for r in f32["host_step"])
     assert "## The single-precision step" in md
-    # host row, budget and range; float32: three horizons and a host row
-    assert md.count("| proposed |") == 2 * len(HORIZONS) + 1 + 4
+    # host row, budget and range; float32: three horizons and a host row; the AVR's row
+    avr_rows = sum(r["bundle"] == "proposed" for r in res["avr_cycles"].get("rows", []))
+    assert md.count("| proposed |") == 2 * len(HORIZONS) + 1 + 4 + avr_rows
     json.dumps(res)
 
 
 @pytest.mark.slow
-def test_cli_bench_writes_json_and_markdown(cli, tmp_path):
-    r = cli(
-        "bench",
-        "--seconds",
-        "0.05",
-        "--repeats",
-        "1",
-        "--campaign-runs",
-        "0",
-        "--out",
-        str(tmp_path),
-        "--json",
-    )
-    assert r.returncode == 0, r.stderr
-    res = json.loads(r.stdout)
-    assert json.loads((tmp_path / "bench.json").read_text()) == res
-    assert (tmp_path / "bench.md").read_text().startswith("# gpcemu bench")
+def test_cli_bench_writes_json_and_markdown(bench_run):
+    res, out = bench_run
+    assert json.loads((out / "bench.json").read_text()) == res
+    assert (out / "bench.md").read_text().startswith("# gpcemu bench")
     avr = res["avr_cycles"]  # the cycle method checked on the AVR (the suite's one run)
     if "skipped" in avr:
         pytest.skip(avr["skipped"])
