@@ -14,14 +14,6 @@ for _var, _value in ONE_BLAS_THREAD.items():  # the suite owns its process, as g
     os.environ.setdefault(_var, _value)
 
 
-def pytest_collection_modifyitems(session, config, items):
-    """The files that hold a slow test first, each file's tests in their order: a worker
-    of the parallel tier starts on the long files while the short ones fill the end (the
-    order is the same in every worker, as pytest-xdist requires)."""
-    slow_files = {item.path for item in items if item.get_closest_marker("slow")}
-    items.sort(key=lambda item: item.path not in slow_files)
-
-
 @pytest.fixture
 def cli():
     """The in-process ``run_cli`` helper as a fixture."""
