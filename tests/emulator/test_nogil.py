@@ -1,8 +1,16 @@
-"""The compiled loops release the GIL: two threads run two simulations at once."""
+"""The compiled loop releases the GIL: while one thread is inside it, Python runs on.
+
+The measure is the longest stall the main thread sees while a simulation runs in another
+thread, as a share of that simulation's time. A loop that held the GIL would stall the
+main thread for the whole call (one compiled call runs every period), a share near 1;
+one that releases it leaves only the operating system's time slices, a few milliseconds,
+on a loaded machine as on an idle one. Wall time against free cores is not the measure:
+CI saw two threads take as long as one after the other when the second core was busy.
+"""
 
 from __future__ import annotations
 
-import os
+import itertools
 import threading
 import time
 
@@ -13,13 +21,23 @@ from gpcemu.core.config import resolve
 from gpcemu_emulator.hardware import HwSession
 
 
+def _stall_share(advance) -> tuple[float, float]:
+    """(longest gap between the main thread's steps, run time) while ``advance`` runs."""
+    stamps: list[float] = []
+    worker = threading.Thread(target=advance)
+    t0 = time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
+    t_run = time.perf_counter() - t0
+    stamps = [t0, *stamps, t0 + t_run]
+    return max(b - a for a, b in itertools.pairwise(stamps)), t_run
+
+
 @pytest.mark.cores
-@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="one core: threads cannot overlap")
-def test_two_threads_run_two_simulations_faster_than_one_after_the_other():
-    """The ratio of the two threads' wall time to the sequential one: about 1 if the loop
-    held the GIL, about 0.75 on this machine's two vCPUs (0.5 on two free cores)."""
+def test_python_runs_on_while_another_thread_is_in_the_loop():
     cfg = resolve(
-        flags={"sim.controller": "fixed", "scenario.name": "rocking", "scenario.duration_s": 120.0}
+        flags={"sim.controller": "fixed", "scenario.name": "rocking", "scenario.duration_s": 600.0}
     )
     hw = build.hardware(cfg)
     _, sp, _ = build.scenario_signals(cfg)
@@ -29,19 +47,11 @@ def test_two_threads_run_two_simulations_faster_than_one_after_the_other():
         return HwSession(hw, build.controller(cfg))
 
     session().advance(sp, base)  # compiled and cached tables
-    ratios = []
-    for _ in range(5):
-        a, b = session(), session()
-        t0 = time.perf_counter()
-        a.advance(sp, base)
-        b.advance(sp, base)
-        t_seq = time.perf_counter() - t0
-        a, b = session(), session()
-        threads = [threading.Thread(target=s.advance, args=(sp, base)) for s in (a, b)]
-        t0 = time.perf_counter()
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        ratios.append((time.perf_counter() - t0) / t_seq)
-    assert min(ratios) < 0.9, ratios
+    shares = []
+    for _ in range(3):
+        s = session()
+        gap_s, run_s = _stall_share(lambda s=s: s.advance(sp, base))
+        assert run_s > 0.1, f"the run took {run_s:.3f} s: too short to see a stall"
+        shares.append(gap_s / run_s)
+    print("longest stall / run time:", shares)
+    assert min(shares) < 0.25, shares
