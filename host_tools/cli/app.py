@@ -22,13 +22,20 @@ import warnings
 
 import gpcemu.cli.options as options
 from gpcemu.output.errors import ConfigError, ToolError, write_refusal
-from gpcemu.output.folders import Terminated, forget_signals, on_signal, set_command
+from gpcemu.output.folders import Terminated, forget_signals, on_signal, set_command, signalled
 from gpcemu.version import version
 
 COMMANDS = ("simulate", "sweep", "tune", "quantize", "bench", "codegen", "hdl", "paper", "sil")
 """The commands, each a module ``gpcemu.cli.NAME`` with ``HELP``, ``OPTIONS``, ``run``."""
 INTERNAL_ERROR = 70
 """Exit code of an exception that escaped a command (EX_SOFTWARE of sysexits.h)."""
+
+
+_INTERRUPTED = {
+    True: (130, "gpcemu: interrupted"),
+    False: (143, "gpcemu: interrupted (terminated)"),
+}
+"""Exit code and line of a command a signal ended, by whether it was SIGINT (Ctrl-C)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -94,9 +101,9 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
         refused = write_refusal(exc)
         rc, msg = (2, refused) if refused else (INTERNAL_ERROR, _internal(exc))
     except KeyboardInterrupt:
-        rc, msg = 130, "gpcemu: interrupted"
+        rc, msg = _INTERRUPTED[True]
     except Terminated:
-        rc, msg = 143, "gpcemu: interrupted (terminated)"
+        rc, msg = _INTERRUPTED[False]
     except Exception as exc:  # the last resort: a bug, never a traceback
         rc, msg = INTERNAL_ERROR, _internal(exc)
     finally:
@@ -106,6 +113,11 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
             signal.signal(signal.SIGINT, previous[1])
         if mask is not None:  # a signal held back while the command unwound: now theirs
             signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    if rc not in (0, 130, 143) and signalled() is not None:
+        # the signal's exception was raised inside a library that turned it into one of
+        # its own (matplotlib's C code reports "Invalid bounding box" for a conversion
+        # the interrupt cut short): the command was interrupted, whatever it then raised
+        rc, msg = _INTERRUPTED[signalled() == signal.SIGINT]
     if msg is not None:
         print(msg, file=sys.stderr)
     return rc

@@ -89,6 +89,11 @@ def forget_signals() -> None:
     _signalled.clear()
 
 
+def signalled() -> int | None:
+    """The first signal the command received, if any (whatever exception it raised)."""
+    return _signalled[0] if _signalled else None
+
+
 def _raise_if_signalled() -> None:
     if _signalled:
         raise KeyboardInterrupt if _signalled[0] == signal.SIGINT else Terminated

@@ -11,6 +11,7 @@ bare ``python -c pass``) and judges every instant after it.
 
 from __future__ import annotations
 
+import os
 import random
 import signal
 import subprocess
@@ -19,6 +20,8 @@ import time
 from pathlib import Path
 
 import pytest
+
+from gpcemu_testing import run_cli
 
 pytestmark = pytest.mark.processes
 
@@ -133,3 +136,29 @@ def test_a_signal_to_the_process_group_of_a_campaign_is_one_line(tmp_path, comma
         code = 130 if sig == signal.SIGINT else 143
         assert rc == code and err == MESSAGES[code] + "\n", (after, rc, err[:3000])
         assert not alive, f"a process of the group outlived gpcemu ({after} s)"
+
+
+@pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypatch, sig, rc):
+    """matplotlib's C code reports an interrupt raised while it converts a rectangle as
+    ``ValueError: Invalid bounding box`` (a resumed tune met it at a random instant, exit
+    70). The signal, the handler and matplotlib are real; the command is one plot call,
+    the signal sent from inside the conversion."""
+    import numpy as np
+    from matplotlib import _path  # type: ignore[attr-defined]
+    from matplotlib.path import Path as MplPath
+
+    import gpcemu.cli.app as app
+
+    class CutShort:
+        def __array__(self, dtype=None, copy=None):
+            os.kill(os.getpid(), sig)
+            return np.zeros((2, 2))
+
+    def plot(args) -> int:
+        _path.clip_path_to_rect(MplPath(np.array([[0.0, 0.0], [1.0, 1.0]])), CutShort(), True)
+        return 0
+
+    monkeypatch.setattr(app, "_run", plot)
+    res = run_cli("simulate")
+    assert (res.returncode, res.stderr.strip()) == (rc, MESSAGES[rc])
