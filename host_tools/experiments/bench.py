@@ -174,10 +174,9 @@ def avr_cycles() -> dict:
             d = Path(tmp) / name
             write_bundle(cfg, str(d))
             qp = cfg.controller.constraints == "qp"
-            text = (d / "vectors.txt").read_text()
             # the constrained step's first vectors (all of them take simavr minutes)
-            vec = targets.head_vectors(text, AVR_QP_VECTORS) if qp else None
-            run = targets.run_avr(d, Path(tmp) / f"{name}-run", vectors=vec)
+            first = AVR_QP_VECTORS if qp else None
+            run = targets.run_avr(d, Path(tmp) / f"{name}-run", first=first)
             z = np.zeros(4, np.int32)
             qz = quantize(cfg)
             qq = quantize_qp(cfg, qz) if qp else None
@@ -338,13 +337,13 @@ def markdown(res: dict) -> str:
     if "rows" in avr:
         out += [
             "| bundle | p | vectors | mismatches | predicted cycles | measured mean | "
-            "measured min .. max | predicted / measured |",
+            "measured min / median / max | predicted / measured |",
             "|---|---|---|---|---|---|---|---|",
         ]
         out += [
             f"| {r['bundle']} | {r['p']} | {r['vectors']} | {r['mismatches']} | "
-            f"{r['predicted']:.0f} | {r['measured_mean']:.0f} | {r['measured_min']} .. "
-            f"{r['measured_max']} | {r['ratio']:.3f} |"
+            f"{r['predicted']:.0f} | {r['measured_mean']:.0f} | {r['measured_min']} / "
+            f"{r['measured_median']} / {r['measured_max']} | {r['ratio']:.3f} |"
             for r in avr["rows"]
         ]
         out += [""] + [

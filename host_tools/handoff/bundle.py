@@ -18,7 +18,7 @@ from gpcemu.core.config import Config, resolve
 from gpcemu.core.design.quantize import Quantized, quantize
 from gpcemu.core.design.quantize_qp import QuantizedQp, quantize_qp
 from gpcemu.core.simulate import simulate
-from gpcemu.handoff import misra
+from gpcemu.handoff import kit, misra
 from gpcemu.handoff.bundle_f32 import (
     TINY_CALLS,
     TINY_SEGMENTS,
@@ -170,6 +170,7 @@ def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
     files["gpc_vectors.h"] = vectors_header(files["vectors.txt"])
     files["README.md"] = readme(cfg, None, n, "f32/README.md", misra.DEVIATIONS_F32)
     files["misra_deviations.txt"] = misra.suppressions(files, misra.DEVIATIONS_F32)
+    files.update(kit.files(files["vectors.txt"], kit.ARITHMETICS["float32"], n))
     return files, n
 
 
@@ -189,8 +190,10 @@ def write_bundle(cfg: Config, folder: str) -> dict:
         files["gpc_vectors.h"] = vectors_header(files["vectors.txt"])
         files["README.md"] = readme(cfg, qz, n)
         files["misra_deviations.txt"] = misra.suppressions(files)
+        files.update(kit.files(files["vectors.txt"], kit.ARITHMETICS["fixed"], n))
     with output_folder(folder, SCRATCH) as tmp:
         for name, text in files.items():
+            os.makedirs(os.path.dirname(os.path.join(tmp, name)), exist_ok=True)
             with open(os.path.join(tmp, name), "w") as fh:
                 fh.write(text)
     return {"folder": folder, "files": sorted(files), "vectors": n}

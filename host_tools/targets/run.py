@@ -1,15 +1,20 @@
 """The C handoff run where it will run: an AVR ATmega2560 (16-bit ``int``) in simavr and
 a Cortex-M4 bare metal in QEMU, the bundle's sources unmodified.
 
-* **AVR**: the bundle's ``gpc_ctrl.c`` with gpcemu's harness (``targets/avr/harness.c``),
+* **AVR**: the bundle's ``gpc_ctrl.c`` with the bundle's F28335 kit (``f28335/gpc_kit.c``,
+  one harness source for every target) and gpcemu's AVR port (``targets/avr/port_avr.c``),
   built with ``avr-gcc -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -Os``. The
-  bundle's vectors go into far flash (``vectors_avr.c``, written from ``vectors.txt``;
-  the one file that needs GNU C, for its ``__memx`` address space); the harness checks
-  every code and state digest and times every call with Timer 1 at the CPU clock.
-* **Cortex-M4**: the bundle's ``gpc_ctrl.c`` and its own test driver, built with
+  bundle's vectors go into far flash (``gpc_kit_vectors.c``, written from ``vectors.txt``;
+  the one file that needs GNU C, for its ``__memx`` address space); the kit checks every
+  code and state digest and the tables' digest, and times every call with Timer 1 at the
+  CPU clock (min, median, max).
+* **Cortex-M4**: the bundle's ``gpc_ctrl.c`` with its own test driver, and again with the
+  kit (vectors compiled in, ``targets/cortex_m4/port_m4.c``), built with
   ``arm-none-eabi-gcc`` and the same flags, on QEMU's MPS2-AN386 with semihosting (a
   startup file and linker script of gpcemu's, ``targets/cortex_m4/``); the driver reads
-  ``vectors.txt`` through semihosting and its exit code is QEMU's.
+  ``vectors.txt`` through semihosting; each one's exit code is QEMU's.
+* **Host**: the kit with the host's ``cc`` and ``targets/host/port_host.c``
+  (:func:`run_host`), so every test run runs the kit's code.
 
 ``python -m gpcemu.targets.run`` (``make targets``) runs both for every preset
 and for horizons 1 and 16, with the static proof of ``gpcemu.targets.prove``.
@@ -31,10 +36,11 @@ import numpy as np
 from gpcemu.core.config import resolve
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
-from gpcemu.handoff import misra
+from gpcemu.handoff import kit, misra
 from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.codegen_f32 import is_single_precision
 from gpcemu.handoff.cycles import count_ops
+from gpcemu.handoff.digest import vectors_header
 from gpcemu.output.errors import ToolError
 from gpcemu.targets.prove import prove
 
@@ -67,7 +73,7 @@ def _files(kind: str) -> Path:
 
 def _run(cmd: list[str], cwd: Path, timeout: float = 900) -> subprocess.CompletedProcess:
     r = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
-    if r.returncode != 0 and cmd[0].endswith("gcc"):
+    if r.returncode != 0 and cmd[0].endswith("cc"):  # a compiler: its message
         raise TargetError(f"{' '.join(cmd)}\n{r.stdout}{r.stderr}")
     return r
 
@@ -88,115 +94,148 @@ def head_vectors(text: str, n: int) -> str:
     return "\n".join(out) + "\n"
 
 
-def parse_vectors(text: str) -> list[list[tuple[int, int, int, int]]]:
-    """The bundle's vectors: segments (each after an ``R``) of (meas, ref, code, digest)."""
-    segs: list[list[tuple[int, int, int, int]]] = []
-    for line in text.splitlines():
-        if line.startswith("R"):
-            segs.append([])
-        elif line.startswith("V"):
-            a, b, c, d = (int(x) for x in line.split()[1:5])
-            segs[-1].append((a, b, c, d))
-    return segs
-
-
-def _lit(x: int) -> str:
-    return f"(-INT32_C({-x}))" if x < 0 else f"INT32_C({x})"
-
-
-def avr_vectors(text: str) -> tuple[str, str]:
-    """``(vectors_avr.h, vectors_avr.c)``: the vectors in far flash, in chunks."""
-    segs = parse_vectors(text)
-    vecs = [v for s in segs for v in s]
-    starts, n = [], 0
-    for s in segs:
-        starts.append(n)
-        n += len(s)
-    h = "\n".join(
-        [
-            "/* vectors_avr.h: the bundle's vectors in far flash (written by gpcemu). */",
-            "#include <stdint.h>",
-            "struct gpc_vec { int32_t meas, ref, code; uint32_t digest; };",
-            f"#define GPC_N_VECTORS UINT32_C({len(vecs)})",
-            f"#define GPC_N_SEGMENTS {len(segs)}u",
-            "extern const uint32_t gpc_segment_start[GPC_N_SEGMENTS];",
-            "struct gpc_vec gpc_vector(uint32_t k);",
-            "",
-        ]
-    )
+def avr_vectors(text: str) -> str:
+    """The kit's ``gpc_kit_vectors.c`` for the AVR: the tables in far flash, in chunks
+    (``__memx``: GNU C), behind the interface of the bundle's ``gpc_kit_vectors.h``."""
+    resets, vecs = kit.vector_words(text)
     c = [
-        '#include "vectors_avr.h"',
-        "const uint32_t gpc_segment_start[GPC_N_SEGMENTS] = {"
-        + ", ".join(f"UINT32_C({s})" for s in starts)
+        "/* gpc_kit_vectors.c for the ATmega2560: the vectors in far flash (gpcemu). */",
+        '#include "gpc_kit_vectors.h"',
+        f"const uint32_t gpc_kit_n_vectors = UINT32_C({len(vecs)});",
+        f"const uint32_t gpc_kit_n_segments = UINT32_C({len(resets)});",
+        f"const uint32_t gpc_kit_segment_start[{max(len(resets), 1)}] = {{"
+        + (", ".join(f"UINT32_C({k})" for k in resets) or "UINT32_C(0)")
         + "};",
     ]
     ch = VECTORS_PER_CHUNK
-    n_ch = -(-len(vecs) // ch)
+    n_ch = max(-(-len(vecs) // ch), 1)
     for k in range(n_ch):
-        part = vecs[k * ch : (k + 1) * ch]
-        c.append(f"static const __memx struct gpc_vec chunk{k}[{len(part)}] = {{")
-        c += [f"    {{{_lit(a)}, {_lit(b)}, {_lit(d3)}, UINT32_C({d})}}," for a, b, d3, d in part]
+        part = vecs[k * ch : (k + 1) * ch] or [(0, 0, 0, 0)]
+        c.append(f"static const __memx struct gpc_kit_vec chunk{k}[{len(part)}] = {{")
+        c += ["    {" + ", ".join(f"UINT32_C({w})" for w in v) + "}," for v in part]
         c.append("};")
     c += [
-        "struct gpc_vec gpc_vector(uint32_t k)",
+        "void gpc_kit_vector(uint32_t k, struct gpc_kit_vec *v)",
         "{",
         f"    uint16_t i = (uint16_t)(k % {ch}U);",
         f"    switch ((uint16_t)(k / {ch}U)) {{",
     ]
-    c += [f"    case {k}u: return chunk{k}[i];" for k in range(n_ch)]
-    c += ["    default: return chunk0[0];", "    }", "}", ""]
-    return h, "\n".join(c)
+    c += [f"    case {k}u: *v = chunk{k}[i]; break;" for k in range(n_ch)]
+    c += ["    default: *v = chunk0[0]; break;", "    }", "}", ""]
+    return "\n".join(c)
 
 
-def run_avr(bundle: str | Path, work: str | Path | None = None, vectors: str | None = None) -> dict:
-    """Build and run the bundle on the ATmega2560 in simavr; ``vectors`` replaces the
-    bundle's vectors.txt text (a planted corruption)."""
-    b = Path(bundle)
+AVR_KIT_SAMPLES = 512
+"""The calls the AVR keeps for the kit's median (a word each: 2 KB of its 8 KB)."""
+
+
+def _kit_evidence(b: Path, w: Path, first: int | None, vectors: str | None) -> str:
+    """The vectors' text the kit's tables hold, and where their evidence is: the bundle's
+    ``gpc_vectors.h``, or, for a deliberate ``first`` vectors, one written for them."""
+    text = vectors if vectors is not None else (b / "vectors.txt").read_text()
+    if first is not None:
+        text = head_vectors(text, first)
+        (w / "gpc_vectors.h").write_text(vectors_header(text))
+    return text
+
+
+def _kit_result(out: str, target: str) -> dict:
+    """The kit's report (``f28335/gpc_kit.c``) as a dict."""
+    m = re.search(
+        r"GPC-KIT vectors (\d+) of (\d+), table (ok|differs), mismatches (\d+), "
+        r"first (\d+) (code|state|-)",
+        out,
+    )
+    cy = re.search(
+        r"GPC-KIT cycles min (\d+) median (\d+) max (\d+) of (\d+) calls, sum (\d+), "
+        r"overhead (\d+)",
+        out,
+    )
+    verdict = re.search(r"GPC-KIT (PASS|FAIL)", out)
+    if not (m and cy and verdict):
+        raise TargetError(f"the kit gave no report on {target}:\n{out}")
+    n, expected, table, bad, first, what = m.groups()
+    lo, median, hi, of, total, ovh = (int(x) for x in cy.groups())
+    return {
+        "target": target,
+        "passed": verdict.group(1) == "PASS",
+        "vectors": int(n),
+        "expected": int(expected),
+        "table_ok": table == "ok",
+        "mismatches": int(bad),
+        "first_mismatch": int(first) or None,
+        "what": None if what == "-" else what,
+        "cycles": {
+            "min": lo,
+            "median": median,
+            "max": hi,
+            "mean": total / int(n) if int(n) else 0.0,
+            "median_of": of,
+            "calls": int(n),
+            "overhead": ovh,
+        },
+    }
+
+
+def run_host(
+    bundle: str | Path,
+    work: str | Path | None = None,
+    vectors: str | None = None,
+    first: int | None = None,
+) -> dict:
+    """The bundle's kit built with the host's ``cc`` and gpcemu's host port
+    (``targets/host/port_host.c``) and run: ``vectors`` and ``first`` as for
+    :func:`run_avr`. Spans in nanoseconds, not cycles."""
+    b = Path(bundle).resolve()
+    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-kit-"))
+    w.mkdir(parents=True, exist_ok=True)
+    text = _kit_evidence(b, w, first, vectors)
+    (w / "gpc_kit_vectors.c").write_text(kit.vectors_source(*kit.vector_words(text)))
+    shutil.copy(_files("host") / "port_host.c", w / "port_host.c")
+    inc = [f"-I{w}", f"-I{b}", f"-I{b / kit.KIT_DIR}"]
+    srcs = [str(b / "gpc_ctrl.c"), str(b / kit.KIT_DIR / "gpc_kit.c"), "gpc_kit_vectors.c"]
+    _run(
+        ["cc", *CFLAGS, "-O2", "-ffp-contract=off", *inc, "-o", "gpc_kit", *srcs, "port_host.c"], w
+    )
+    r = subprocess.run([str(w / "gpc_kit")], cwd=w, capture_output=True, text=True, timeout=300)
+    return _kit_result(r.stdout + r.stderr, "host") | {"exit_code": r.returncode}
+
+
+def run_avr(
+    bundle: str | Path,
+    work: str | Path | None = None,
+    vectors: str | None = None,
+    first: int | None = None,
+) -> dict:
+    """The bundle's kit (``f28335/gpc_kit.c``) on the ATmega2560 in simavr, with
+    gpcemu's AVR port: every vector, or the ``first`` ones (their evidence then written
+    for them); ``vectors`` replaces the text the tables hold, against the bundle's
+    evidence (a planted corruption or truncation)."""
+    b = Path(bundle).resolve()
     w = Path(work or tempfile.mkdtemp(prefix="gpcemu-avr-"))
     w.mkdir(parents=True, exist_ok=True)
-    h, c = avr_vectors(vectors if vectors is not None else (b / "vectors.txt").read_text())
-    (w / "vectors_avr.h").write_text(h)
-    (w / "vectors_avr.c").write_text(c)
-    for name in ("harness.c", "avr_console.h"):
+    (w / "gpc_kit_vectors.c").write_text(avr_vectors(_kit_evidence(b, w, first, vectors)))
+    for name in ("port_avr.c", "avr_console.h"):
         shutil.copy(_files("avr") / name, w / name)
     mcu = ["-mmcu=atmega2560", "-DF_CPU=16000000UL", "-Os", *NO_LIBRARY_CALLS]
-    inc = [f"-I{b.resolve()}", f"-I{AVR_MCU_HEADER_DIR}"]
+    mcu.append(f"-DGPC_KIT_SAMPLES={AVR_KIT_SAMPLES}u")
+    inc = [f"-I{w}", f"-I{b}", f"-I{b / kit.KIT_DIR}", f"-I{AVR_MCU_HEADER_DIR}"]
     for src, std in (
-        (b.resolve() / "gpc_ctrl.c", "-std=c99"),
-        (w / "harness.c", "-std=c99"),
-        (w / "vectors_avr.c", "-std=gnu99"),
+        (b / "gpc_ctrl.c", "-std=c99"),
+        (b / kit.KIT_DIR / "gpc_kit.c", "-std=c99"),
+        (w / "port_avr.c", "-std=c99"),
+        (w / "gpc_kit_vectors.c", "-std=gnu99"),
     ):
         flags = [f if f != "-std=c99" else std for f in CFLAGS]
         _run(["avr-gcc", *mcu, *flags, *inc, "-c", str(src), "-o", f"{src.stem}.o"], w)
+    objs = ["gpc_kit.o", "gpc_ctrl.o", "port_avr.o", "gpc_kit_vectors.o"]
     _run(
-        [
-            "avr-gcc",
-            "-mmcu=atmega2560",
-            "-Wl,--section-start=.mmcu=0x910000",
-            "-o",
-            "harness.elf",
-            "harness.o",
-            "gpc_ctrl.o",
-            "vectors_avr.o",
-        ],
+        ["avr-gcc", "-mmcu=atmega2560", "-Wl,--section-start=.mmcu=0x910000"]
+        + ["-o", "kit.elf", *objs],
         w,
     )
-    r = _run(["simavr", "harness.elf"], w)
-    out = r.stdout + r.stderr
-    res: dict = {"target": "avr-atmega2560", "passed": False, "vectors": 0, "mismatches": None}
-    m = re.search(r"PASS (\d+)", out)
-    if m:
-        res.update(passed=True, vectors=int(m.group(1)), mismatches=0)
-    f = re.search(r"FAIL vector (\d+) (\w+)", out)
-    if f:
-        res.update(mismatches=1, first_mismatch=int(f.group(1)), what=f.group(2))
-    cy = re.search(r"CYCLES (\d+) (\d+) (\d+) (\d+)", out)
-    if cy:
-        lo, hi, total, calls = (int(x) for x in cy.groups())
-        res["cycles"] = {"min": lo, "max": hi, "mean": total / calls, "calls": calls}
-    if not m and not f:
-        raise TargetError(f"simavr gave no verdict:\n{out}")
-    return res
+    r = _run(["simavr", "kit.elf"], w)
+    return _kit_result(r.stdout + r.stderr, "avr-atmega2560")
 
 
 FPU_FLAGS = ["-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-DGPC_FPU_FTZ"]
@@ -226,105 +265,76 @@ def object_check(obj: Path, work: Path) -> dict:
     }
 
 
+def _qemu_m4(w: Path, elf: str) -> subprocess.CompletedProcess:
+    return _run(
+        ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none"]
+        + ["-serial", "none", "-semihosting-config", "enable=on,target=native", "-kernel", elf],
+        w,
+    )
+
+
+def _link_m4(w: Path, cpu: list[str], inc: list[str], out: str, *inputs: str) -> None:
+    _run(
+        ["arm-none-eabi-gcc", *cpu, *CFLAGS, *inc, "--specs=rdimon.specs", "-nostartfiles"]
+        + ["-T", "mps2.ld", "-o", out, *inputs],
+        w,
+    )
+
+
 def run_cortex_m4(
     bundle: str | Path,
     work: str | Path | None = None,
     vectors: str | None = None,
     fpu_ftz: bool = True,
 ) -> dict:
-    """Build and run the bundle's own driver on the MPS2-AN386 Cortex-M4 in QEMU (the
-    single-precision bundle on its FPU, flush-to-zero set unless ``fpu_ftz`` is False:
-    a planted fault)."""
+    """Build and run, on the MPS2-AN386 Cortex-M4 in QEMU, the bundle's own driver (it
+    reads ``vectors.txt`` by semihosting) and its kit (``f28335/gpc_kit.c``, the vectors
+    compiled in, with gpcemu's M4 port): the single-precision bundle on its FPU,
+    flush-to-zero set unless ``fpu_ftz`` is False (a planted fault); ``vectors`` replaces
+    the vectors both replay, against the bundle's evidence (a planted corruption)."""
     b = Path(bundle).resolve()
     w = Path(work or tempfile.mkdtemp(prefix="gpcemu-m4-"))
     w.mkdir(parents=True, exist_ok=True)
-    (w / "vectors.txt").write_text(
-        vectors if vectors is not None else (b / "vectors.txt").read_text()
-    )
-    for name in ("startup.c", "mps2.ld"):
+    text = vectors if vectors is not None else (b / "vectors.txt").read_text()
+    (w / "vectors.txt").write_text(text)
+    (w / "gpc_kit_vectors.c").write_text(kit.vectors_source(*kit.vector_words(text)))
+    for name in ("startup.c", "mps2.ld", "port_m4.c"):
         shutil.copy(_files("cortex_m4") / name, w / name)
     single = is_single_precision(b)
     cpu = ["-mcpu=cortex-m4", "-mthumb", "-O2", *NO_LIBRARY_CALLS]
     if single:
         cpu += [*FPU_FLAGS, *FLOAT_CFLAGS]
-    _run(
-        [
-            "arm-none-eabi-gcc",
-            *cpu,
-            *CFLAGS,
-            f"-I{b}",
-            "-c",
-            str(b / "gpc_ctrl.c"),
-            "-o",
-            "gpc_ctrl.o",
-        ],
-        w,
-    )
+    inc = [f"-I{b}", f"-I{b / kit.KIT_DIR}"]
+    _run(["arm-none-eabi-gcc", *cpu, *CFLAGS, *inc, "-c", str(b / "gpc_ctrl.c")], w)
     undefined = _run(["arm-none-eabi-nm", "-u", "gpc_ctrl.o"], w).stdout.split()
     obj = object_check(w / "gpc_ctrl.o", w) if single else None
     start = cpu if fpu_ftz else [f for f in cpu if f != "-DGPC_FPU_FTZ"]
-    _run(
-        [
-            "arm-none-eabi-gcc",
-            *start,
-            *CFLAGS,
-            "-c",
-            "startup.c",
-            "-o",
-            "startup.o",
-        ],
-        w,
-    )
-    _run(
-        [
-            "arm-none-eabi-gcc",
-            *cpu,
-            *CFLAGS,
-            f"-I{b}",
-            "--specs=rdimon.specs",
-            "-nostartfiles",
-            "-T",
-            "mps2.ld",
-            "-o",
-            "gpc_test.elf",
-            "startup.o",
-            "gpc_ctrl.o",
-            str(b / "gpc_test_driver.c"),
-        ],
-        w,
-    )
-    r = _run(
-        [
-            "qemu-system-arm",
-            "-M",
-            "mps2-an386",
-            "-nographic",
-            "-monitor",
-            "none",
-            "-serial",
-            "none",
-            "-semihosting-config",
-            "enable=on,target=native",
-            "-kernel",
-            "gpc_test.elf",
-        ],
-        w,
-    )
+    _run(["arm-none-eabi-gcc", *start, *CFLAGS, "-c", "startup.c", "-o", "startup.o"], w)
+    _run(["arm-none-eabi-gcc", *start, *CFLAGS, "-DGPC_KIT", "-c", "startup.c"]
+         + ["-o", "startup_kit.o"], w)  # fmt: skip
+    _link_m4(w, cpu, inc, "gpc_test.elf", "startup.o", "gpc_ctrl.o", str(b / "gpc_test_driver.c"))
+    kit_src = [str(b / kit.KIT_DIR / "gpc_kit.c"), "gpc_kit_vectors.c", "port_m4.c"]
+    _link_m4(w, cpu, inc, "gpc_kit.elf", "startup_kit.o", "gpc_ctrl.o", *kit_src)
+    r = _qemu_m4(w, "gpc_test.elf")
     m = re.search(r"PASS: (\d+) vectors", r.stdout)
     f = re.search(r"FAIL at vector (\d+)", r.stdout)
-    if not m and not f:
+    if not m and not re.search(r"^FAIL", r.stdout, re.M):  # a mismatch, or the evidence
         raise TargetError(
             f"qemu-system-arm gave no verdict (exit {r.returncode}):\n{r.stdout}{r.stderr}"
         )
+    target = "cortex-m4f-mps2-an386" if single else "cortex-m4-mps2-an386"
+    k = _qemu_m4(w, "gpc_kit.elf")
+    kit_res = _kit_result(k.stdout + k.stderr, target) | {"exit_code": k.returncode}
     return {
-        "target": "cortex-m4f-mps2-an386" if single else "cortex-m4-mps2-an386",
+        "target": target,
         "object": obj,
-        "passed": r.returncode == 0 and bool(m),
+        "passed": r.returncode == 0 and bool(m) and kit_res["passed"] and k.returncode == 0,
         "exit_code": r.returncode,
         "vectors": int(m.group(1)) if m else 0,
         "mismatches": 0 if m else 1,
         "first_mismatch": int(f.group(1)) if f else None,
         "library_calls": undefined,
+        "kit": kit_res,
     }
 
 
@@ -371,10 +381,17 @@ def main(argv: list[str] | None = None) -> int:
                 bad += 0 if res["passed"] and not (obj and obj["forbidden"]) else 1
                 cyc = res.get("cycles")
                 extra = (
-                    f", {cyc['mean']:.0f} cycles a call"
+                    f" by the kit, cycles a call min {cyc['min']} median {cyc['median']} "
+                    f"max {cyc['max']} (mean {cyc['mean']:.0f})"
                     if cyc
                     else f", library calls: {res['library_calls'] or 'none'}"
                 )
+                if "kit" in res:
+                    extra += (
+                        f"; the kit: {res['kit']['vectors']} vectors, "
+                        f"{res['kit']['mismatches']} mismatches, "
+                        + ("passed" if res["kit"]["passed"] else "FAILED")
+                    )
                 if obj:
                     extra += (
                         f"; the step's object: {obj['single_precision_instructions']} of "
@@ -475,6 +492,7 @@ def avr_cycle_check(bundle: str | Path, counts: dict[str, float], measured: dict
     return {
         "predicted": predicted,
         "measured_mean": measured["mean"],
+        "measured_median": measured["median"],
         "measured_min": measured["min"],
         "measured_max": measured["max"],
         "ratio": predicted / measured["mean"],

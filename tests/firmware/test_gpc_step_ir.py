@@ -78,9 +78,13 @@ def test_no_allocation_or_refcount(step_ir):
 
 
 def test_only_integer_intrinsics_are_called(step_ir):
+    """Integer min / max / abs and masked vector memory access of integers (a load, a store,
+    or, where the CPU has them, as on AVX-512, a gather or scatter through a vector of
+    pointers): nothing that computes in floating point, nothing that calls out."""
     called = set(re.findall(r"call [^@]*@([\w.$]+)", step_ir))
     integer = (
-        r"llvm\.(smin|smax|umin|umax|abs)\.(v\d+)?i\d+|llvm\.masked\.(load|store)\.v\d+i\d+\.p0"
+        r"llvm\.(smin|smax|umin|umax|abs)\.(v\d+)?i\d+"
+        r"|llvm\.masked\.(load|store|gather|scatter)\.v\d+i\d+\.(v\d+)?p0"
     )
     assert all(re.fullmatch(integer, c) for c in called), called
 

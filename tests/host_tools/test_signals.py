@@ -145,7 +145,7 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypat
     70). The signal, the handler and matplotlib are real; the command is one plot call,
     the signal sent from inside the conversion."""
     import numpy as np
-    from matplotlib import _path  # type: ignore[attr-defined]
+    from matplotlib import _path
     from matplotlib.path import Path as MplPath
 
     import gpcemu.cli.app as app
@@ -156,7 +156,8 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypat
             return np.zeros((2, 2))
 
     def plot(args) -> int:
-        _path.clip_path_to_rect(MplPath(np.array([[0.0, 0.0], [1.0, 1.0]])), CutShort(), True)
+        clip = _path.clip_path_to_rect  # pyright: ignore[reportAttributeAccessIssue]
+        clip(MplPath(np.array([[0.0, 0.0], [1.0, 1.0]])), CutShort(), True)
         return 0
 
     monkeypatch.setattr(app, "_run", plot)

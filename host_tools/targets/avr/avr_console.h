@@ -1,4 +1,4 @@
-/* avr_console.h: simavr's console for gpcemu's AVR programs (the harness and the cost
+/* avr_console.h: simavr's console for gpcemu's AVR programs (the kit's port and the cost
  * calibration): characters written to GPIOR0 appear on simavr's output, a CR ends a line. */
 #ifndef GPC_AVR_CONSOLE_H
 #define GPC_AVR_CONSOLE_H
@@ -10,19 +10,19 @@
 AVR_MCU(16000000, "atmega2560");
 AVR_MCU_SIMAVR_CONSOLE(&GPIOR0);
 
-static void put_char(char c)
+static inline void put_char(char c)
 {
     GPIOR0 = (uint8_t)c;
 }
 
-static void put_str(const char *s)
+static inline void put_str(const char *s)
 {
     while (*s != '\0') {
         put_char(*s++);
     }
 }
 
-static void put_u64(uint64_t v)
+static inline void put_u64(uint64_t v)
 {
     char buf[21];
     uint8_t i = 0;
@@ -35,7 +35,7 @@ static void put_u64(uint64_t v)
     }
 }
 
-static void put_u32(uint32_t v)
+static inline void put_u32(uint32_t v)
 {
     put_u64(v);
 }

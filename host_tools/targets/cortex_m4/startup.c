@@ -1,7 +1,8 @@
 /* startup.c: bare-metal start for the Cortex-M4 of QEMU's MPS2-AN386 board (gpcemu's
  * target harness, not part of the handoff). Zeroes .bss, opens the semihosting console
  * and files (newlib's rdimon), calls the bundle's own main() and exits with its code
- * through semihosting, so QEMU's exit code is the driver's. Built for hardware floating
+ * through semihosting, so QEMU's exit code is the driver's (with -DGPC_KIT: the handoff
+ * kit's main(void)). Built for hardware floating
  * point (the single-precision bundle: -mfpu=fpv4-sp-d16 -mfloat-abi=hard) it first gives
  * the code the FPU (CPACR: CP10 and CP11, full access); with GPC_FPU_FTZ it also sets
  * flush-to-zero (FPSCR.FZ, bit 24, and FPDSCR.FZ, the default of a new floating-point
@@ -10,7 +11,11 @@
 #include <stdlib.h>
 
 extern uint32_t __bss_start__, __bss_end__, __stack_top__;
-extern int main(int argc, char **argv);
+#ifdef GPC_KIT
+extern int main(void);   /* the handoff kit's (f28335/gpc_kit.c) */
+#else
+extern int main(int argc, char **argv);   /* the bundle's driver */
+#endif
 extern void initialise_monitor_handles(void);
 
 void Reset_Handler(void);
@@ -49,7 +54,12 @@ void Reset_Handler(void)
     }
 #endif
     initialise_monitor_handles();
+#ifdef GPC_KIT
+    (void)argv;
+    exit(main());
+#else
     exit(main(1, argv));
+#endif
 }
 
 void Default_Handler(void)

@@ -46,8 +46,7 @@ def drivers(c_bundle, tmp_path_factory):
     for kind in BUNDLE_KINDS:
         d = tmp_path_factory.mktemp(f"drv-{kind}")
         src = c_bundle(kind)
-        for f in src.iterdir():
-            shutil.copy(f, d / f.name)
+        shutil.copytree(src, d, dirs_exist_ok=True)
         subprocess.run(["make", "-s", "-C", str(d), "gpc_test"], check=True)
         out[kind] = (d, (src / "vectors.txt").read_text())
     return out

@@ -124,8 +124,11 @@ def test_generation_is_deterministic(tmp_path):
     assert a == b
     write_bundle(resolve("proposed"), str(tmp_path / "one"))
     write_bundle(resolve("proposed"), str(tmp_path / "two"))
-    for f in os.listdir(tmp_path / "one"):
-        assert (tmp_path / "one" / f).read_bytes() == (tmp_path / "two" / f).read_bytes(), f
+    one = sorted(p.relative_to(tmp_path / "one") for p in (tmp_path / "one").rglob("*"))
+    assert one == sorted(p.relative_to(tmp_path / "two") for p in (tmp_path / "two").rglob("*"))
+    for f in one:
+        if (tmp_path / "one" / f).is_file():
+            assert (tmp_path / "one" / f).read_bytes() == (tmp_path / "two" / f).read_bytes(), f
 
 
 @pytest.mark.parametrize("name", list(DESIGNS))

@@ -11,8 +11,9 @@ def test_every_harness_source_the_runs_read_is_there():
     from gpcemu.targets.run import _files
 
     for kind, names in {
-        "avr": ("harness.c", "calib.c", "avr_console.h"),
-        "cortex_m4": ("startup.c", "mps2.ld"),
+        "avr": ("port_avr.c", "calib.c", "avr_console.h"),
+        "cortex_m4": ("startup.c", "mps2.ld", "port_m4.c"),
+        "host": ("port_host.c",),
     }.items():
         for name in names:
             assert (_files(kind) / name).is_file(), (kind, name)

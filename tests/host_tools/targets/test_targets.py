@@ -91,13 +91,14 @@ def n_vectors(bundle) -> int:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", FIXED_POINT)
 def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
-    """Every vector; the constrained step's first 300 (its 9300 take simavr minutes:
-    ``make targets`` runs them all)."""
-    text = (bundles[name] / "vectors.txt").read_text()
-    n = 300 if name == "proposed-qp" else 9300
-    res = targets.run_avr(bundles[name], tmp_path, vectors=targets.head_vectors(text, n))
-    assert res["passed"] and res["vectors"] == n and res["mismatches"] == 0
-    assert 0 < res["cycles"]["min"] <= res["cycles"]["mean"] <= res["cycles"]["max"]
+    """The bundle's F28335 kit on the AVR: every vector; the constrained step's first 300
+    (its 9300 take simavr minutes: ``make targets`` runs them all)."""
+    n = 300 if name == "proposed-qp" else None
+    res = targets.run_avr(bundles[name], tmp_path, first=n)
+    assert res["passed"] and res["vectors"] == res["expected"] == (n or n_vectors(bundles[name]))
+    assert res["mismatches"] == 0 and res["table_ok"]
+    c = res["cycles"]
+    assert 0 < c["min"] <= c["median"] <= c["max"] and c["min"] <= c["mean"] <= c["max"]
     preset, sets = targets.BUNDLES[name]
     z = np.zeros(4, np.int32)
     cfg = resolve(preset, overrides=sets)
@@ -110,9 +111,12 @@ def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
 
 @needs_arm
 @pytest.mark.parametrize("name", list(targets.BUNDLES))
-def test_cortex_m4_runs_the_bundles_own_driver_bit_exact(bundles, tmp_path, name):
+def test_cortex_m4_runs_the_bundles_own_driver_and_kit_bit_exact(bundles, tmp_path, name):
     res = targets.run_cortex_m4(bundles[name], tmp_path)
     assert res["passed"] and res["exit_code"] == 0 and res["vectors"] == n_vectors(bundles[name])
+    k = res["kit"]
+    assert k["passed"] and k["exit_code"] == 0 and k["table_ok"]
+    assert k["vectors"] == k["expected"] == n_vectors(bundles[name]) and k["mismatches"] == 0
     assert res["library_calls"] == []  # gpc_ctrl.o calls nothing
     if name.startswith("float32"):  # on the FPU: single precision, no division, double, call
         assert res["target"] == "cortex-m4f-mps2-an386"
@@ -127,6 +131,7 @@ def test_the_m4f_without_flush_to_zero_fails_the_single_precision_vectors(bundle
     vectors' subnormal results are then kept, and a state differs."""
     res = targets.run_cortex_m4(bundles["float32"], tmp_path, fpu_ftz=False)
     assert not res["passed"] and res["exit_code"] == 1 and res["first_mismatch"] is not None
+    assert not res["kit"]["passed"] and res["kit"]["first_mismatch"] == res["first_mismatch"]
 
 
 def test_the_object_check_sees_a_division_and_a_double(tmp_path):
@@ -145,13 +150,29 @@ def test_a_corrupted_vector_is_caught_on_each_target(bundles, tmp_path):
     assert not avr["passed"] and avr["first_mismatch"] == 4322 and avr["what"] == "state"
     m4 = targets.run_cortex_m4(bundles["proposed"], tmp_path / "m4", vectors=bad)
     assert not m4["passed"] and m4["exit_code"] == 1 and m4["first_mismatch"] == 4322
+    assert (m4["kit"]["first_mismatch"], m4["kit"]["what"]) == (4322, "state")
+
+
+@needs_avr
+@needs_arm
+def test_tables_shorter_than_the_bundles_vectors_fail_on_each_target(bundles, tmp_path):
+    """The kit knows how much evidence it must see (``gpc_vectors.h``): one vector fewer
+    than ``vectors.txt`` holds, every one of them right, is a failure on the chips too."""
+    b = bundles["proposed"]
+    short = targets.head_vectors((b / "vectors.txt").read_text(), n_vectors(b) - 1)
+    avr = targets.run_avr(b, tmp_path / "avr", vectors=short)
+    m4 = targets.run_cortex_m4(b, tmp_path / "m4", vectors=short)
+    for res in (avr, m4["kit"]):
+        assert not res["passed"] and res["mismatches"] == 0 and not res["table_ok"]
+        assert res["vectors"] == res["expected"] - 1
 
 
 def test_far_flash_vectors_keep_every_vector():
     text = "R\nV 1 2 3 4\nV -5 6 -7 8\nR\nV 9 10 11 12\n"
-    h, c = targets.avr_vectors(text)
-    assert "GPC_N_VECTORS UINT32_C(3)" in h and "GPC_N_SEGMENTS 2u" in h
-    assert "{UINT32_C(0), UINT32_C(2)}" in c and "{(-INT32_C(5)), INT32_C(6), (-INT32_C(7))" in c
+    c = targets.avr_vectors(text)
+    assert "gpc_kit_n_vectors = UINT32_C(3)" in c and "gpc_kit_n_segments = UINT32_C(2)" in c
+    assert "{UINT32_C(0), UINT32_C(2)}" in c
+    assert "{UINT32_C(4294967291), UINT32_C(6), UINT32_C(4294967289), UINT32_C(8)}" in c
 
 
 @needs_frama_c
