@@ -50,8 +50,15 @@ lint: $(STAMP)  ## ruff (lint and format check) and pyright (standard), as .pre-
 targets: $(STAMP) ## the C handoff on an AVR (simavr) and a Cortex-M4 (QEMU), and Frama-C's proof
 	$(BIN)/python -m gpcemu.targets.run $(TARGETS_ARGS)
 
-bench: $(STAMP) ## benchmarks (they report, they do not pass or fail)
+# the last milestone's commit, which make bench times this checkout against (empty: not)
+BENCH_AGAINST ?= 4c52adb
+AGAINST_ARGS  ?=
+bench: $(STAMP) ## benchmarks (they report, they do not pass or fail), then this checkout against the last milestone
 	$(GPCEMU) bench $(BENCH_ARGS)
+	@if [ -z "$(BENCH_AGAINST)" ]; then :; \
+	elif git cat-file -e "$(BENCH_AGAINST)^{commit}" 2>/dev/null; then \
+	  $(BIN)/python scripts/bench_against.py $(BENCH_AGAINST) . $(AGAINST_ARGS); \
+	else echo "make bench: $(BENCH_AGAINST) is not in this clone's history: no side-by-side run"; fi
 
 golden: $(STAMP) ## regenerate the golden regression vectors (deliberately: say why in the commit)
 	PYTHONPATH=tests/support $(BIN)/python -m gpcemu_testing.make_golden

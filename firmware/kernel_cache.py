@@ -26,11 +26,15 @@ STAMP = "kernel-sources.sha256"
 
 
 def _digest(roots: list[Path]) -> str:
+    """The sources of ``roots``, in order, by their paths inside each root: the same
+    whatever name or link a root was reached by (the import names' links of
+    ``.import-names/`` and the folders they point at give one digest)."""
     h = hashlib.sha256()
-    for root in roots:
+    for i, root in enumerate(roots):
+        h.update(f"root {i}\n".encode())
         for f in sorted(root.rglob("*.py")):
             if "__pycache__" not in f.parts:
-                h.update(str(f.relative_to(root.parent)).encode())
+                h.update(f.relative_to(root).as_posix().encode())
                 h.update(f.read_bytes())
     return h.hexdigest()
 

@@ -40,7 +40,7 @@ SCENARIOS = ("step", "square", "rocking")
 TIMING_KEYS = ("wall", "time_s", "_s_wall", "elapsed")
 
 
-def _worktree(repo: Path, rev: str, where: Path) -> Path:
+def worktree(repo: Path, rev: str, where: Path) -> Path:
     sha = subprocess.run(
         ["git", "-C", str(repo), "rev-parse", "--verify", f"{rev}^{{commit}}"],
         capture_output=True,
@@ -57,7 +57,7 @@ def _worktree(repo: Path, rev: str, where: Path) -> Path:
     return d
 
 
-def _launch(tree: Path) -> tuple[str, str]:
+def launch(tree: Path) -> tuple[str, str]:
     """``(PYTHONPATH, CLI module)`` that run ``tree``'s own sources."""
     names = tree / ".import-names"
     if names.is_dir():
@@ -65,9 +65,9 @@ def _launch(tree: Path) -> tuple[str, str]:
     return str(tree), "host_tools.cli"
 
 
-def _gpcemu(tree: Path, args: list[str]) -> float:
+def gpcemu_wall_s(tree: Path, args: list[str]) -> float:
     """Run ``gpcemu ARGS`` from ``tree``'s sources; its wall time."""
-    path, cli = _launch(tree)
+    path, cli = launch(tree)
     env = {**os.environ, "PYTHONPATH": path}
     t0 = time.perf_counter()
     r = subprocess.run(
@@ -142,13 +142,13 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     repo = Path(__file__).resolve().parents[1]
     work = Path(a.work or tempfile.mkdtemp(prefix="gpcemu-compare-"))
-    trees = {rev: _worktree(repo, rev, work / "trees") for rev in (a.old, a.new)}
+    trees = {rev: worktree(repo, rev, work / "trees") for rev in (a.old, a.new)}
     outs = {rev: work / "out" / trees[rev].name for rev in trees}
     times: dict[str, dict[str, float]] = {rev: {} for rev in trees}
     for label, args in _jobs(Path("OUT"), a.paper):
         for rev in trees:  # alternately: both commits on the same machine state
             real = [x.replace("OUT", str(outs[rev])) if x.startswith("OUT") else x for x in args]
-            times[rev][label] = _gpcemu(trees[rev], real)
+            times[rev][label] = gpcemu_wall_s(trees[rev], real)
     old, new = (_artefacts(outs[r]) for r in (a.old, a.new))
     differ = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
     for k in differ:

@@ -61,9 +61,11 @@ SHORT = {
 """What shortens each command; an option the command gives itself is kept as it is."""
 MAKE_ARGS = {
     "bench": (
-        "BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 0 --no-targets --out {tmp}/out/bench"
+        "BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 0 --no-targets"
+        " --out {tmp}/out/bench",
+        "BENCH_AGAINST=",  # the side-by-side run against a commit: tests/test_scripts.py's
     ),
-    "targets": "TARGETS_ARGS=--bundle proposed",
+    "targets": ("TARGETS_ARGS=--bundle proposed",),
 }
 NEEDS = {
     "--prove": ["frama-c"],
@@ -161,7 +163,7 @@ def run_readme_command(cmd: str, tmp: Path) -> tuple[int, str]:
         assert r.returncode == 0, r.stderr
     target = args[-1]
     if target in MAKE_ARGS:
-        args.append(MAKE_ARGS[target].format(tmp=tmp))
+        args += [a.format(tmp=tmp) for a in MAKE_ARGS[target]]
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
     p = subprocess.run(
         ["make", *args], cwd=ROOT, capture_output=True, text=True, timeout=1800, env=env

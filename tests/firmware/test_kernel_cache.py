@@ -31,6 +31,28 @@ def test_a_changed_dependency_drops_the_cached_kernels(tmp_path):
     assert kernel.exists()
 
 
+def test_a_package_reached_through_a_link_keeps_its_kernels(tmp_path):
+    """The scripts run a checkout through ``.import-names/`` (links named ``gpcemu_*`` to
+    the folders): the same sources by another name are not a change, or every run by
+    the other name would drop the other's kernels (a 50 s recompile, seen)."""
+    pkg, dep = tmp_path / "loops", tmp_path / "layouts"
+    for d in (pkg, dep):
+        (d / "__pycache__").mkdir(parents=True)
+    (pkg / "loop.py").write_text("X = 1\n")
+    (dep / "layout.py").write_text("OFFSET = 3\n")
+    names = tmp_path / "names"
+    names.mkdir()
+    (names / "gpcemu_loops").symlink_to(pkg)
+    (names / "gpcemu_layouts").symlink_to(dep)
+    kernel = pkg / "__pycache__" / "loop.run-1.py311.nbi"
+    guard(pkg, [dep])
+    kernel.write_text("cached")
+    guard(names / "gpcemu_loops", [names / "gpcemu_layouts"])
+    assert kernel.exists()
+    guard(pkg, [dep])
+    assert kernel.exists()
+
+
 LOOP = """
 from gpcemu_firmware.jit import kernel
 from {layouts}.layout import OFFSET

@@ -61,7 +61,9 @@ def test_no_bundle_file_names_the_generating_machine(tmp_path):
     write_bundle(cfg, str(tmp_path / "hdl"), 100, 1)
     write_c(cfg, str(tmp_path / "c"))
     here = {str(ROOT), str(tmp_path), sys.executable, str(os.path.dirname(sys.executable))}
-    for f in [*(tmp_path / "hdl").iterdir(), *(tmp_path / "c").iterdir()]:
+    files = [*(tmp_path / "hdl").rglob("*"), *(tmp_path / "c").rglob("*")]
+    assert any(f.parent.name == "f28335" for f in files)  # the kit's folder is looked in too
+    for f in (f for f in files if f.is_file()):
         text = f.read_text(errors="replace")
         found = [p for p in here if p in text]
         assert not found, (f.name, found)
