@@ -42,12 +42,13 @@ FLAGS = {"sim.controller": "fixed", "sim.plant": "emulated", "scenario.name": "s
 """The run every figure is of: the Q-format firmware, the emulated plant, the square wave."""
 RUN = """
 import json, sys, time
-try:
+if sys.argv[4] == "gpcemu":
     from gpcemu.core.config import resolve
     from gpcemu.core.simulate import simulate
-except ImportError:  # a commit from before the import names carried the project's
+else:  # a commit from before the import names carried the project's
     from host_tools.config import resolve
     from host_tools.simulate import simulate
+assert sys.modules[simulate.__module__].__file__.startswith(sys.argv[5]), "not the commit's"
 flags = json.loads(sys.argv[1])
 cfg = resolve(config_file=sys.argv[2] or None, flags=flags)
 simulate(cfg)
@@ -71,10 +72,11 @@ def start_commands() -> dict[str, list[str]]:
 
 def run_s(tree: Path, duration_s: float, config_file: str, inner: int) -> float:
     """The least in-process time of ``tree``'s simulate over ``duration_s``."""
-    path, _ = launch(tree)
+    path, cli = launch(tree)
     flags = json.dumps({**FLAGS, "scenario.duration_s": duration_s})
+    root = cli.split(".")[0]  # the commit's own names (the environment may hold others)
     r = subprocess.run(
-        [sys.executable, "-c", RUN, flags, config_file, str(inner)],
+        [sys.executable, "-c", RUN, flags, config_file, str(inner), root, str(tree)],
         cwd=tree,
         env={**os.environ, "PYTHONPATH": path},
         capture_output=True,

@@ -22,6 +22,7 @@ from gpcemu.core.design.model import plant_tf
 from gpcemu.core.design.qp import certificate, design_qp
 from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.metrics import all_metrics
+from gpcemu.core.qp_periods import Certifier
 from gpcemu.core.stream_metrics import RecoveryAccumulator, StreamMetrics
 from gpcemu.output.errors import ConfigError, InvariantError
 from gpcemu_emulator.hardware import HwSession
@@ -183,6 +184,7 @@ def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
     session = HwSession(hw, ctrl, _window(cfg, hw, n))
     acc = _stream_metrics(cfg, n)
     rec = _recovery(cfg)
+    cert = Certifier(cfg) if cfg.controller.constraints == "qp" else None
     files = {}
     if trace_dir is not None:
         os.makedirs(trace_dir, exist_ok=True)
@@ -201,6 +203,8 @@ def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
         acc.feed(n0, h.meas_dps, h.code)
         if rec is not None:
             rec.feed(n0, h.meas_dps, sp)
+        if cert is not None:
+            cert.feed(h.meas_dps, sp, h.code)
         if files:
             for name, v in zip(
                 TRACE_NAMES,
@@ -219,7 +223,7 @@ def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
                 files[name][n0 : n0 + m] = v
     for f in files.values():
         f.flush()
-    metrics = _finish(cfg, ctrl, acc.result())
+    metrics = _finish(cfg, ctrl, acc.result() | (cert.result() if cert is not None else {}))
     if rec is not None:
         metrics["recovery_time_ms"] = rec.result()
     tr = (
@@ -285,6 +289,10 @@ def _simulate_in_memory(cfg: Config) -> Run:
         }
     s = cfg.scenario
     metrics = all_metrics(t, sp, meas, code, s.name, s.rocking_freq_hz, s.transient_s)
+    if cfg.controller.constraints == "qp":  # the a posteriori certificate, every period
+        cert = Certifier(cfg)
+        cert.feed(meas, sp, code)
+        metrics.update(cert.result())
     rec = _recovery(cfg)
     if rec is not None:
         rec.feed(0, meas, sp)

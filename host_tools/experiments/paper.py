@@ -403,7 +403,43 @@ def constrained_claims(exps: dict) -> list[str]:
             f"{amps['proposed qp envelope']:.4g} deg/s (envelope; no set-point step, so it "
             f"is not active) against {amps['proposed']:.4g} (`proposed`)."
         )
-    return out
+    return out + [certificate_claim(exps)]
+
+
+def certificate_claim(exps: dict) -> str:
+    """The constrained step's a posteriori certificate over every constrained run of the
+    paper, each arithmetic that ran (``gpcemu.core.qp_periods``): the periods whose
+    predicted rates it does not certify within ``controller.qp_rate_tol_dps``."""
+    parts = []
+    for name, pick in (("fixed point", "fixed"), ("float32", "f32"), ("float64", "ref")):
+        runs = [
+            getattr(c, pick)
+            for e in exps.values()
+            for c in e.cases
+            if getattr(c, pick) is not None and "qp_uncertified_periods" in getattr(c, pick).metrics
+        ]
+        ms = [r.metrics for r in runs if r.metrics["qp_uncertified_periods"] is not None]
+        if not ms:
+            continue
+        bad = sum(m["qp_uncertified_periods"] for m in ms)
+        n = sum(r.t_s.size for r in runs if r.metrics["qp_uncertified_periods"] is not None)
+        worst = max(m["qp_worst_rate_bound_dps"] for m in ms)
+        parts.append(
+            f"{name}: {bad} of {n} periods over {len(ms)} runs uncertified, the worst bound "
+            f"{worst:.3g} deg/s"
+        )
+    tol = next(
+        c.fixed.config.controller.qp_rate_tol_dps
+        for e in exps.values()
+        for c in e.cases
+        if c.fixed is not None and c.fixed.config.controller.constraints == "qp"
+    )
+    floor = "met" if all(p.split(": ")[1].startswith("0 of") for p in parts) else "NOT met"
+    return (
+        f"- Constrained, the a posteriori certificate in every period of every constrained "
+        f"run (the plan within {tol:g} deg/s of the optimum's predicted rates; floor: every "
+        f"period, {floor}): " + "; ".join(parts) + "."
+    )
 
 
 def report(exps: list[Experiment], readings: list[dict], elapsed_s: float, arith: list[str]) -> str:

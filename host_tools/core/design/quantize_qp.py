@@ -143,10 +143,18 @@ _REPLAY_SECTIONS = ("plant", "model", "controller", "scenario", "firmware", "sim
 ideal loop, so a sweep over them chooses N once."""
 
 
+NO_FAULTS = {
+    "faults.gyro": "none",
+    **{f"faults.{k}_{e}_s": 0.0 for k in ("gyro", "overrun", "bus_sag") for e in ("start", "end")},
+}
+"""Every fault window empty."""
+
+
 def design_run(cfg: Config) -> Config:
     """The run :func:`iterations` certifies N over: ``cfg``'s design, a step of
     ``scenario.step_dps`` over the step's default length, fixed point, the nominal ideal
-    plant."""
+    plant, no fault (the faults are the run's: a run with a fault window on the emulated
+    hardware has the same design run as without)."""
     return with_values(
         cfg,
         {
@@ -155,6 +163,7 @@ def design_run(cfg: Config) -> Config:
             "sim.controller": "fixed",
             "scenario.name": "step",
             "scenario.duration_s": 0.0,
+            **NO_FAULTS,
         },
     )
 

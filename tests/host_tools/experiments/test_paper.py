@@ -104,8 +104,11 @@ def test_gpcemu_paper_writes_the_report_from_its_runs(cli, tmp_path):
     assert len(verdicts) == 7
     assert all(": confirmed" in v or ": NOT confirmed" in v for v in verdicts)
     constrained = [line for line in claims.splitlines() if line.startswith("- Constrained")]
-    assert len(constrained) == 5
+    assert len(constrained) == 6
     assert "(floor 2 %: met)" in claims and "(floor 0.6: met)" in claims
+    # the certificate in every period, said as it is (the rocking starts are not certified)
+    cert = next(line for line in constrained if "a posteriori certificate" in line)
+    assert "floor: every period, NOT met" in cert and cert.count("periods over 20 runs") == 3
     assert "lost" in report
     for e in data["experiments"]:  # the float32 column: every run, the constrained ones too
         for run in e["runs"]:

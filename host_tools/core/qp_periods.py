@@ -1,0 +1,127 @@
+"""The constrained step's a posteriori certificate in every period of a run.
+
+The run's controller is replayed on the inputs it saw (its measured rates and set-points,
+as the loop handed them to the step: the Q-format firmware's rate words, the float32
+firmware's singles, the float64 reference's doubles), from a fresh state, and after each
+call its multipliers give a duality gap (:func:`gpcemu.core.design.qp.posterior`): a
+bound, for that period, on how far its plan is from the optimal one. The replay's codes
+must be the run's, code for code, or the certificate would be of another run
+(:class:`gpcemu.output.errors.InvariantError`).
+
+``qp_uncertified_periods`` counts the periods whose bound on the predicted rates exceeds
+``controller.qp_rate_tol_dps`` (the tolerance the iteration count was chosen for on the
+design run); ``qp_worst_rate_bound_dps`` and ``qp_worst_first_move_bound_code`` are the
+worst period's bounds. A run with faults is not replayed (a missed period is not a call
+of the step): its figures are None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gpcemu.core import build
+from gpcemu.core.design.qp import design_qp, posterior
+from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize_qp import iterations, quantize_qp
+from gpcemu.core.schema import Config
+from gpcemu.output.errors import InvariantError
+from gpcemu_emulator.controller import to_rate_word
+from gpcemu_emulator.names import FIXED, FLOAT32
+from gpcemu_firmware import layout as L
+from gpcemu_firmware import qp_layout as Q
+from gpcemu_firmware.gpc_step import gpc_qp_step
+from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32
+from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64
+
+KEYS = ("qp_uncertified_periods", "qp_worst_rate_bound_dps", "qp_worst_first_move_bound_code")
+"""The metrics this module gives a constrained run."""
+
+
+def _words(qs: np.ndarray, p: int) -> dict[str, np.ndarray]:
+    """A floating-point solver's words as :func:`posterior` takes them (the layout's
+    blocks as they are: the float solvers hold them in real units)."""
+    rows = lambda at: np.asarray(qs[at : at + Q.ROWS_MAX], float).reshape(Q.GROUPS, -1)[:, :p]
+    return {
+        "zu": np.asarray(qs[Q.QS_ZU : Q.QS_ZU + p], float),
+        "y": rows(Q.QS_Y),
+        "ubh": rows(Q.QS_UBH),
+        "ubl": rows(Q.QS_UBL),
+        "th": rows(Q.QS_TH),
+        "tl": rows(Q.QS_TL),
+    }
+
+
+def _replay(cfg: Config):
+    """``(call(rate_dps, ref_dps) -> code, certificate() -> dict)`` of a fresh controller."""
+    c = build.controller(cfg)
+    if c.kind == FIXED:
+        qz = quantize(cfg)
+        qq = quantize_qp(cfg, qz)
+        lu, scale = 2.0**-qz.qu, float(1 << qz.qy)
+        du_max, u_max = c.qprm[L.PRM_DU_MAX] * lu, c.qprm[L.PRM_U_MAX] * lu
+        u_prev = [0.0]
+
+        def call(y: float, s: float) -> int:
+            u_prev[0] = c.qst[L.ST_U] * lu
+            return int(gpc_qp_step(c.qst, c.qprm, c.qqs, c.qqp, to_rate_word(y, scale),
+                                   to_rate_word(s, scale)))  # fmt: skip
+
+        def cert() -> dict:
+            return posterior(qq.design, qq.to_float(c.qqs), u_prev[0], du_max, u_max, qq.step)
+
+        return call, cert
+    design = design_qp(cfg, iterations(cfg))
+    st, prm, qs, qp = (
+        (c.sst, c.sprm, c.sqs, c.sqp) if c.kind == FLOAT32 else (c.fst, c.fprm, c.fqs, c.fqp)
+    )
+    step = gpc_qp_step_f32 if c.kind == FLOAT32 else gpc_qp_step_f64
+    cast = np.float32 if c.kind == FLOAT32 else float
+    du_max, u_max = float(prm[L.PRM_DU_MAX]), float(prm[L.PRM_U_MAX])
+    prev = [0.0]
+
+    def call_f(y: float, s: float) -> int:
+        prev[0] = float(st[L.ST_U])
+        return int(step(st, prm, qs, qp, cast(y), cast(s)))
+
+    def cert_f() -> dict:
+        return posterior(design, _words(qs, design.p), prev[0], du_max, u_max, float(qp[Q.QP_STEP]))
+
+    return call_f, cert_f
+
+
+class Certifier:
+    """The :data:`KEYS` of a constrained run, fed its periods in order (a whole run, or
+    chunk after chunk: the replay's state carries over)."""
+
+    def __init__(self, cfg: Config):
+        self.skip = build.fault_window(cfg) is not None
+        self.tol = cfg.controller.qp_rate_tol_dps
+        self.call, self.cert = (None, None) if self.skip else _replay(cfg)
+        self.n = 0
+        self.out: dict = {"qp_uncertified_periods": 0} | dict.fromkeys(KEYS[1:], 0.0)
+
+    def feed(self, rate_meas_dps: np.ndarray, rate_ref_dps: np.ndarray, code) -> None:
+        """The next periods: the inputs the step saw and the codes it gave."""
+        if self.skip:
+            return
+        assert self.call is not None and self.cert is not None
+        out, codes = self.out, np.asarray(code)
+        ys, ss = np.asarray(rate_meas_dps).tolist(), np.asarray(rate_ref_dps).tolist()
+        for k, (y, s) in enumerate(zip(ys, ss, strict=True)):
+            got = self.call(y, s)
+            if got != codes[k]:
+                raise InvariantError(
+                    f"the certificate's replay gave code {got} in period {self.n + k}, "
+                    f"the run {codes[k]}"
+                )
+            post = self.cert()
+            out["qp_uncertified_periods"] += int(post["rate_dps"] > self.tol)
+            out["qp_worst_rate_bound_dps"] = max(out["qp_worst_rate_bound_dps"], post["rate_dps"])
+            out["qp_worst_first_move_bound_code"] = max(
+                out["qp_worst_first_move_bound_code"], post["first_move_code"]
+            )
+        self.n += len(ys)
+
+    def result(self) -> dict:
+        """The figures (None for a run with faults, which is not replayed)."""
+        return dict.fromkeys(KEYS) if self.skip else dict(self.out)
