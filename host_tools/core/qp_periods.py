@@ -17,10 +17,13 @@ of the step): its figures are None.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import NamedTuple
+
 import numpy as np
 
 from gpcemu.core import build
-from gpcemu.core.design.qp import design_qp, posterior
+from gpcemu.core.design.qp import QpDesign, design_qp, posterior_many
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.schema import Config
@@ -51,76 +54,102 @@ def _words(qs: np.ndarray, p: int) -> dict[str, np.ndarray]:
     }
 
 
-def _replay(cfg: Config):
-    """``(call(rate_dps, ref_dps) -> code, certificate() -> dict)`` of a fresh controller."""
+class _Replay(NamedTuple):
+    """A fresh controller's step on a run's inputs, and what its certificate needs."""
+
+    call: Callable[[float, float], int]  # one period: (rate, set-point) deg/s -> code
+    words: Callable[[], dict]  # the solver's words after the call, as posterior takes them
+    u_prev: Callable[[], float]  # the code before the call, code units
+    design: QpDesign
+    du_max: float
+    u_max: float
+    step: float
+
+
+def _replay(cfg: Config) -> _Replay:
     c = build.controller(cfg)
     if c.kind == FIXED:
         qz = quantize(cfg)
         qq = quantize_qp(cfg, qz)
         lu, scale = 2.0**-qz.qu, float(1 << qz.qy)
-        du_max, u_max = c.qprm[L.PRM_DU_MAX] * lu, c.qprm[L.PRM_U_MAX] * lu
-        u_prev = [0.0]
+        prev = [0.0]
 
         def call(y: float, s: float) -> int:
-            u_prev[0] = c.qst[L.ST_U] * lu
+            prev[0] = c.qst[L.ST_U] * lu
             return int(gpc_qp_step(c.qst, c.qprm, c.qqs, c.qqp, to_rate_word(y, scale),
                                    to_rate_word(s, scale)))  # fmt: skip
 
-        def cert() -> dict:
-            return posterior(qq.design, qq.to_float(c.qqs), u_prev[0], du_max, u_max, qq.step)
-
-        return call, cert
+        du_max, u_max = c.qprm[L.PRM_DU_MAX] * lu, c.qprm[L.PRM_U_MAX] * lu
+        return _Replay(
+            call, lambda: qq.to_float(c.qqs), lambda: prev[0], qq.design, du_max, u_max, qq.step
+        )
     design = design_qp(cfg, iterations(cfg))
     st, prm, qs, qp = (
         (c.sst, c.sprm, c.sqs, c.sqp) if c.kind == FLOAT32 else (c.fst, c.fprm, c.fqs, c.fqp)
     )
     step = gpc_qp_step_f32 if c.kind == FLOAT32 else gpc_qp_step_f64
     cast = np.float32 if c.kind == FLOAT32 else float
-    du_max, u_max = float(prm[L.PRM_DU_MAX]), float(prm[L.PRM_U_MAX])
-    prev = [0.0]
+    prev_f = [0.0]
 
     def call_f(y: float, s: float) -> int:
-        prev[0] = float(st[L.ST_U])
+        prev_f[0] = float(st[L.ST_U])
         return int(step(st, prm, qs, qp, cast(y), cast(s)))
 
-    def cert_f() -> dict:
-        return posterior(design, _words(qs, design.p), prev[0], du_max, u_max, float(qp[Q.QP_STEP]))
-
-    return call_f, cert_f
+    return _Replay(
+        call_f,
+        lambda: _words(qs, design.p),
+        lambda: prev_f[0],
+        design,
+        float(prm[L.PRM_DU_MAX]),
+        float(prm[L.PRM_U_MAX]),
+        float(qp[Q.QP_STEP]),
+    )
 
 
 class Certifier:
     """The :data:`KEYS` of a constrained run, fed its periods in order (a whole run, or
-    chunk after chunk: the replay's state carries over)."""
+    chunk after chunk: the replay's state carries over). The controller steps period by
+    period; the certificates of a feed's periods are computed together
+    (:func:`gpcemu.core.design.qp.posterior_many`)."""
 
     def __init__(self, cfg: Config):
         self.skip = build.fault_window(cfg) is not None
         self.tol = cfg.controller.qp_rate_tol_dps
-        self.call, self.cert = (None, None) if self.skip else _replay(cfg)
+        self.replay = None if self.skip else _replay(cfg)
         self.n = 0
         self.out: dict = {"qp_uncertified_periods": 0} | dict.fromkeys(KEYS[1:], 0.0)
 
     def feed(self, rate_meas_dps: np.ndarray, rate_ref_dps: np.ndarray, code) -> None:
         """The next periods: the inputs the step saw and the codes it gave."""
-        if self.skip:
+        r = self.replay
+        if r is None:
             return
-        assert self.call is not None and self.cert is not None
-        out, codes = self.out, np.asarray(code)
+        codes = np.asarray(code)
         ys, ss = np.asarray(rate_meas_dps).tolist(), np.asarray(rate_ref_dps).tolist()
+        words: list[dict] = []
+        u_prev = np.empty(len(ys))
         for k, (y, s) in enumerate(zip(ys, ss, strict=True)):
-            got = self.call(y, s)
+            got = r.call(y, s)
             if got != codes[k]:
                 raise InvariantError(
                     f"the certificate's replay gave code {got} in period {self.n + k}, "
                     f"the run {codes[k]}"
                 )
-            post = self.cert()
-            out["qp_uncertified_periods"] += int(post["rate_dps"] > self.tol)
-            out["qp_worst_rate_bound_dps"] = max(out["qp_worst_rate_bound_dps"], post["rate_dps"])
-            out["qp_worst_first_move_bound_code"] = max(
-                out["qp_worst_first_move_bound_code"], post["first_move_code"]
-            )
+            words.append(r.words())
+            u_prev[k] = r.u_prev()
         self.n += len(ys)
+        if not words:
+            return
+        stacked = {key: np.stack([w[key] for w in words]) for key in words[0]}
+        post = posterior_many(r.design, stacked, u_prev, r.du_max, r.u_max, r.step)
+        out = self.out
+        out["qp_uncertified_periods"] += int((post["rate_dps"] > self.tol).sum())
+        out["qp_worst_rate_bound_dps"] = max(
+            out["qp_worst_rate_bound_dps"], float(post["rate_dps"].max())
+        )
+        out["qp_worst_first_move_bound_code"] = max(
+            out["qp_worst_first_move_bound_code"], float(post["first_move_code"].max())
+        )
 
     def result(self) -> dict:
         """The figures (None for a run with faults, which is not replayed)."""

@@ -89,6 +89,17 @@ def vectors_header(arith: KitArithmetic) -> str:
     )
 
 
+def counts(resets: list[int], vecs: list) -> list[str]:
+    """The tables' counts and reset indices as C definitions (every port's tables)."""
+    return [
+        f"const uint32_t gpc_kit_n_vectors = UINT32_C({len(vecs)});",
+        f"const uint32_t gpc_kit_n_segments = UINT32_C({len(resets)});",
+        f"const uint32_t gpc_kit_segment_start[{max(len(resets), 1)}] = {{"
+        + (", ".join(f"UINT32_C({k})" for k in resets) or "UINT32_C(0)")
+        + "};",
+    ]
+
+
 def _row(v: tuple[int, int, int, int]) -> str:
     return "    {" + ", ".join(f"0x{w:08X}U" for w in v) + "},"
 
@@ -101,11 +112,7 @@ def vectors_source(resets: list[int], vecs: list) -> str:
             "/* gpc_kit_vectors.c: part of the gpcemu handoff, written with vectors.txt. */",
             '#include "gpc_kit_vectors.h"',
             "",
-            f"const uint32_t gpc_kit_n_vectors = UINT32_C({len(vecs)});",
-            f"const uint32_t gpc_kit_n_segments = UINT32_C({len(resets)});",
-            f"const uint32_t gpc_kit_segment_start[{max(len(resets), 1)}] = {{"
-            + (", ".join(f"UINT32_C({k})" for k in resets) or "UINT32_C(0)")
-            + "};",
+            *counts(resets, vecs),
             "",
             "#ifdef __TI_COMPILER_VERSION__",
             '#pragma DATA_SECTION(gpc_kit_table, "gpc_kit_vectors")',

@@ -101,11 +101,7 @@ def avr_vectors(text: str) -> str:
     c = [
         "/* gpc_kit_vectors.c for the ATmega2560: the vectors in far flash (gpcemu). */",
         '#include "gpc_kit_vectors.h"',
-        f"const uint32_t gpc_kit_n_vectors = UINT32_C({len(vecs)});",
-        f"const uint32_t gpc_kit_n_segments = UINT32_C({len(resets)});",
-        f"const uint32_t gpc_kit_segment_start[{max(len(resets), 1)}] = {{"
-        + (", ".join(f"UINT32_C({k})" for k in resets) or "UINT32_C(0)")
-        + "};",
+        *kit.counts(resets, vecs),
     ]
     ch = VECTORS_PER_CHUNK
     n_ch = max(-(-len(vecs) // ch), 1)

@@ -276,3 +276,52 @@ def posterior(
         "rate_dps": math.sqrt(2.0 * gap * float(ghg.max())),
         "first_move": float(z[0]),
     }
+
+
+def posterior_many(
+    q: QpDesign,
+    words: dict[str, np.ndarray],
+    u_prev: np.ndarray,
+    du_max: float,
+    u_max: float,
+    step: float | None = None,
+) -> dict[str, np.ndarray]:
+    """:func:`posterior` of many solves at once: each of ``words`` stacked over the solves
+    (a leading axis), ``u_prev`` one code per solve; the same figures, one per solve."""
+    p, n = q.p, len(u_prev)
+    As = q.A * q.scale[:, None]
+    s = q.step if step is None else step
+    yv = np.asarray(words["y"], dtype=float).reshape(n, -1)
+    up = np.asarray(words["th"], dtype=float).reshape(n, -1) / s
+    lo = np.asarray(words["tl"], dtype=float).reshape(n, -1) / s
+    up[:, :p], lo[:, :p] = q.s_du * du_max, -q.s_du * du_max
+    up[:, p : 2 * p] = q.s_u * (u_max - u_prev[:, None])
+    lo[:, p : 2 * p] = q.s_u * (-u_max - u_prev[:, None])
+    hb = np.asarray(words["ubh"], dtype=float).reshape(n, -1)
+    lb = np.asarray(words["ubl"], dtype=float).reshape(n, -1)
+    g = -np.asarray(words["zu"], dtype=float) @ q.H.T
+    t = g + yv @ As
+    support = (up * np.maximum(yv, 0.0)).sum(1) + (lo * np.minimum(yv, 0.0)).sum(1)
+    dual = -0.5 * np.einsum("ni,ij,nj->n", t, q.Hinv, t) - support
+    zr = -t @ q.Hinv.T
+    z = np.empty_like(zr)
+    u = np.asarray(u_prev, dtype=float).copy()
+    for i in range(p):  # feasible_plan, move by move, every solve at once
+        un = np.minimum(
+            np.maximum(u + np.minimum(np.maximum(zr[:, i], -du_max), du_max), -u_max), u_max
+        )
+        z[:, i] = un - u
+        u = un
+    az = z @ As.T
+    soft = slice(2 * p, 3 * p)
+    penalty = (hb[:, soft] * np.maximum(az[:, soft] - up[:, soft], 0.0)).sum(1)
+    penalty += (lb[:, soft] * np.maximum(lo[:, soft] - az[:, soft], 0.0)).sum(1)
+    primal = 0.5 * np.einsum("ni,ij,nj->n", z, q.H, z) + (g * z).sum(1) + penalty
+    gap = np.maximum(primal - dual, 0.0)
+    ghg = float(np.einsum("ij,jk,ik->i", q.G, q.Hinv, q.G).max())
+    return {
+        "gap": gap,
+        "first_move_code": np.sqrt(2.0 * gap * q.Hinv[0, 0]),
+        "rate_dps": np.sqrt(2.0 * gap * ghg),
+        "first_move": z[:, 0],
+    }

@@ -68,3 +68,31 @@ def test_a_run_with_faults_is_not_replayed():
         flags={"sim.controller": "fixed", "scenario.duration_s": 0.3},
     )
     assert {k: simulate(cfg).metrics[k] for k in KEYS} == dict.fromkeys(KEYS)
+
+
+@pytest.mark.parametrize("arith", ["fixed", "float32"])
+def test_the_batched_certificate_is_posterior_of_each_period(arith):
+    """``posterior_many`` over a run's periods gives each period's ``posterior``."""
+    from gpcemu.core.design.qp import posterior, posterior_many
+    from gpcemu.core.qp_periods import _replay
+
+    cfg = _cfg(arith, **{"scenario.name": "rocking", "scenario.duration_s": 0.05})
+    run = simulate(cfg)
+    r = _replay(cfg)
+    words, prev, one = [], [], []
+    for y, s in zip(run.rate_meas_dps.tolist(), run.rate_ref_dps.tolist(), strict=True):
+        r.call(y, s)
+        words.append(r.words())
+        prev.append(r.u_prev())
+        one.append(posterior(r.design, words[-1], prev[-1], r.du_max, r.u_max, r.step))
+    stacked = {k: np.stack([w[k] for w in words]) for k in words[0]}
+    many = posterior_many(r.design, stacked, np.array(prev), r.du_max, r.u_max, r.step)
+    each = {k: np.array([o[k] for o in one]) for k in one[0]}
+    np.testing.assert_allclose(many["first_move"], each["first_move"], rtol=1e-9, atol=1e-9)
+    # the gap is primal minus dual, large numbers: equal to their rounding, which the
+    # bounds carry as a few thousandths of a deg/s where the gap is all but 0
+    for key in ("gap", "first_move_code", "rate_dps"):
+        np.testing.assert_allclose(many[key], each[key], rtol=1e-6, atol=0.05)
+    tol = cfg.controller.qp_rate_tol_dps
+    assert ((many["rate_dps"] > tol) == (each["rate_dps"] > tol)).all()
+    assert max(o["rate_dps"] for o in one) > cfg.controller.qp_rate_tol_dps  # not all trivial
