@@ -54,7 +54,8 @@ def run(args) -> int:
         for pr in info.get("proof", []):
             print(
                 f"  Frama-C EVA, machine {pr['machdep']}: {pr['alarms']} alarms: "
-                f"{pr['verdict']} for every input sequence ({pr['seconds']:.0f} s)"
+                f"{pr['verdict']} for every input sequence (precision {pr['precision']}, "
+                f"{pr['seconds']:.0f} s)"
             )
     proved = all(pr["alarms"] == 0 for pr in info.get("proof", []))
     return 0 if proved else 1

@@ -11,8 +11,14 @@ defined in C and EVA rightly raises nothing for it. The single-precision bundle'
 is called on rates anywhere in the finite singles (``targets/eva/eva_main_f32.c``): zero
 alarms then proves also that no call makes an infinity or a NaN.
 
->>> EVA_FLAGS[:2]
-['-eva', '-eva-precision']
+EVA is sound at every precision: a coarser one can only raise more alarms, never fewer,
+so a run with none is a proof whatever its precision. :func:`prove` climbs
+:data:`PRECISIONS` and stops at the first that proves; every bundle gpcemu writes proves
+at the first rung (precision 1: about a second, the constrained p = 6 step about 20 s,
+where precision 5 took it eight minutes).
+
+>>> EVA_FLAGS[:2], PRECISIONS
+(['-eva', '-warn-signed-overflow'], (1, 3, 5))
 """
 
 from __future__ import annotations
@@ -29,8 +35,6 @@ from gpcemu.handoff.codegen_f32 import is_single_precision
 
 EVA_FLAGS = [
     "-eva",
-    "-eva-precision",
-    "5",
     "-warn-signed-overflow",
     "-warn-signed-downcast",
     "-warn-right-shift-negative",
@@ -39,16 +43,36 @@ EVA_FLAGS = [
     "non-finite",
 ]
 MACHDEPS = ("x86_16", "x86_64")
+PRECISIONS = (1, 3, 5)
+"""The ``-eva-precision`` levels :func:`prove` tries, in order, until one proves."""
 
 
 def missing_frama_c() -> bool:
     return shutil.which("frama-c") is None
 
 
-def prove(bundle: str | Path, machdep: str = "x86_16", source: str | None = None) -> dict:
+def prove(
+    bundle: str | Path,
+    machdep: str = "x86_16",
+    source: str | None = None,
+    precision: int | None = None,
+) -> dict:
     """Run EVA on the bundle's step; ``source`` replaces ``gpc_ctrl.c`` (a planted bug).
-    Returns the alarm count, the verdict line and the time taken."""
-    b = Path(bundle).resolve()
+    ``precision`` fixes the ``-eva-precision`` (a planted bug is judged at the precision
+    that proves the bundle itself); without it, :data:`PRECISIONS` are climbed until one
+    proves. Returns the alarm count, the verdict line, the precision and the time taken
+    (of every rung tried)."""
+    rungs = PRECISIONS if precision is None else (precision,)
+    seconds = 0.0
+    for level in rungs:
+        res = _eva(Path(bundle).resolve(), machdep, source, level)
+        seconds += res["seconds"]
+        if res["alarms"] == 0:
+            break
+    return res | {"seconds": seconds}
+
+
+def _eva(b: Path, machdep: str, source: str | None, precision: int) -> dict:
     with tempfile.TemporaryDirectory(prefix="gpcemu-eva-") as tmp:
         w = Path(tmp)
         single = is_single_precision(b)
@@ -64,6 +88,8 @@ def prove(bundle: str | Path, machdep: str = "x86_16", source: str | None = None
                 "-machdep",
                 machdep,
                 *EVA_FLAGS,
+                "-eva-precision",
+                str(precision),
                 f"-cpp-extra-args=-I{b}",
                 str(w / "eva_main.c"),
                 str(ctrl),
@@ -82,6 +108,7 @@ def prove(bundle: str | Path, machdep: str = "x86_16", source: str | None = None
     return {
         "machdep": machdep,
         "alarms": alarms,
+        "precision": precision,
         "seconds": dt,
         "verdict": (
             ("proved: no run-time error" + (", no non-finite value" if single else ""))

@@ -415,7 +415,7 @@ def main(argv: list[str] | None = None) -> int:
                 bad += 0 if pr["alarms"] == 0 else 1
                 print(
                     f"{'frama-c eva ' + machdep:<22} {name:<14} {pr['alarms']} alarms "
-                    f"({pr['verdict']}, {pr['seconds']:.0f} s)",
+                    f"({pr['verdict']}, precision {pr['precision']}, {pr['seconds']:.0f} s)",
                     flush=True,
                 )
             found, beyond = misra.findings(d), misra.findings(d, suppress=True)

@@ -12,7 +12,7 @@ from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.cycles import count_ops
 from gpcemu.targets import run as targets
-from gpcemu.targets.prove import MACHDEPS, missing_frama_c, prove
+from gpcemu.targets.prove import MACHDEPS, PRECISIONS, missing_frama_c, prove
 
 pytestmark = pytest.mark.toolchain
 
@@ -40,21 +40,17 @@ QP_P1 = (
         "controller.qp_iterations=12",
     ],
 )
-"""The constrained step at p = 1: EVA proves it in about a minute a machine model, where
-the p = 6 bundle of ``make targets`` takes about eight (make targets proves that one)."""
+"""The constrained step at its shortest horizon."""
 QP_P1_F32 = ("proposed", [*QP_P1[1], "sim.controller=float32"])
-"""The same in single precision (its p = 6 bundle takes EVA about two and a half minutes
-a machine model: make targets proves that one)."""
+"""The same in single precision."""
 EVA_CASES = [
     (name, machdep)
     for name in [n for n in targets.BUNDLES if not n.endswith("qp")]
-    + [
-        "proposed-qp-p1",
-        "float32-qp-p1",
-    ]
+    + ["proposed-qp-p1", "float32-qp-p1"]
     for machdep in MACHDEPS
-    if not (name.endswith("qp-p1") and machdep == "x86_64")  # make targets proves both
 ]
+"""Every bundle ``make targets`` runs, on both machine models, with the constrained step
+at p = 1 in place of p = 6 (about 20 s a proof, which ``make targets`` runs)."""
 
 
 @pytest.fixture(scope="module")
@@ -183,6 +179,14 @@ def test_eva_proves_no_run_time_error(bundles, name, machdep):
     assert res["alarms"] == 0 and res["coverage_pct"] == 100
 
 
+def alarms_where_the_bundle_proves(bundle, planted: str) -> int:
+    """EVA's alarms on ``planted`` at the precision that proves ``bundle``'s own step (a
+    coarser one could raise alarms on the right code too)."""
+    clean = prove(bundle, "x86_16")
+    assert clean["alarms"] == 0
+    return prove(bundle, "x86_16", source=planted, precision=clean["precision"])["alarms"]
+
+
 @needs_frama_c
 def test_eva_catches_a_single_precision_rate_left_unclamped(bundles):
     """The measured rate used without its clamp: the largest finite singles times the
@@ -191,19 +195,32 @@ def test_eva_catches_a_single_precision_rate_left_unclamped(bundles):
     clamp = "y = gpc_clamp(gpc_flush(rate_meas_dps), -GPC_RATE_MAX, GPC_RATE_MAX);"
     planted = src.replace(clamp, "y = gpc_flush(rate_meas_dps);")
     assert planted != src
-    assert prove(bundles["float32"], "x86_16", source=planted)["alarms"] > 0
+    assert alarms_where_the_bundle_proves(bundles["float32"], planted) > 0
+
+
+MUL32 = ("return acc + (a * b);", "return acc + ((int32_t)a * (int32_t)b);")
+"""A multiply-accumulate done in 32 bits (planted)."""
 
 
 @needs_frama_c
 def test_eva_catches_a_multiply_done_in_32_bits(bundles):
     src = (bundles["proposed-p1"] / "gpc_ctrl.c").read_text()
-    planted = src.replace("return acc + (a * b);", "return acc + ((int32_t)a * (int32_t)b);")
+    planted = src.replace(*MUL32)
     assert planted != src
-    assert prove(bundles["proposed-p1"], "x86_16", source=planted)["alarms"] > 0
+    assert alarms_where_the_bundle_proves(bundles["proposed-p1"], planted) > 0
 
 
 @needs_frama_c
-@pytest.mark.slow
+def test_the_precision_climbs_only_while_there_are_alarms(bundles):
+    """The bundle proves at the first rung; a planted bug is tried at every rung, and
+    its alarms are the finest one's."""
+    b = bundles["proposed-p1"]
+    assert prove(b)["precision"] == PRECISIONS[0]
+    planted = prove(b, source=(b / "gpc_ctrl.c").read_text().replace(*MUL32))
+    assert planted["precision"] == PRECISIONS[-1] and planted["alarms"] > 0
+
+
+@needs_frama_c
 def test_eva_catches_a_multiplier_left_without_its_box(bundles):
     """The constrained step's multipliers unclipped: an iterate can leave 32 bits, and
     EVA says so."""
@@ -211,4 +228,4 @@ def test_eva_catches_a_multiplier_left_without_its_box(bundles):
     box = "return (int32_t)gpc_clamp(v, -(int64_t)gpc_qp_ubl[r], gpc_qp_ubh[r]);"
     planted = src.replace(box, "return (int32_t)v;")
     assert planted != src
-    assert prove(bundles["proposed-qp-p1"], "x86_16", source=planted)["alarms"] > 0
+    assert alarms_where_the_bundle_proves(bundles["proposed-qp-p1"], planted) > 0
