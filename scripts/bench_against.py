@@ -30,11 +30,10 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from compare_outputs import gpcemu_wall_s, launch, worktree
+from compare_outputs import gpcemu_wall_s, launch, trees
 
 DEAD_BAND = "configs/hardware.toml"
 """The dead-band configuration, by the path every commit has it under."""
@@ -103,19 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     if a.repeats < 1 or a.inner < 1 or not 1.0 <= a.duration <= 600.0:
         ap.error("--repeats and --inner at least 1, --duration from 1 to 600 s")
     repo = Path(__file__).resolve().parents[1]
-    work = Path(a.work or tempfile.mkdtemp(prefix="gpcemu-against-"))
-    trees = {
-        side: repo if rev == "." else worktree(repo, rev, work / "trees")
-        for side, rev in (("old", a.old), ("new", a.new))
-    }
-    try:
-        return _bench(a, trees)
-    finally:
-        if a.work is None:  # worktrees of our own making: gone with their folder
-            for tree in trees.values():
-                if tree != repo:
-                    subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force",
-                                    str(tree)], capture_output=True)  # fmt: skip
+    with trees(repo, [a.old, a.new], a.work, "gpcemu-against-") as (_, tree_of):
+        return _bench(a, {"old": tree_of[a.old], "new": tree_of[a.new]})
 
 
 def _bench(a: argparse.Namespace, trees: dict[str, Path]) -> int:

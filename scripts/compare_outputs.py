@@ -23,11 +23,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 PRESETS = ("conventional", "eps1.7", "proposed")
@@ -55,6 +57,25 @@ def worktree(repo: Path, rev: str, where: Path) -> Path:
             check=True,
         )
     return d
+
+
+@contextmanager
+def trees(repo: Path, revs: list[str], work: str | None, prefix: str):
+    """``(folder, {rev: tree})``: a worktree of each commit (``.``: the checkout itself)
+    under ``work``, kept, or under a temporary folder that goes on the way out, its
+    worktrees unregistered from the repository with it."""
+    base = Path(work) if work else Path(tempfile.mkdtemp(prefix=prefix))
+    made: dict[str, Path] = {}
+    try:
+        for rev in revs:
+            made[rev] = repo if rev == "." else worktree(repo, rev, base / "trees")
+        yield base, made
+    finally:
+        if work is None:
+            for tree in set(made.values()) - {repo}:
+                subprocess.run(["git", "-C", str(repo), "worktree", "remove", "--force",
+                                str(tree)], capture_output=True)  # fmt: skip
+            shutil.rmtree(base, ignore_errors=True)
 
 
 def launch(tree: Path) -> tuple[str, str]:
@@ -141,8 +162,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--work", help="where the worktrees and outputs go (default: a temporary)")
     a = ap.parse_args(argv)
     repo = Path(__file__).resolve().parents[1]
-    work = Path(a.work or tempfile.mkdtemp(prefix="gpcemu-compare-"))
-    trees = {rev: worktree(repo, rev, work / "trees") for rev in (a.old, a.new)}
+    with trees(repo, [a.old, a.new], a.work, "gpcemu-compare-") as (work, tree_of):
+        return _compare(a, work, tree_of)
+
+
+def _compare(a: argparse.Namespace, work: Path, trees: dict[str, Path]) -> int:
     outs = {rev: work / "out" / trees[rev].name for rev in trees}
     times: dict[str, dict[str, float]] = {rev: {} for rev in trees}
     for label, args in _jobs(Path("OUT"), a.paper):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import doctest
 import importlib
 import pkgutil
+import tempfile
 
 import pytest
 
@@ -49,7 +50,8 @@ def test_the_walk_finds_the_examples():
 
 
 @pytest.mark.parametrize("name", WITH_EXAMPLES)
-def test_the_examples_run(name):
+def test_the_examples_run(name, tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the examples' folders: here
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
     for test in _tests(name):
         runner.run(test)

@@ -12,7 +12,6 @@ import ctypes
 import os
 import shutil
 import subprocess
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +22,7 @@ from gpcemu.core.design.quantize_qp import QuantizedQp
 from gpcemu.handoff.codegen import OPS, generate, template
 from gpcemu.handoff.codegen_f32 import generate_f32
 from gpcemu.output.errors import ToolError
+from gpcemu.output.workdir import work_folder
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX
@@ -171,10 +171,11 @@ def build(
     extra: tuple[str, ...] = (),
     qq: QuantizedQp | None = None,
 ) -> CStep:
-    """Generate, compile and load the C step of ``qz`` (constrained: ``qq``)."""
-    folder = folder or tempfile.mkdtemp(prefix="gpcemu-sil-")
-    write_sources(qz, folder, qq)
-    lib = ctypes.CDLL(compile_library(folder, extra=extra))
+    """Generate, compile and load the C step of ``qz`` (constrained: ``qq``), in
+    ``folder`` (kept) or a temporary one (removed once the library is loaded)."""
+    with work_folder(folder, "gpcemu-sil-") as w:
+        write_sources(qz, str(w), qq)
+        lib = ctypes.CDLL(compile_library(str(w), extra=extra))
     qp_p = qq.design.p if qq is not None else 0
     return CStep(lib, int(qz.prm[L.PRM_NA1]), int(qz.prm[L.PRM_NB]), qp_p)
 
@@ -186,11 +187,12 @@ def build_f32(
     qp32: np.ndarray | None = None,
 ) -> CStep:
     """Generate, compile and load the single-precision C step of ``prm32`` (constrained:
-    its problem's ``qp32``), with the float flags of its Makefile."""
-    folder = folder or tempfile.mkdtemp(prefix="gpcemu-sil32-")
+    its problem's ``qp32``), with the float flags of its Makefile; ``folder`` as for
+    :func:`build`."""
     if qp32 is not None and qp32.size == 0:
         qp32 = None
-    _write({**generate_f32(prm32, qp32), "gpc_sil.c": template("f32/gpc_sil.c")}, folder)
-    lib = ctypes.CDLL(compile_library(folder, extra=(*FLOAT_FLAGS, *extra)))
+    with work_folder(folder, "gpcemu-sil32-") as w:
+        _write({**generate_f32(prm32, qp32), "gpc_sil.c": template("f32/gpc_sil.c")}, str(w))
+        lib = ctypes.CDLL(compile_library(str(w), extra=(*FLOAT_FLAGS, *extra)))
     qp_p = int(prm32[L.PRM_P]) if qp32 is not None else 0
     return CStep(lib, int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), qp_p, True)

@@ -62,13 +62,15 @@ def prove(
     that proves the bundle itself); without it, :data:`PRECISIONS` are climbed until one
     proves. Returns the alarm count, the verdict line, the precision and the time taken
     (of every rung tried)."""
-    rungs = PRECISIONS if precision is None else (precision,)
-    seconds = 0.0
-    for level in rungs:
-        res = _eva(Path(bundle).resolve(), machdep, source, level)
-        seconds += res["seconds"]
+    b = Path(bundle).resolve()
+    first, *finer = PRECISIONS if precision is None else (precision,)
+    res = _eva(b, machdep, source, first)
+    seconds = res["seconds"]
+    for level in finer:
         if res["alarms"] == 0:
             break
+        res = _eva(b, machdep, source, level)
+        seconds += res["seconds"]
     return res | {"seconds": seconds}
 
 

@@ -23,6 +23,7 @@ and for horizons 1 and 16, with the static proof of ``gpcemu.targets.prove``.
 from __future__ import annotations
 
 import argparse
+import functools
 import re
 import shutil
 import subprocess
@@ -42,6 +43,7 @@ from gpcemu.handoff.codegen_f32 import is_single_precision
 from gpcemu.handoff.cycles import count_ops
 from gpcemu.handoff.digest import vectors_header
 from gpcemu.output.errors import ToolError
+from gpcemu.output.workdir import work_folder
 from gpcemu.targets.prove import prove
 
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion"]
@@ -65,6 +67,22 @@ def missing(tools: tuple[str, ...]) -> list[str]:
     if tools is AVR_TOOLS and not Path(AVR_MCU_HEADER_DIR, "avr_mcu_section.h").exists():
         out.append("libsimavr-dev")
     return out
+
+
+def in_work(prefix: str):
+    """Decorate a run whose second argument is its ``work`` folder: the caller's (kept)
+    or, when ``None``, a temporary folder named ``prefix...``, removed when the run
+    ends (:func:`gpcemu.output.workdir.work_folder`)."""
+
+    def decorate(run):
+        @functools.wraps(run)
+        def in_its_folder(bundle, work=None, *args, **kwargs):
+            with work_folder(work, prefix) as w:
+                return run(bundle, w, *args, **kwargs)
+
+        return in_its_folder
+
+    return decorate
 
 
 def _files(kind: str) -> Path:
@@ -173,6 +191,7 @@ def _kit_result(out: str, target: str) -> dict:
     }
 
 
+@in_work("gpcemu-kit-")
 def run_host(
     bundle: str | Path,
     work: str | Path | None = None,
@@ -183,8 +202,8 @@ def run_host(
     (``targets/host/port_host.c``) and run: ``vectors`` and ``first`` as for
     :func:`run_avr`. Spans in nanoseconds, not cycles."""
     b = Path(bundle).resolve()
-    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-kit-"))
-    w.mkdir(parents=True, exist_ok=True)
+    assert work is not None  # in_work made it a folder
+    w = Path(work)
     text = _kit_evidence(b, w, first, vectors)
     (w / "gpc_kit_vectors.c").write_text(kit.vectors_source(*kit.vector_words(text)))
     shutil.copy(_files("host") / "port_host.c", w / "port_host.c")
@@ -197,6 +216,7 @@ def run_host(
     return _kit_result(r.stdout + r.stderr, "host") | {"exit_code": r.returncode}
 
 
+@in_work("gpcemu-avr-")
 def run_avr(
     bundle: str | Path,
     work: str | Path | None = None,
@@ -208,8 +228,8 @@ def run_avr(
     for them); ``vectors`` replaces the text the tables hold, against the bundle's
     evidence (a planted corruption or truncation)."""
     b = Path(bundle).resolve()
-    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-avr-"))
-    w.mkdir(parents=True, exist_ok=True)
+    assert work is not None  # in_work made it a folder
+    w = Path(work)
     (w / "gpc_kit_vectors.c").write_text(avr_vectors(_kit_evidence(b, w, first, vectors)))
     for name in ("port_avr.c", "avr_console.h"):
         shutil.copy(_files("avr") / name, w / name)
@@ -277,6 +297,7 @@ def _link_m4(w: Path, cpu: list[str], inc: list[str], out: str, *inputs: str) ->
     )
 
 
+@in_work("gpcemu-m4-")
 def run_cortex_m4(
     bundle: str | Path,
     work: str | Path | None = None,
@@ -289,8 +310,8 @@ def run_cortex_m4(
     flush-to-zero set unless ``fpu_ftz`` is False (a planted fault); ``vectors`` replaces
     the vectors both replay, against the bundle's evidence (a planted corruption)."""
     b = Path(bundle).resolve()
-    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-m4-"))
-    w.mkdir(parents=True, exist_ok=True)
+    assert work is not None  # in_work made it a folder
+    w = Path(work)
     text = vectors if vectors is not None else (b / "vectors.txt").read_text()
     (w / "vectors.txt").write_text(text)
     (w / "gpc_kit_vectors.c").write_text(kit.vectors_source(*kit.vector_words(text)))
@@ -438,13 +459,14 @@ AVR_BRANCH_CYCLES = 5
 a 16-bit counter with its increment (3), from the AVR instruction set's cycle counts."""
 
 
+@in_work("gpcemu-avrcal-")
 def avr_op_costs(bundle: str | Path, work: str | Path | None = None) -> dict[str, dict]:
     """The AVR cost of each operation class of the bundle's step, measured in simavr by
     ``targets/avr/calib.c`` on the bundle's own primitives (built as the step is built),
     with the instruction set's figure for a branch; each with its source."""
     b = Path(bundle).resolve()
-    w = Path(work or tempfile.mkdtemp(prefix="gpcemu-avrcal-"))
-    w.mkdir(parents=True, exist_ok=True)
+    assert work is not None  # in_work made it a folder
+    w = Path(work)
     for name in ("calib.c", "avr_console.h"):
         shutil.copy(_files("avr") / name, w / name)
     _run(
