@@ -29,11 +29,11 @@ setup-tools:    ## install the external toolchains with apt-get (root): AVR, ARM
 run: $(STAMP)   ## the main job: the paper's experiments on the emulated hardware -> out/paper/report.md
 	$(GPCEMU) paper --out out/paper
 
-# make test: the tests that need nothing of the machine's own run on two pytest-xdist
-# workers; then those that start or signal processes of their own, or time the cores,
-# run alone (their timing is the machine's). --durations shows where the time went.
-PARALLEL := -m 'not processes and not cores' -n 2 --dist loadfile
-ALONE    := -m 'processes or cores'
+# make test: every test but those that time the machine's cores runs on two pytest-xdist
+# workers, a file to a worker (a module's artefacts built once); then those that time the
+# cores run alone (their timing is the machine's). --durations shows where the time went.
+PARALLEL := -m 'not cores' -n 2 --dist loadfile
+ALONE    := -m cores
 test: $(STAMP)  ## the whole test suite, slow tests included (two tiers; at most 10 minutes on 2 cores)
 	@rc=0; $(BIN)/python -m pytest $(PARALLEL) --durations=15 || rc=$$?; \
 	$(BIN)/python -m pytest $(ALONE) --durations=15 || rc=$$?; \

@@ -9,6 +9,7 @@ interrupted``, exit 130 or 143, nothing else on stderr. Imported as a library it
 nothing: the importer's process is its own.
 """
 
+import faulthandler as _faulthandler
 import os as _os
 import signal as _signal
 import sys as _sys
@@ -33,8 +34,11 @@ def _note(signum, frame) -> None:
 
 
 def start() -> None:
-    """As the program: the noting handlers and the BLAS request; otherwise nothing."""
+    """As the program: the noting handlers, the BLAS request and Python's fault handler
+    (a crash in native code prints the Python stack on stderr: the one trace gpcemu ever
+    shows, for a fault no handler can turn into a line); otherwise nothing."""
     if IS_PROGRAM:
+        _faulthandler.enable()
         _signal.signal(_signal.SIGINT, _note)
         _signal.signal(_signal.SIGTERM, _note)
         for var, value in ONE_BLAS_THREAD.items():

@@ -13,6 +13,30 @@ from gpcemu_testing import BUNDLE_KINDS, run_cli
 for _var, _value in ONE_BLAS_THREAD.items():  # the suite owns its process, as gpcemu does
     os.environ.setdefault(_var, _value)
 
+LONGEST_FIRST = (
+    "tests/test_wheel.py",
+    "tests/host_tools/test_signals.py",
+    "tests/host_tools/targets/test_targets.py",
+    "tests/test_readme_commands.py",
+    "tests/firmware/test_gpc_step_ir.py",
+    "tests/host_tools/experiments/test_bench.py",
+    "tests/host_tools/fpga/test_hdl.py",
+    "tests/host_tools/campaigns/test_tune.py",
+)
+"""The files that take longest (a minute or more on two workers), scheduled first:
+pytest-xdist hands a worker a file at a time in the order collected, and a long file
+handed out last finishes alone. Only the order changes, never what runs."""
+
+
+def pytest_collection_modifyitems(config, items):
+    root = Path(str(config.rootpath))
+
+    def rank(item) -> int:
+        rel = Path(str(item.path)).relative_to(root).as_posix()
+        return LONGEST_FIRST.index(rel) if rel in LONGEST_FIRST else len(LONGEST_FIRST)
+
+    items.sort(key=rank)  # stable: the order within a file and among the rest is kept
+
 
 @pytest.fixture
 def cli():

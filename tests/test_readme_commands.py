@@ -9,12 +9,15 @@ order, on a short configuration (a ``--duration``, ``--periods``, ``--trials``,
 (``make run``, ``make test``, ``make lint``, ``make setup-tools``) and those that rewrite
 the repository (``make golden``, ``make clean``) are not run here, each with its reason;
 under CI the heavy commands it runs itself around the suite (``make targets``, the whole
-``gpcemu paper``) are not run twice; a command shown twice runs once; a command that
+``gpcemu paper``) are not run twice; a command another test runs as the README shows it
+(``make bench``, whose figures ``test_bench.py`` checks) is left to it; a command shown
+twice runs once; a command that
 needs an absent toolchain is skipped naming it.
 """
 
 from __future__ import annotations
 
+import ast
 import os
 import re
 import shlex
@@ -25,7 +28,7 @@ from pathlib import Path
 
 import pytest
 
-from gpcemu_testing import ROOT, run_cli
+from gpcemu_testing import ROOT, make_bench_args, run_cli, run_make
 
 pytestmark = [pytest.mark.toolchain, pytest.mark.processes]
 
@@ -39,6 +42,12 @@ NOT_HERE = {
     "make golden": "rewrites the golden vectors, deliberately only",
     "make clean": "removes the checkout's outputs and caches",
 }
+ELSEWHERE = {
+    "make bench": "tests/host_tools/experiments/test_bench.py runs it (make_bench_args) and "
+    "checks its figures: the suite's one run of its heaviest command",
+}
+"""Commands the suite runs, as the README shows them, in the test that checks what they
+give."""
 IN_CI = {
     "make targets": ".ci/run runs it whole after the suite",
     "gpcemu paper --out out/paper": ".ci/run's make run runs it whole before the suite",
@@ -60,11 +69,6 @@ SHORT = {
 }
 """What shortens each command; an option the command gives itself is kept as it is."""
 MAKE_ARGS = {
-    "bench": (
-        "BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 0 --no-targets"
-        " --out {tmp}/out/bench",
-        "BENCH_AGAINST=",  # the side-by-side run against a commit: tests/test_scripts.py's
-    ),
     "targets": ("TARGETS_ARGS=--bundle proposed",),
 }
 NEEDS = {
@@ -121,11 +125,15 @@ def test_the_readme_shows_the_commands_this_test_runs():
     for expected in ("make run", "make targets", "make bench", "gpcemu codegen --out DIR"):
         assert expected in COMMANDS
     assert len(COMMANDS) >= 15
+    assert set(ELSEWHERE) <= set(COMMANDS)  # what another test runs is still shown
+    assert make_bench_args("X")[0] == "bench"  # and that test runs the same target
 
 
 def _skip_reason(cmd: str) -> str | None:
     if cmd in NOT_HERE:
         return NOT_HERE[cmd]
+    if cmd in ELSEWHERE:
+        return ELSEWHERE[cmd]
     if os.environ.get("CI") == "true" and cmd in IN_CI:
         return IN_CI[cmd]
     words = cmd.split()
@@ -164,10 +172,7 @@ def run_readme_command(cmd: str, tmp: Path) -> tuple[int, str]:
     target = args[-1]
     if target in MAKE_ARGS:
         args += [a.format(tmp=tmp) for a in MAKE_ARGS[target]]
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
-    p = subprocess.run(
-        ["make", *args], cwd=ROOT, capture_output=True, text=True, timeout=1800, env=env
-    )
+    p = run_make(args)
     return p.returncode, p.stdout[-3000:] + p.stderr[-3000:]
 
 
@@ -199,9 +204,11 @@ def test_make_targets_fails_on_a_planted_exit_before_a_definition(tmp_path):
     tail = '\n\nif __name__ == "__main__":\n    sys.exit(main())\n'
     assert src.endswith(tail)
     body = src[: -len(tail)]
-    first_def = body.index("\ndef main(")
-    cut = body.index("\ndef ", first_def + 1)  # the definition after main
-    planted = body[:cut] + tail + body[cut:]
+    defs = [n for n in ast.parse(body).body if isinstance(n, ast.FunctionDef)]
+    after = defs[[d.name for d in defs].index("main") + 1]  # the definition after main
+    first = min([after.lineno, *(d.lineno for d in after.decorator_list)])
+    lines = body.splitlines(keepends=True)
+    planted = "".join(lines[: first - 1]) + tail.lstrip("\n") + "\n\n" + "".join(lines[first - 1 :])
     path = tmp_path / "planted_targets.py"
     path.write_text(planted)
     p = subprocess.run(

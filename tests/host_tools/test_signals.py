@@ -163,3 +163,21 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypat
     monkeypatch.setattr(app, "_run", plot)
     res = run_cli("simulate")
     assert (res.returncode, res.stderr.strip()) == (rc, MESSAGES[rc])
+
+
+def test_a_crash_in_native_code_shows_where_the_program_was():
+    """A fault no handler can turn into one line (a segmentation fault in native code)
+    prints the Python stack of every thread on stderr: the evidence a report needs."""
+    if not EXE.exists():
+        pytest.skip(f"no console script at {EXE} (make setup installs it)")
+    p = subprocess.Popen(
+        [str(EXE), "simulate", "--duration", "86400"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(2.0)
+    p.send_signal(signal.SIGSEGV)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == -signal.SIGSEGV, (p.returncode, err)
+    assert "Fatal Python error: Segmentation fault" in err and 'File "' in err, err

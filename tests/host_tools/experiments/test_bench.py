@@ -17,25 +17,24 @@ from gpcemu.experiments.paper import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
 from gpcemu.targets import run as targets
 from gpcemu_emulator.hardware import HwSession
-from gpcemu_testing import run_cli
+from gpcemu_testing import make_bench_args, run_make
 
 
 @pytest.fixture(scope="module")
 def bench_run(tmp_path_factory):
-    """One ``gpcemu bench`` for the module (it is the suite's heaviest command): its JSON
-    and its folder."""
-    out = tmp_path_factory.mktemp("bench")
-    r = run_cli(
-        "bench", "--seconds", "0.05", "--repeats", "1",
-        "--campaign-runs", "16", "--out", str(out), "--json",
-    )  # fmt: skip
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout), out
+    """The README's ``make bench``, shortened, for the module (it is the suite's heaviest
+    command, and its one run of it: the README test leaves it here): its figures and its
+    folder."""
+    out = tmp_path_factory.mktemp("bench") / "out"
+    r = run_make(make_bench_args(out))
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return json.loads((out / "bench.json").read_text()), out, r.stdout
 
 
 @pytest.mark.slow
+@pytest.mark.processes
 def test_bench_reports_every_figure(bench_run):
-    res, out = bench_run
+    res, out, _ = bench_run
     presets = ["conventional", "eps1.7", "proposed", "proposed-qp"]
     assert [r["preset"] for r in res["host_step"]] == presets
     for r in res["host_step"]:
@@ -88,10 +87,13 @@ def test_bench_reports_every_figure(bench_run):
 
 
 @pytest.mark.slow
-def test_cli_bench_writes_json_and_markdown(bench_run):
-    res, out = bench_run
-    assert json.loads((out / "bench.json").read_text()) == res
-    assert (out / "bench.md").read_text().startswith("# gpcemu bench")
+@pytest.mark.processes
+def test_make_bench_writes_json_and_markdown(bench_run):
+    _, out, printed = bench_run
+    md = (out / "bench.md").read_text()
+    assert md.startswith("# gpcemu bench") and md in printed  # what it printed, it wrote
+    assert f"wrote {out}/bench.json and {out}/bench.md" in printed
+    res = json.loads((out / "bench.json").read_text())
     avr = res["avr_cycles"]  # the cycle method checked on the AVR (the suite's one run)
     if "skipped" in avr:
         pytest.skip(avr["skipped"])

@@ -64,3 +64,24 @@ BUNDLE_KINDS = {
     "float32-qp": ("--controller", "float32", "--set", "controller.constraints='qp'"),
 }
 """The C bundles every arithmetic and law gives (``gpcemu codegen`` options)."""
+
+
+def make_bench_args(out: str | os.PathLike) -> list[str]:
+    """``make bench``, the README's command, shortened (the suite's one run of it, by
+    ``tests/host_tools/experiments/test_bench.py``): one repeat of 0.05 s runs, a campaign
+    of 16 runs, the AVR's rows, its figures written to ``out``; no side-by-side run
+    against a commit (``tests/test_scripts.py`` runs that)."""
+    return [
+        "bench",
+        f"BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 16 --out {out}",
+        "BENCH_AGAINST=",
+    ]
+
+
+def run_make(args: list[str], timeout: float = 1800) -> subprocess.CompletedProcess:
+    """``make ARGS`` in the repository, as a user types it, with this environment's
+    ``gpcemu`` first on the PATH."""
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}:{os.environ['PATH']}")
+    return subprocess.run(
+        ["make", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout, env=env
+    )

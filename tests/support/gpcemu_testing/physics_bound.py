@@ -6,10 +6,18 @@ attained by the worst input, so no controller, however wrong, drives the plant b
 
 * the ideal plant, ``K / (a2 s^2 + a1 s + 1)`` in deg/s per code, driven by the code
   (at most the controller's ``u_max_v`` in codes, one code of rounding included);
-* the emulated motor, from the bridge voltage (at most that code's volts, plus a compare
-  tick's share of the bus, and at most the bus, or the sag's bus) and the load torque
-  (``|M_d| + T_c``: the Coulomb friction only ever brakes, which the bound counts as a
-  torque of either sign), to the rate relative to the base.
+* the emulated motor, from the bridge voltage and the load torque (``|M_d| + T_c``: the
+  Coulomb friction only ever brakes, which the bound counts as a torque of either sign),
+  to the rate relative to the base. The bridge applies the bus itself during each
+  on-time, so the voltage is split into its mean over each carrier period ``T`` (at most
+  the code's volts, plus a compare tick's share of the bus for the map's rounding and
+  four dead bands' for the diodes, and at most the bus, or the sag's bus) and a ripple of
+  zero mean over every period (at most the bus plus that mean). The mean is bounded as
+  any input; the ripple's response, since each period's ripple integrates to zero, by
+  ``T (2 TV(h) + |h(0)|)`` times its size (``TV``: the total variation of ``h``, the L1
+  norm of ``h'``). A plant whose poles reach toward the carrier follows the pulses, not
+  their mean: viscous friction of 27422 N m s puts a pole at 2.9 kHz, and a code of 1 V
+  then drives the rate 2 % past the bound of the mean alone (hypothesis found it).
 
 The L1 norm is integrated on a grid from the eigen-decomposition of ``A``; a small margin
 covers the trapezoid rule.
@@ -59,12 +67,13 @@ def rate_bound_dps(cfg: Config) -> float:
     m = motor_params(cfg)
     a, b = system(m, GyroParams(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0))
     a, b = a[:2, :2], b[:2, :2]
-    # the compare is a whole number of ticks: the bridge's mean voltage may exceed the
-    # code's by up to a tick's share of the bus (the code-to-compare map rounds)
     bus = max(cfg.pwm.bus_v, cfg.faults.bus_sag_v)
     tick_v = bus / pwm(cfg).tbprd
-    v_max = min(bus, code_max * c.volts_per_code + tick_v)
+    v_mean = min(bus, code_max * c.volts_per_code + (1 + 4 * cfg.pwm.dead_band_ticks) * tick_v)
     t_max = abs(m.disturbance_nm) + m.coulomb_nm
     w = np.array([0.0, 1.0])
     per_v, per_nm = l1_norm(a, b[:, 0], w), l1_norm(a, b[:, 1], w)
-    return MARGIN * R2D * (v_max * per_v + t_max * per_nm)
+    tv = l1_norm(a, a @ b[:, 0], w)  # the total variation of the voltage's response
+    per_ripple_v = (2.0 * tv + abs(float(w @ b[:, 0]))) / cfg.pwm.carrier_hz
+    ripple = (bus + v_mean) * per_ripple_v
+    return MARGIN * R2D * (v_mean * per_v + ripple + t_max * per_nm)
