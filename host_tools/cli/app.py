@@ -118,6 +118,7 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
         # its own (matplotlib's C code reports "Invalid bounding box" for a conversion
         # the interrupt cut short): the command was interrupted, whatever it then raised
         rc, msg = _INTERRUPTED[signalled() == signal.SIGINT]
+    forget_signals()  # the signal was this command's: not the next call's in this process
     if msg is not None:
         print(msg, file=sys.stderr)
     return rc

@@ -165,6 +165,27 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypat
     assert (res.returncode, res.stderr.strip()) == (rc, MESSAGES[rc])
 
 
+@pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_command_interrupted_in_process_leaves_the_next_call_alone(
+    monkeypatch, tmp_path, sig, rc
+):
+    """The signal that ended one command is that command's: the library called next in
+    the same process (a notebook, a test worker) writes its folder (it raised the old
+    KeyboardInterrupt or Terminated at its first check)."""
+    import gpcemu.cli.app as app
+    from gpcemu import api
+
+    def interrupted(args) -> int:
+        os.kill(os.getpid(), sig)
+        return 0
+
+    monkeypatch.setattr(app, "_run", interrupted)
+    assert run_cli("simulate").returncode == rc
+    monkeypatch.undo()
+    info = api.codegen(api.config(), str(tmp_path / "c"))
+    assert (tmp_path / "c" / "gpc_ctrl.c").is_file() and info["vectors"] > 0
+
+
 def test_a_crash_in_native_code_shows_where_the_program_was():
     """A fault no handler can turn into one line (a segmentation fault in native code)
     prints the Python stack of every thread on stderr: the evidence a report needs."""
