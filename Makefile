@@ -32,7 +32,7 @@ run: $(STAMP)   ## the main job: the paper's experiments on the emulated hardwar
 # make test: every test but those that time the machine's cores runs on two pytest-xdist
 # workers, a file to a worker (a module's artefacts built once); then those that time the
 # cores run alone (their timing is the machine's). --durations shows where the time went.
-PARALLEL := -m 'not cores' -n 2 --dist loadfile
+PARALLEL := -m 'not cores' -n 2 --dist loadfile --no-loadscope-reorder
 ALONE    := -m cores
 test: $(STAMP)  ## the whole test suite, slow tests included (two tiers; at most 10 minutes on 2 cores)
 	@rc=0; $(BIN)/python -m pytest $(PARALLEL) --durations=15 || rc=$$?; \

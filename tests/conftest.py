@@ -15,17 +15,22 @@ for _var, _value in ONE_BLAS_THREAD.items():  # the suite owns its process, as g
 
 LONGEST_FIRST = (
     "tests/test_wheel.py",
-    "tests/host_tools/test_signals.py",
     "tests/host_tools/targets/test_targets.py",
-    "tests/test_readme_commands.py",
+    "tests/host_tools/test_signals.py",
     "tests/firmware/test_gpc_step_ir.py",
     "tests/host_tools/experiments/test_bench.py",
     "tests/host_tools/fpga/test_hdl.py",
     "tests/host_tools/campaigns/test_tune.py",
+    "tests/test_readme_commands.py",
+    "tests/host_tools/core/test_config_generative.py",
+    "tests/host_tools/handoff/test_misra.py",
+    "tests/host_tools/fpga/test_vectors.py",
 )
-"""The files that take longest (a minute or more on two workers), scheduled first:
-pytest-xdist hands a worker a file at a time in the order collected, and a long file
-handed out last finishes alone. Only the order changes, never what runs."""
+"""The files that take longest (most of a minute or more on two workers), longest first:
+``make test`` hands a worker a file at a time in this order (pytest-xdist's ``loadfile``
+with ``--no-loadscope-reorder``; by default it orders files by their count of tests, and a
+long file of few tests, handed out last, finished alone). Only the order changes, never
+what runs."""
 
 
 def pytest_collection_modifyitems(config, items):
