@@ -113,10 +113,11 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
             signal.signal(signal.SIGINT, previous[1])
         if mask is not None:  # a signal held back while the command unwound: now theirs
             signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-    if rc not in (0, 130, 143) and signalled() is not None:
+    if rc not in (130, 143) and signalled() is not None:
         # the signal's exception was raised inside a library that turned it into one of
         # its own (matplotlib's C code reports "Invalid bounding box" for a conversion
-        # the interrupt cut short): the command was interrupted, whatever it then raised
+        # the interrupt cut short), or inside a finaliser, where Python swallows it: the
+        # command was interrupted, whatever it then raised or returned
         rc, msg = _INTERRUPTED[signalled() == signal.SIGINT]
     forget_signals()  # the signal was this command's: not the next call's in this process
     if msg is not None:

@@ -25,6 +25,7 @@ from gpcemu.core.metrics import all_metrics
 from gpcemu.core.qp_periods import Certifier
 from gpcemu.core.stream_metrics import RecoveryAccumulator, StreamMetrics
 from gpcemu.output.errors import ConfigError, InvariantError
+from gpcemu.output.folders import check_signals
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.ideal_loop import IdealTraces, run_ideal
 from gpcemu_emulator.ideal_plant import zoh_matrices
@@ -195,6 +196,7 @@ def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
             for name in TRACE_NAMES
         }
     for n0 in range(0, n, chunk):
+        check_signals()  # a signal noted and swallowed: the run ends at a chunk's edge
         m = min(chunk, n - n0)
         t, sp, _ = build.scenario_signals(cfg, n0, m)
         h = session.advance(

@@ -94,9 +94,16 @@ def signalled() -> int | None:
     return _signalled[0] if _signalled else None
 
 
-def _raise_if_signalled() -> None:
+def check_signals() -> None:
+    """Raise the interrupt of a signal the command received, if any: a long loop calls
+    it between its steps, so a signal whose exception Python swallowed (raised inside a
+    finaliser) still ends the command there. Nothing when no CLI handler noted one (the
+    library's own use)."""
     if _signalled:
         raise KeyboardInterrupt if _signalled[0] == signal.SIGINT else Terminated
+
+
+_raise_if_signalled = check_signals
 
 
 MANIFEST = ".gpcemu-manifest.json"

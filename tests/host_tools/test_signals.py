@@ -29,28 +29,48 @@ EXE = Path(sys.executable).parent / "gpcemu"
 MESSAGES = {130: "gpcemu: interrupted", 143: "gpcemu: interrupted (terminated)"}
 
 
+AT_ONCE = 2
+"""Programs signalled side by side: each at its own instant after its own start (a try
+is mostly waiting for its instant and for the imports; two at once halve the wait)."""
+
+
 def _interpreter_start_s() -> float:
-    """The longest a bare interpreter start takes here (five tries), plus 10 ms for the
-    console script's own first lines."""
+    """The longest a bare interpreter start takes here, :data:`AT_ONCE` starting
+    together as the tries do (five rounds), plus 10 ms for the console script's own first
+    lines."""
     spans = []
     for _ in range(5):
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "pass"], check=True)
-        spans.append(time.perf_counter() - t0)
+        started = [
+            (time.perf_counter(), subprocess.Popen([sys.executable, "-c", "pass"]))
+            for _ in range(AT_ONCE)
+        ]
+        for t0, p in started:
+            assert p.wait(timeout=60) == 0
+            spans.append(time.perf_counter() - t0)
     return max(spans) + 0.010
 
 
-def _try(sig: int, after_s: float) -> tuple[int, str, str]:
-    p = subprocess.Popen(
-        [str(EXE), "simulate", "--duration", "86400"],  # a simulated day: about a minute
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    time.sleep(after_s)
-    p.send_signal(sig)
-    out, err = p.communicate(timeout=120)
-    return p.returncode, out, err
+def _tries(plan: list[tuple[signal.Signals, float]]) -> list[tuple[int, str, str]]:
+    """``(signal, instant)`` pairs, each sent to a program of its own started together:
+    ``(exit code, stdout, stderr)`` of each."""
+    started = []
+    for _ in plan:
+        p = subprocess.Popen(
+            [str(EXE), "simulate", "--duration", "86400"],  # a simulated day: about a minute
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        started.append((time.perf_counter(), p))
+    for k in sorted(range(len(plan)), key=lambda k: plan[k][1]):
+        t0, p = started[k]
+        time.sleep(max(0.0, t0 + plan[k][1] - time.perf_counter()))
+        p.send_signal(plan[k][0])
+    out = []
+    for _, p in started:
+        o, e = p.communicate(timeout=120)
+        out.append((p.returncode, o, e))
+    return out
 
 
 def _judge(sig: int, rc: int, out: str, err: str) -> str:
@@ -68,16 +88,18 @@ def _run(tries: int, seed: int) -> dict:
     window = _interpreter_start_s()
     rng = random.Random(seed)
     seen = {"interrupted": 0, "finished": 0, "in the interpreter's start": 0}
-    for i in range(tries):
-        sig = (signal.SIGINT, signal.SIGTERM)[i % 2]
-        after = rng.uniform(0.0, 1.5)
-        rc, out, err = _try(sig, after)
-        if after < window:
-            seen["in the interpreter's start"] += 1
-            continue
-        seen[_judge(sig, rc, out, err)] += 1
+    plan = [((signal.SIGINT, signal.SIGTERM)[i % 2], rng.uniform(0.0, 1.5)) for i in range(tries)]
+    for at in range(0, tries, AT_ONCE):
+        batch = plan[at : at + AT_ONCE]
+        for (sig, after), (rc, out, err) in zip(batch, _tries(batch)):
+            if after < window:
+                seen["in the interpreter's start"] += 1
+                continue
+            seen[_judge(sig, rc, out, err)] += 1
     print(f"signals: {seen} (interpreter start {1e3 * window:.0f} ms)")
-    assert seen["interrupted"] >= tries // 4, seen
+    # a simulated day takes about a minute: a run that finished lost its signal (one
+    # whose exception Python swallowed in a finaliser, and nothing acted on it)
+    assert seen["finished"] == 0 and seen["interrupted"] >= tries // 4, seen
     return seen
 
 
