@@ -32,6 +32,7 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 from gpcemu.output.errors import ConfigError, ToolError
+from gpcemu.output.folders import check_signals
 
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """The environment a local worker process starts with: one BLAS thread (a worker per
@@ -304,6 +305,7 @@ def execute(
     arrives (in completion order)."""
     if isinstance(client, Serial):
         for b in batches:
+            check_signals()  # a signal noted and swallowed: the campaign ends between rows
             on_rows(fn(shared, b))
         return
     from distributed import as_completed
@@ -315,6 +317,7 @@ def execute(
     ]
     try:
         for _fut, rows in as_completed(futures, with_results=True):
+            check_signals()
             on_rows(rows)
     finally:
         client.cancel(futures)
