@@ -43,8 +43,8 @@ NOT_HERE = {
     "make clean": "removes the checkout's outputs and caches",
 }
 ELSEWHERE = {
-    "make bench": "tests/host_tools/experiments/test_bench.py runs it (make_bench_args) and "
-    "checks its figures: the suite's one run of its heaviest command",
+    f"make {make_bench_args('OUT')[0]}": "tests/host_tools/experiments/test_bench.py runs "
+    "it (make_bench_args) and checks its figures: the suite's one run of its heaviest command",
 }
 """Commands the suite runs, as the README shows them, in the test that checks what they
 give."""
@@ -125,8 +125,7 @@ def test_the_readme_shows_the_commands_this_test_runs():
     for expected in ("make run", "make targets", "make bench", "gpcemu codegen --out DIR"):
         assert expected in COMMANDS
     assert len(COMMANDS) >= 15
-    assert set(ELSEWHERE) <= set(COMMANDS)  # what another test runs is still shown
-    assert make_bench_args("X")[0] == "bench"  # and that test runs the same target
+    assert set(ELSEWHERE) <= set(COMMANDS)  # what another test runs is a command shown
 
 
 def _skip_reason(cmd: str) -> str | None:

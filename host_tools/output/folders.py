@@ -103,9 +103,6 @@ def check_signals() -> None:
         raise KeyboardInterrupt if _signalled[0] == signal.SIGINT else Terminated
 
 
-_raise_if_signalled = check_signals
-
-
 MANIFEST = ".gpcemu-manifest.json"
 """The marker inside every folder gpcemu writes: ``{"gpcemu": version, "command": ...,
 "files": {relative path: {"size": bytes, "sha256": hex}}}`` (a manifest of an earlier
@@ -392,7 +389,7 @@ def output_folder(target: str | os.PathLike, scratch: Iterable[str] = ()) -> Ite
                     f"--out '{target}': {_why(exc)}{where} while writing "
                     f"(the previous output is kept)"
                 ) from None
-            _raise_if_signalled()  # a signal whose exception Python swallowed
+            check_signals()  # a signal whose exception Python swallowed
             try:
                 _commit(target, t, tmp, scratch)
             except OSError as exc:
@@ -473,7 +470,7 @@ def output_file(path: str | os.PathLike, what: str) -> Iterator[str]:
         raise OutputError(f"{what} '{path}': {_why(exc)} (allowed: a file you can write)") from None
     try:
         yield tmp
-        _raise_if_signalled()
+        check_signals()
         mask = os.umask(0)
         os.umask(mask)
         os.chmod(tmp, 0o666 & ~mask)

@@ -124,6 +124,7 @@ def test_the_physics_check_reaches_its_bound(plant):
     cfg = resolve(overrides=sets)
     check_physics(cfg, sets)
     peak = float(np.abs(simulate(cfg).rate_plant_dps).max())
+    print(f"{plant}: peak {peak:.1f} deg/s, {peak / rate_bound_dps(cfg):.3f} of the bound")
     assert peak >= 0.95 * rate_bound_dps(cfg), (peak, rate_bound_dps(cfg))
 
 
