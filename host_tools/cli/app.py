@@ -83,8 +83,8 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
         if in_main
         else None
     )
-    hook = sys.unraisablehook
-    sys.unraisablehook = _unraisable
+    hooks = (sys.unraisablehook, sys.excepthook)
+    sys.unraisablehook, sys.excepthook = _unraisable, _excepthook
     msg = None
     try:
         if pending:
@@ -107,7 +107,7 @@ def main(argv: list[str] | None = None, pending: list[int] | None = None) -> int
     except Exception as exc:  # the last resort: a bug, never a traceback
         rc, msg = INTERNAL_ERROR, _internal(exc)
     finally:
-        sys.unraisablehook = hook
+        sys.unraisablehook, sys.excepthook = hooks
         if previous is not None:
             signal.signal(signal.SIGTERM, previous[0])
             signal.signal(signal.SIGINT, previous[1])
@@ -132,10 +132,25 @@ def _internal(exc: BaseException) -> str:
     )
 
 
+def _is_interrupt(exc_type) -> bool:
+    """Whether ``exc_type`` is the interrupt of a signal the command noted."""
+    noted = signalled() is not None
+    return noted and exc_type is not None and issubclass(exc_type, (KeyboardInterrupt, Terminated))
+
+
 def _unraisable(u) -> None:
     """An interrupt raised inside a finaliser or a weakref callback, which Python cannot
     raise further: remembered by :func:`gpcemu.output.folders.on_signal` already, so not
     printed ("Exception ignored in ..."); anything else as Python prints it."""
-    if u.exc_type is not None and issubclass(u.exc_type, (KeyboardInterrupt, Terminated)):
-        return
-    sys.__unraisablehook__(u)
+    if not _is_interrupt(u.exc_type):
+        sys.__unraisablehook__(u)
+
+
+def _excepthook(exc_type, exc, tb) -> None:
+    """An interrupt that C code printed itself (``PyErr_Print``) and went on: Numba's
+    dispatcher, loading its device-array module, prints the exception that import raised,
+    so a signal arriving just then printed a traceback before gpcemu's line. The signal is
+    remembered (the command ends 130 or 143 all the same), so it is not printed; anything
+    else as Python prints it."""
+    if not _is_interrupt(exc_type):
+        sys.__excepthook__(exc_type, exc, tb)

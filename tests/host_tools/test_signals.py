@@ -11,6 +11,7 @@ bare ``python -c pass``) and judges every instant after it.
 
 from __future__ import annotations
 
+import json
 import os
 import random
 import signal
@@ -224,3 +225,37 @@ def test_a_crash_in_native_code_shows_where_the_program_was():
     _, err = p.communicate(timeout=120)
     assert p.returncode == -signal.SIGSEGV, (p.returncode, err)
     assert "Fatal Python error: Segmentation fault" in err and 'File "' in err, err
+
+
+def test_a_signal_during_each_import_a_compiled_module_makes_is_one_line():
+    """C code that loads a module and gets an exception may print it itself
+    (``PyErr_Print``: Numba's dispatcher loading its device arrays printed the traceback
+    of the Terminated a SIGTERM raised there, then gpcemu's line; a resumed tune met it at
+    a random instant). Every import a compiled module's initialisation makes during a
+    command (found by an audit hook, the generator of the cases) gets a signal of its
+    own, in a real ``gpcemu`` process: one line, 130 or 143, each time."""
+    helper = str(Path(__file__).with_name("signal_at_import.py"))
+    args = ["simulate", "--duration", "1"]
+    scan = subprocess.run([sys.executable, helper, "scan", *args], capture_output=True, text=True)
+    assert scan.returncode == 0, scan.stderr
+    counts = json.loads(scan.stderr.splitlines()[-1])
+    assert len(counts) >= 5, counts  # numpy's, SciPy's and Numba's modules at least
+    plan = [(n, (signal.SIGTERM, signal.SIGINT)[i % 2]) for i, n in enumerate(counts)]
+    for at in range(0, len(plan), AT_ONCE):
+        started = [
+            (
+                n,
+                sig,
+                subprocess.Popen(
+                    [sys.executable, helper, f"{n}:{int(sig)}", *args],
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.PIPE,
+                    text=True,
+                ),
+            )
+            for n, sig in plan[at : at + AT_ONCE]
+        ]
+        for n, sig, p in started:
+            _, err = p.communicate(timeout=120)
+            code = 130 if sig == signal.SIGINT else 143
+            assert (p.returncode, err) == (code, MESSAGES[code] + "\n"), (n, sig.name, err)
