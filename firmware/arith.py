@@ -10,7 +10,8 @@ nearest even, no fused multiply-add, subnormal results flushed to +0). One line 
 ====================  ==========================  ===================  =====================
 primitive             int64 (Q format)            float64              float32 (C28x FPU)
 ====================  ==========================  ===================  =====================
-``word(x, like)``     ``int64(x)``                ``float64(x)``       ``ftz(float32(x))``
+``word(x, like)``     ``int64(x)``                ``float64(x)``       ``float32(x)``
+``entry(x, like)``    ``int64(x)``                ``float64(x)``       ``ftz(float32(x))``
 ``mul(a, b)``         ``a * b``                   ``a * b``            ``ftz(a * b)``
 ``add(a, b)``         ``a + b``                   ``a + b``            ``ftz(a + b)``
 ``sub(a, b)``         ``a - b``                   ``a - b``            ``ftz(a - b)``
@@ -21,8 +22,12 @@ primitive             int64 (Q format)            float64              float32 (
 
 ``sat(a, hi, lo)`` is ``min(max(a, lo), hi)`` in every type (a compare and a select:
 exact). The float32 flush, ``ftz(x) = +0 if |x| < 2^-126 else x``, is what the C28x
-FPU does to every result (and to every input: every operand here is a flushed result
-or a flushed word).
+FPU does to every result and every operand. Here it is applied where a subnormal can
+arise: to every result, and to the two rates entering the step (``entry``, as the C's
+``gpc_flush``). Every other word the step reads needs none: a state word is a flushed
+result, a parameter was flushed when packed (``gpcemu.core.design.pack.params_f32``), a
+constant is 0. (Flushing each parameter again at each read, as ``word`` once did, made
+the float32 step 1.4 times its C.)
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ from gpcemu_firmware.qmath import narrow32, round_to_int, rshift_round, sat
 __all__ = [
     "add",
     "code",
+    "entry",
     "first_sum",
     "ftz",
     "join",
@@ -73,7 +79,13 @@ def ftz(x) -> Any:
 
 
 def word(x, like) -> Any:
-    """``x`` as a working value of the arithmetic of the array ``like``."""
+    """``x`` as a working value of the arithmetic of the array ``like`` (a conversion:
+    ``x`` is a word of that arithmetic already, or a constant)."""
+
+
+def entry(x, like) -> Any:
+    """An input from outside the step (a measured rate, a set-point) as a working value
+    of the arithmetic of ``like``: on float32 a subnormal flushed to +0."""
 
 
 def mul(a, b) -> Any:
@@ -138,8 +150,15 @@ def _word(x, like):
     if _f64(dt):
         return lambda x, like: np.float64(x)
     if _f32(dt):
-        return lambda x, like: ftz(np.float32(x))
+        return lambda x, like: np.float32(x)
     return None
+
+
+@overload(entry, inline="always")
+def _entry(x, like):
+    if _f32(like.dtype):
+        return lambda x, like: ftz(np.float32(x))
+    return lambda x, like: word(x, like)
 
 
 def _binary(op_int, op_f32):

@@ -32,6 +32,7 @@ from gpcemu_firmware import layout as L
 from gpcemu_firmware.arith import (
     add,
     code,
+    entry,
     first_sum,
     join,
     mac,
@@ -53,8 +54,8 @@ def measure(st, prm, rate_meas, rate_ref, na1, mode):
     """Steps 1-2: ``(y, SP, s, ovf)``, rates."""
     y_max = word(prm[L.PRM_RATE_MAX], prm)
     e_max = word(prm[L.PRM_E_MAX], prm)
-    y = sat(word(rate_meas, prm), y_max, -y_max)
-    sp = sat(word(rate_ref, prm), y_max, -y_max)
+    y = sat(entry(rate_meas, prm), y_max, -y_max)
+    sp = sat(entry(rate_ref, prm), y_max, -y_max)
     for i in range(na1 - 1, 0, -1):
         st[L.ST_YH + i] = st[L.ST_YH + i - 1]
     st[L.ST_YH] = y
