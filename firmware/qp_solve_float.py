@@ -144,13 +144,11 @@ def qp_first_move_float(qs, qp, p, n_iter, u_prev, du_max, u_max, sp):
 
 
 @_inline
-def qp_step_body_float(st, prm, qs, qp, rate_meas, rate_ref):
-    """The constrained step in floating point: steps 1-3 of :mod:`gpcemu_firmware.gpc_core`, the
-    row errors kept for the problem, its first move as the increment, steps 4-6."""
-    p = int(prm[L.PRM_P])
-    na1 = int(prm[L.PRM_NA1])
-    nb = int(prm[L.PRM_NB])
-    mode = int(prm[L.PRM_MODE])
+def qp_step_shaped_float(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter):
+    """The constrained step in floating point: steps 1-3 of :mod:`gpcemu_firmware.gpc_core`,
+    the row errors kept for the problem, its first move as the increment, steps 4-6; the
+    shape and the iteration count as arguments (constants where a loop knows them, as
+    ``gpcemu_firmware.gpc_step.qp_step_body`` takes them)."""
     y, sp, s, _ = measure(st, prm, rate_meas, rate_ref, na1, mode)
     if sp != qs[Q.QS_SP]:  # a new set-point: the envelope follows this step
         qs[Q.QS_STEP] = sub(sp, y)
@@ -165,6 +163,24 @@ def qp_step_body_float(st, prm, qs, qp, rate_meas, rate_ref):
         corr = mul(qp[Q.QP_EPS + j], s)
         qs[Q.QS_RC + j] = sub(sub(w, f), corr)
         qs[Q.QS_FC + j] = add(f, corr)
-    n_iter = int(qp[Q.QP_N])
     du = qp_first_move_float(qs, qp, p, n_iter, st[L.ST_U], prm[L.PRM_DU_MAX], prm[L.PRM_U_MAX], sp)
     return apply(st, prm, du, s, free1, nb, 0)
+
+
+@_inline
+def qp_step_body_float(st, prm, qs, qp, rate_meas, rate_ref):
+    """:func:`qp_step_shaped_float` with the shape and the iteration count read from the
+    arrays (the float64 and float32 entry points)."""
+    return qp_step_shaped_float(
+        st,
+        prm,
+        qs,
+        qp,
+        rate_meas,
+        rate_ref,
+        int(prm[L.PRM_P]),
+        int(prm[L.PRM_NA1]),
+        int(prm[L.PRM_NB]),
+        int(prm[L.PRM_MODE]),
+        int(qp[Q.QP_N]),
+    )

@@ -42,8 +42,8 @@ def host_step_times_f32(
     prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray, repeats: int, qp32=None
 ) -> dict:
     """Host ns per step of the float32 step: shaped Numba, generic Numba, C. The
-    constrained step (``qp32``) has no shaped variant: its "shaped" time is the generic
-    step's, timed again."""
+    constrained step's (``qp32``) "shaped" Numba step is compiled for its design
+    (parameters as constants), as its C is."""
     cs = cbuild.build_f32(prm32, qp32=qp32)
     shape = (int(prm32[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
     n = meas.size
@@ -57,9 +57,8 @@ def host_step_times_f32(
         generic = lambda: sil.numba_run_f32(st(), prm32, meas, ref, codes["generic"], pred)
     else:
         qs = lambda: np.zeros(Q.QS_SIZE, np.float32)
-        shaped = lambda: sil.numba_qp_run_f32(
-            st(), prm32, qs(), qp32, meas, ref, codes["shaped"], pred
-        )
+        qp_loop = sil.design_qp_run(prm32, qp32)
+        shaped = lambda: qp_loop(st(), qs(), meas, ref, codes["shaped"], pred)
         generic = lambda: sil.numba_qp_run_f32(
             st(), prm32, qs(), qp32, meas, ref, codes["generic"], pred
         )
@@ -158,8 +157,8 @@ def markdown(res: dict) -> list[str]:
     out += [
         "",
         "Host time per step, min / median ns (shaped: compiled for its shape, inlined; "
-        "generic: the shape read at run time; the constrained step has the generic one "
-        "only, timed in both columns):",
+        "generic: the shape read at run time; the constrained step's shaped one compiled "
+        "for its design, parameters as constants, as its C is):",
         "",
         *HOST_TABLE,
         *host_rows(res["host_step"]),

@@ -27,6 +27,7 @@ from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
 from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
 from gpcemu_firmware.jit import kernel
+from gpcemu_firmware.qp_solve_float import qp_step_shaped_float
 
 
 def _mismatches() -> np.ndarray:
@@ -85,17 +86,19 @@ def shaped_run(p: int, na1: int, nb: int, mode: int):
 
 
 def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
-    """The constrained step compiled for one design: its parameters frozen into the code
-    as constants, as the generated C has them (``gpc_params.h``); the benchmark's fair
+    """The constrained step compiled for one design, in the arithmetic of its arrays
+    (int32: Q format; float32: the FPU's): its parameters frozen into the code as
+    constants, as the generated C has them (``gpc_params.h``); the benchmark's fair
     partner of the C. Compiled on first call, not cached (a design's own code)."""
     PRM, QPRM = prm.copy(), qp_prm.copy()
     P, NA1, NB, MODE = (int(prm[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
     N = int(qp_prm[Q.QP_N])
+    body = qp_step_body if prm.dtype == np.int32 else qp_step_shaped_float
 
     @kernel(cache=False)
     def run(qst, qs, meas, ref, code, pred):
         for i in range(meas.size):
-            code[i] = qp_step_body(qst, PRM, qs, QPRM, meas[i], ref[i], P, NA1, NB, MODE, N)
+            code[i] = np.int32(body(qst, PRM, qs, QPRM, meas[i], ref[i], P, NA1, NB, MODE, N))
             pred[i] = qst[L.ST_PRED]
 
     return run
