@@ -89,16 +89,21 @@ def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
     """The constrained step compiled for one design, in the arithmetic of its arrays
     (int32: Q format; float32: the FPU's): its parameters frozen into the code as
     constants, as the generated C has them (``gpc_params.h``); the benchmark's fair
-    partner of the C. Compiled on first call, not cached (a design's own code)."""
+    partner of the C. Cached on disk per design (Numba keys a closure's cache entry by
+    the values it holds: the design's arrays)."""
     PRM, QPRM = prm.copy(), qp_prm.copy()
     P, NA1, NB, MODE = (int(prm[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
     N = int(qp_prm[Q.QP_N])
-    body = qp_step_body if prm.dtype == np.int32 else qp_step_shaped_float
+    FIXED = prm.dtype == np.int32
 
-    @kernel(cache=False)
+    @kernel()
     def run(qst, qs, meas, ref, code, pred):
         for i in range(meas.size):
-            code[i] = np.int32(body(qst, PRM, qs, QPRM, meas[i], ref[i], P, NA1, NB, MODE, N))
+            if FIXED:
+                c = qp_step_body(qst, PRM, qs, QPRM, meas[i], ref[i], P, NA1, NB, MODE, N)
+            else:
+                c = qp_step_shaped_float(qst, PRM, qs, QPRM, meas[i], ref[i], P, NA1, NB, MODE, N)
+            code[i] = np.int32(c)
             pred[i] = qst[L.ST_PRED]
 
     return run
