@@ -151,6 +151,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
     seg_n, seg_m, seg_legs, vtab = tabs
     kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, sqs, sqp = ctrl
     scale = float(1 << rate_frac)
+    per_word_dps = 1.0 / scale  # exact: a power of two (a product by it is the quotient)
     meas_dps, inertial_dps, plant_dps, current_a, code_out, pred_dps, corr_dps = out
     moving_base = base_carrier.size > 0
     recording = prm.win_end > prm.win_start
@@ -233,7 +234,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                         code = int(gpc_step(qst, qprm, yq, sq))
                     if sil is not None:
                         code = sil_step(sil, yq, sq, code, qst, qqs, n0 + n)
-                    pred, corr = qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
+                    pred, corr = qst[L.ST_PRED] * per_word_dps, qst[L.ST_CORR] * per_word_dps
                 elif kind == FLOAT:
                     if fqp.size > 0:
                         code = int(gpc_qp_step_f64(fst, fprm, fqs, fqp, y, sp[n]))

@@ -266,7 +266,7 @@ def bench_all(
         "avr_cycles": avr_cycles() if on_targets else {"skipped": "not asked for"},
         "emulated_loop": bench_loops(seconds, repeats),
         "loop_yardstick": [
-            yardstick([], seconds, repeats),
+            *(yardstick([], seconds, repeats, a) for a in ("fixed", "float32", "float")),
             yardstick(HARDWARE, max(seconds / 4, 0.05), repeats),
         ],
         "startup": startup(max(2, min(repeats, 5))),

@@ -25,7 +25,7 @@ import numpy as np
 from gpcemu.core import build
 from gpcemu.core.config import resolve, with_values
 from gpcemu.core.simulate import prepare_emulated, simulate
-from gpcemu.experiments.lean_loop import floor_run, lean_run, supported
+from gpcemu.experiments.lean_loop import firmware_arrays, floor_run, lean_run, supported
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.hw_loop import Faults, HwTraces, run_emulated
 
@@ -38,13 +38,14 @@ def _best(xs: list[float]) -> dict:  # a rate: the best is the largest
     return {"max": max(xs), "median": statistics.median(xs)}
 
 
-def yardstick(sets: list[str], seconds: float, repeats: int) -> dict:
-    """Real-time factors of the project's loop, the lean kernel and the floor."""
+def yardstick(sets: list[str], seconds: float, repeats: int, arithmetic: str = "fixed") -> dict:
+    """Real-time factors of the project's loop, the lean kernel and the floor, under the
+    firmware of ``arithmetic`` (``sim.controller``: fixed, float32 or float)."""
     cfg = resolve(
         "proposed",
         overrides=sets,
         flags={
-            "sim.controller": "fixed",
+            "sim.controller": arithmetic,
             "sim.plant": "emulated",
             "scenario.name": "square",
             "scenario.duration_s": seconds,
@@ -70,7 +71,7 @@ def yardstick(sets: list[str], seconds: float, repeats: int) -> dict:
         run_emulated(*args, ctrl, s.state, sp, base, noise, Faults.none(), out, s.win, None)
         t1 = time.perf_counter()
         lean_run(
-            *args, lean_ctrl.qst, lean_ctrl.qprm, lean_ctrl.rate_frac, sp, base, noise, meas, code
+            *args, *firmware_arrays(lean_ctrl), lean_ctrl.rate_frac, sp, base, noise, meas, code
         )
         t2 = time.perf_counter()
         floor_run(*args, n * s.prm.periods_per_control, s.prm.tbprd // 2)
@@ -83,6 +84,7 @@ def yardstick(sets: list[str], seconds: float, repeats: int) -> dict:
     ratio = [p / q for p, q in zip(rtf["project"], rtf["lean"])]
     return {
         "config": "dead band (configs/hardware.toml)" if sets else "default",
+        "arithmetic": arithmetic,
         "simulated_s": seconds,
         "realtime_factor": {k: _best(v) for k, v in rtf.items()},
         "project_over_lean": {
@@ -160,14 +162,15 @@ def markdown(loops: list[dict], start: dict, setup: dict) -> list[str]:
         "Real-time factor, best / median of the repeats; the lean kernel's traces equal "
         "the project's on every repeat.",
         "",
-        "| configuration | project loop | lean kernel | project / lean (best, median) "
+        "| configuration | firmware | project loop | lean kernel | project / lean (best, median) "
         "| arithmetic floor | project / floor |",
-        "|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in loops:
         f = r["realtime_factor"]
         out.append(
-            f"| {r['config']} | {f['project']['max']:.0f} / {f['project']['median']:.0f} | "
+            f"| {r['config']} | {r['arithmetic']} | "
+            f"{f['project']['max']:.0f} / {f['project']['median']:.0f} | "
             f"{f['lean']['max']:.0f} / {f['lean']['median']:.0f} | "
             f"{r['project_over_lean']['of_best']:.3f}, {r['project_over_lean']['median']:.3f} | "
             f"{f['floor']['max']:.0f} | {r['project_over_floor']:.3f} |"

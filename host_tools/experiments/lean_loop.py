@@ -6,7 +6,8 @@ configurations the bench runs (bipolar PWM loaded at zero, the gyro sampled at t
 control period's start, no faults, no friction, nothing recorded), and nothing else: the
 plant state in four locals, the period map's 16 coefficients in locals, one affine map
 per carrier period from the compare-value table (no dead band) or the tabulated
-segments (dead band), the same compiled firmware step. It is checked, run by run, to
+segments (dead band), the same compiled firmware step (the clamp step of any
+arithmetic: Q format, float32, float64, picked by its arrays). It is checked, run by run, to
 give the project's traces exactly; the bench reports the project's real-time factor as a
 fraction of the lean kernel's.
 
@@ -18,14 +19,55 @@ emulation of this plant at this resolution has to do.
 from __future__ import annotations
 
 import numpy as np
+from numba import types
+from numba.extending import overload
 
-from gpcemu_emulator.controller import to_rate_word
+from gpcemu_emulator.controller import Controller, to_rate_word
 from gpcemu_emulator.hw_segments import R2D, affine, bridge_volts
-from gpcemu_emulator.names import BIPOLAR, LOAD_ZERO
+from gpcemu_emulator.names import BIPOLAR, FIXED, FLOAT, FLOAT32, LOAD_ZERO
 from gpcemu_emulator.pwm import cmpa_of
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
+from gpcemu_firmware.gpc_step_f32 import gpc_step_f32
+from gpcemu_firmware.gpc_step_f64 import gpc_step_f64
 from gpcemu_firmware.jit import kernel
+
+
+def firmware_arrays(ctrl: Controller) -> tuple[np.ndarray, np.ndarray]:
+    """The state and parameter arrays of ``ctrl``'s firmware (the clamp step's), the
+    lean kernel's ``st`` and ``fw``: their type picks the arithmetic."""
+    arrays = {FIXED: (ctrl.qst, ctrl.qprm), FLOAT32: (ctrl.sst, ctrl.sprm)}
+    arrays[FLOAT] = (ctrl.fst, ctrl.fprm)
+    if ctrl.kind not in arrays or (ctrl.qqp.size + ctrl.fqp.size + ctrl.sqp.size) > 0:
+        raise ValueError("lean kernel: a firmware's clamp step only")
+    return arrays[ctrl.kind]
+
+
+def _step(st, fw, y_dps, sp_dps, scale):
+    """The code of one step of the firmware whose arrays are ``st``, ``fw``, fed as the
+    project's loop feeds it (Q format: rate words of ``scale``; float32: the rates
+    rounded to single; float64: as they are)."""
+
+
+@overload(_step, inline="always")
+def _step_of(st, fw, y_dps, sp_dps, scale):
+    if isinstance(st.dtype, types.Integer):
+
+        def fixed(st, fw, y_dps, sp_dps, scale):
+            return int(gpc_step(st, fw, to_rate_word(y_dps, scale), to_rate_word(sp_dps, scale)))
+
+        return fixed
+    if st.dtype == types.float32:
+
+        def single(st, fw, y_dps, sp_dps, scale):
+            return int(gpc_step_f32(st, fw, np.float32(y_dps), np.float32(sp_dps)))
+
+        return single
+
+    def double(st, fw, y_dps, sp_dps, scale):
+        return int(gpc_step_f64(st, fw, y_dps, sp_dps))
+
+    return double
 
 
 def supported(prm) -> str | None:
@@ -40,8 +82,10 @@ def supported(prm) -> str | None:
 
 
 @kernel()
-def lean_run(prm, phi, gam, tabs, qst, qprm, rate_frac, sp, base_carrier, noise, meas, code_out):
-    """The fixed-point closed loop of ``prm`` (see :func:`supported`), from rest."""
+def lean_run(prm, phi, gam, tabs, st, fw, rate_frac, sp, base_carrier, noise, meas, code_out):
+    """The closed loop of ``prm`` (see :func:`supported`) from rest, under the firmware
+    whose state and parameters are ``st``, ``fw`` (:func:`firmware_arrays`: Q format,
+    float32 or float64)."""
     tb = prm.tbprd
     per = 2 * tb
     k_per = prm.periods_per_control
@@ -68,7 +112,7 @@ def lean_run(prm, phi, gam, tabs, qst, qprm, rate_frac, sp, base_carrier, noise,
                     y += noise[n]
                 if prm.lsb_dps > 0.0:
                     y = prm.lsb_dps * np.floor(y / prm.lsb_dps + 0.5)
-                code = int(gpc_step(qst, qprm, to_rate_word(y, scale), to_rate_word(sp[n], scale)))
+                code = _step(st, fw, y, sp[n], scale)
                 meas[n] = y
                 code_out[n] = code
                 shadow = cmpa_of(code, tb, prm.cmp_gain, prm.cmp_shift, prm.cmp_offset)
@@ -90,7 +134,7 @@ def lean_run(prm, phi, gam, tabs, qst, qprm, rate_frac, sp, base_carrier, noise,
                     x0, x1, x2, x3 = affine(
                         x0, x1, x2, x3, phi, gam, seg_m[c, s], volts, md + 0.0, base
                     )
-    return qst[L.ST_SAT]
+    return st[L.ST_SAT]
 
 
 @kernel()

@@ -12,7 +12,7 @@ from gpcemu.core.config import resolve
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.simulate import simulate
 from gpcemu.experiments.bench import HORIZONS, markdown
-from gpcemu.experiments.lean_loop import lean_run
+from gpcemu.experiments.lean_loop import firmware_arrays, lean_run
 from gpcemu.experiments.paper import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
 from gpcemu.targets import run as targets
@@ -52,6 +52,10 @@ def test_bench_reports_every_figure(bench_run):
     assert at_6 == sorted(at_6) and qp[(1, 12)]["cycles"] < at_6[2] < qp[(16, 12)]["cycles"]
     assert all(v["source"] for v in res["cost_model"].values())
     assert {r["controller"] for r in res["emulated_loop"]} == {"fixed", "float"}
+    yards = {(y["config"], y["arithmetic"]) for y in res["loop_yardstick"]}
+    assert yards == {("default", a) for a in ("fixed", "float32", "float")} | {
+        ("dead band (configs/hardware.toml)", "fixed")
+    }
     for y in res["loop_yardstick"]:  # the lean kernel ran (and matched, or it raises)
         assert y["realtime_factor"]["lean"]["max"] > 0 < y["project_over_lean"]["median"]
     st = res["startup"]  # measured, not compared: the two processes take about as long
@@ -118,13 +122,24 @@ def test_dsp_latency_from_the_cost_model():
     assert simulate(cfg).metrics["settling_time_2pct_ms"] is not None
 
 
-@pytest.mark.parametrize("sets", [[], HARDWARE, HARDWARE + ["scenario.name='rocking'"]])
-def test_the_lean_kernel_gives_the_project_loops_traces(sets):
-    """The yardstick is only one if it computes the same run: codes and readings equal."""
+@pytest.mark.parametrize(
+    "sets, arithmetic",
+    [
+        ([], "fixed"),
+        (HARDWARE, "fixed"),
+        (HARDWARE + ["scenario.name='rocking'"], "fixed"),
+        ([], "float32"),
+        (HARDWARE, "float32"),
+        ([], "float"),
+    ],
+)
+def test_the_lean_kernel_gives_the_project_loops_traces(sets, arithmetic):
+    """The yardstick is only one if it computes the same run: codes and readings equal,
+    under each arithmetic's firmware."""
     cfg = resolve(  # no recorded window: the lean kernel records none
         "proposed",
         overrides=[*sets, "sim.carrier_trace_periods=0"],
-        flags={"sim.controller": "fixed", "scenario.duration_s": 0.5},
+        flags={"sim.controller": arithmetic, "scenario.duration_s": 0.5},
     )
     hw = hardware(cfg)
     _, sp, _ = scenario_signals(cfg)
@@ -133,7 +148,9 @@ def test_the_lean_kernel_gives_the_project_loops_traces(sets):
     s = HwSession(hw, controller(cfg))
     noise = s.sigma * s.rng.standard_normal(sp.size) if s.rng is not None else np.zeros(0)
     c = controller(cfg)
+    st, fw = firmware_arrays(c)
+    assert st.dtype == {"fixed": np.int32, "float32": np.float32, "float": np.float64}[arithmetic]
     meas, code = np.zeros(sp.size), np.zeros(sp.size)
-    lean_run(s.prm, s.phi, s.gam, s.tabs, c.qst, c.qprm, c.rate_frac, sp, base, noise, meas, code)
+    lean_run(s.prm, s.phi, s.gam, s.tabs, st, fw, c.rate_frac, sp, base, noise, meas, code)
     assert np.array_equal(code, ref.code) and np.array_equal(meas, ref.rate_meas_dps)
     assert np.abs(code).max() > 100
