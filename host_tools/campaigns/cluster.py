@@ -163,6 +163,13 @@ def open_executor(
         return
     n = workers or cores()
     quiet = {} if dashboard else HTTP_OFF
+    # multiprocessing starts its resource tracker from the first thread that makes a lock
+    # (Dask's event loop) and then unblocks SIGINT and SIGTERM in that thread (it does not
+    # restore the mask), so the workers it then starts would run unblocked: started here,
+    # before the signals are held, it leaves the event loop's mask alone
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
     with (
         dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV, **quiet}),
         _signals_held(),

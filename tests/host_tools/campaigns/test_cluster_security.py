@@ -6,12 +6,14 @@ starts. Real LocalClusters on 127.0.0.1, stopped by the context that starts them
 
 from __future__ import annotations
 
+import signal
 import socket
 import subprocess
 import sys
 import time
 import urllib.error
 import urllib.request
+from pathlib import Path
 
 import pytest
 
@@ -27,12 +29,29 @@ def _listening(port: int) -> bool:
         return s.connect_ex(("127.0.0.1", port)) == 0
 
 
+def _holds_sigint(status: str) -> bool:
+    """Whether a process's ``/proc/PID/status`` says it blocks SIGINT (the thread that
+    reads it: a worker's main thread)."""
+    (blk,) = (line.split()[1] for line in status.splitlines() if line.startswith("SigBlk:"))
+    return bool(int(blk, 16) >> (signal.SIGINT - 1) & 1)
+
+
 @pytest.mark.slow
 def test_the_embedded_cluster_lets_in_its_owner_only():
     from distributed import Client
     from distributed.security import Security
 
+    before = signal.getsignal(signal.SIGINT)
     with cluster.open_executor(2, None) as client:
+        # a Ctrl-C to the process group is gpcemu's alone: every worker holds SIGINT
+        # back from its start (multiprocessing's resource tracker, started from Dask's
+        # event loop, unblocked the signals there: a worker then started with Python's
+        # handler printed a KeyboardInterrupt traceback while still importing); the owner
+        # has its handler and its mask back
+        held = client.run(lambda: _holds_sigint(Path("/proc/self/status").read_text()))
+        assert list(held.values()) == [True, True], held
+        assert signal.getsignal(signal.SIGINT) is before
+        assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])
         addr = client.scheduler.address
         assert addr.startswith("tls://127.0.0.1:"), addr
         assert client.submit(lambda: 41 + 1).result() == 42  # the owner's own client
