@@ -132,25 +132,21 @@ def _internal(exc: BaseException) -> str:
     )
 
 
-def _is_interrupt(exc_type) -> bool:
-    """Whether ``exc_type`` is the interrupt of a signal the command noted."""
-    noted = signalled() is not None
-    return noted and exc_type is not None and issubclass(exc_type, (KeyboardInterrupt, Terminated))
-
-
 def _unraisable(u) -> None:
-    """An interrupt raised inside a finaliser or a weakref callback, which Python cannot
-    raise further: remembered by :func:`gpcemu.output.folders.on_signal` already, so not
-    printed ("Exception ignored in ..."); anything else as Python prints it."""
-    if not _is_interrupt(u.exc_type):
+    """What a finaliser or a weakref callback raised, which Python cannot raise further:
+    once the command noted a signal, nothing (the interrupt itself, raised there, or what
+    the interrupt broke: llvmlite's ``OutputString``, cut short in its ``__init__``, fails
+    in its ``__del__``); the command ends with its one line, 130 or 143. Otherwise as
+    Python prints it."""
+    if signalled() is None:
         sys.__unraisablehook__(u)
 
 
 def _excepthook(exc_type, exc, tb) -> None:
-    """An interrupt that C code printed itself (``PyErr_Print``) and went on: Numba's
+    """An exception that C code printed itself (``PyErr_Print``) and went on: Numba's
     dispatcher, loading its device-array module, prints the exception that import raised,
-    so a signal arriving just then printed a traceback before gpcemu's line. The signal is
-    remembered (the command ends 130 or 143 all the same), so it is not printed; anything
-    else as Python prints it."""
-    if not _is_interrupt(exc_type):
+    so a signal arriving just then printed a traceback before gpcemu's line. As
+    :func:`_unraisable`: nothing once the command noted a signal, otherwise as Python
+    prints it."""
+    if signalled() is None:
         sys.__excepthook__(exc_type, exc, tb)

@@ -1,12 +1,13 @@
 """The ``gpcemu`` program with a signal sent at one chosen import (a helper the signal tests
 run as ``python signal_at_import.py AT gpcemu-args...``, not a test module).
 
-``AT`` is ``scan`` or ``N:SIGNAL``. An audit hook counts the imports the command makes
-once the CLI's handler is in place. ``scan`` runs the command and prints, as a JSON list
-on the last line of stderr, the count of each import that a compiled module's
+``AT`` is ``scan`` or ``MODULE:SIGNAL``. An audit hook watches the imports the command
+makes once the CLI's handler is in place. ``scan`` runs the command and prints, as a JSON
+list on the last line of stderr, the module of each import that a compiled module's
 initialisation makes (C code calling the import system: numpy's ``import_array()``,
 Numba's dispatcher loading its device arrays), where C, not Python, gets the exception a
-signal raises. ``N:SIGNAL`` sends SIGNAL to this process at import N.
+signal raises. ``MODULE:SIGNAL`` sends SIGNAL to this process at that import of MODULE
+(by name: a cold Numba cache makes the command import more, and a count would drift).
 """
 
 from __future__ import annotations
@@ -36,16 +37,16 @@ def _made_by_an_extension() -> bool:
 
 def main() -> int:
     at, args = sys.argv[1], sys.argv[2:]
-    count, found = [0], []
-    kill_at, sig = (0, 0) if at == "scan" else map(int, at.split(":"))
+    found: list[str] = []
+    target, sig = ("", 0) if at == "scan" else (at.split(":")[0], int(at.split(":")[1]))
 
-    def hook(event, _args):
-        if event != "import" or not _handler_in_place():
+    def hook(event, hook_args):
+        if event != "import" or not _handler_in_place() or not _made_by_an_extension():
             return
-        count[0] += 1
-        if at == "scan" and _made_by_an_extension():
-            found.append(count[0])
-        elif count[0] == kill_at:
+        if at == "scan":
+            found.append(hook_args[0])
+        elif hook_args[0] == target and not found:
+            found.append(target)
             os.kill(os.getpid(), sig)
 
     sys.addaudithook(hook)
@@ -55,8 +56,8 @@ def main() -> int:
     rc = gpcemu()
     if at == "scan":
         print(json.dumps(found), file=sys.stderr)
-    elif count[0] < kill_at:
-        print(f"only {count[0]} imports: no signal sent", file=sys.stderr)
+    elif not found:
+        print(f"no import of {target} by a compiled module: no signal sent", file=sys.stderr)
     return rc
 
 

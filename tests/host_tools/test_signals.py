@@ -189,6 +189,35 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypat
 
 
 @pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_what_an_interrupt_breaks_in_a_finaliser_is_not_printed(monkeypatch, sig, rc):
+    """A signal that cuts an ``__init__`` short leaves an object whose ``__del__`` fails
+    (llvmlite's ``OutputString`` has no ``_ptr``: "Exception ignored in ..." before
+    gpcemu's line, a fresh clone's random-instant test, 2026-12-20). The signal and the
+    handler are real; the object is the pattern itself."""
+    import gpcemu.cli.app as app
+
+    class CutShort:
+        def __init__(self):
+            os.kill(os.getpid(), sig)  # the handler raises here: _ptr is never set
+            self._ptr = 0
+
+        def __del__(self):
+            self.close()
+
+        def close(self):
+            if self._ptr is not None:
+                self._ptr = None
+
+    def command(args) -> int:
+        CutShort()
+        return 0
+
+    monkeypatch.setattr(app, "_run", command)
+    res = run_cli("simulate")
+    assert (res.returncode, res.stderr) == (rc, MESSAGES[rc] + "\n")
+
+
+@pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_command_interrupted_in_process_leaves_the_next_call_alone(
     monkeypatch, tmp_path, sig, rc
 ):
@@ -236,26 +265,33 @@ def test_a_signal_during_each_import_a_compiled_module_makes_is_one_line():
     own, in a real ``gpcemu`` process: one line, 130 or 143, each time."""
     helper = str(Path(__file__).with_name("signal_at_import.py"))
     args = ["simulate", "--duration", "1"]
+    # the first run may compile kernels (a cold cache: more imports); the scan and the
+    # signalled runs all load them
+    warm = subprocess.run([sys.executable, "-m", "gpcemu.cli", *args], capture_output=True)
+    assert warm.returncode == 0, warm.stderr
     scan = subprocess.run([sys.executable, helper, "scan", *args], capture_output=True, text=True)
     assert scan.returncode == 0, scan.stderr
-    counts = json.loads(scan.stderr.splitlines()[-1])
-    assert len(counts) >= 5, counts  # numpy's, SciPy's and Numba's modules at least
-    plan = [(n, (signal.SIGTERM, signal.SIGINT)[i % 2]) for i, n in enumerate(counts)]
+    modules = json.loads(scan.stderr.splitlines()[-1])
+    assert len(set(modules)) >= 5, modules  # numpy's, SciPy's and Numba's modules at least
+    assert "numba._devicearray" in modules, modules  # the import that printed a traceback
+    plan = [
+        (m, (signal.SIGTERM, signal.SIGINT)[i % 2]) for i, m in enumerate(dict.fromkeys(modules))
+    ]
     for at in range(0, len(plan), AT_ONCE):
         started = [
             (
-                n,
+                module,
                 sig,
                 subprocess.Popen(
-                    [sys.executable, helper, f"{n}:{int(sig)}", *args],
+                    [sys.executable, helper, f"{module}:{int(sig)}", *args],
                     stdout=subprocess.DEVNULL,
                     stderr=subprocess.PIPE,
                     text=True,
                 ),
             )
-            for n, sig in plan[at : at + AT_ONCE]
+            for module, sig in plan[at : at + AT_ONCE]
         ]
-        for n, sig, p in started:
+        for module, sig, p in started:
             _, err = p.communicate(timeout=120)
             code = 130 if sig == signal.SIGINT else 143
-            assert (p.returncode, err) == (code, MESSAGES[code] + "\n"), (n, sig.name, err)
+            assert (p.returncode, err) == (code, MESSAGES[code] + "\n"), (module, sig.name, err)
