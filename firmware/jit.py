@@ -17,7 +17,11 @@ a kernel's own arithmetic is known safe: one in emulator/hw_segments.py).
 
 from __future__ import annotations
 
+import threading
+from collections.abc import Callable
+
 from numba import njit
+from numba.core import event
 
 OPTIONS = {"cache": True, "nogil": True, "fastmath": False, "error_model": "python"}
 """Numba's options for every kernel (each equal to or stricter than Numba's default)."""
@@ -35,3 +39,40 @@ def kernel(*signature, **options):
 def inline(*signature, **options):
     """:func:`kernel` inlined into its callers at Numba's IR level (a primitive)."""
     return kernel(*signature, inline="always", **options)
+
+
+class _CompilerSection(event.Listener):
+    """How deep the main thread is in Numba's compiler lock: compiling or loading a kernel
+    from the cache, with llvmlite's objects half made. An interrupt raised in there (the
+    CLI's signal handler raises where the program is) leaves native state that a later
+    finaliser trips on (llvmlite's ``OutputString`` without its pointer; a segmentation
+    fault at worst), so the handler asks to be called back instead (:func:`defer`) and
+    raises when the section ends: the kernel whole, the lock released."""
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.then: Callable[[], None] | None = None
+
+    def on_start(self, event) -> None:
+        if threading.current_thread() is threading.main_thread():
+            self.depth += 1
+
+    def on_end(self, event) -> None:
+        if threading.current_thread() is threading.main_thread():
+            self.depth -= 1
+            if self.depth == 0 and self.then is not None:
+                then, self.then = self.then, None
+                then()
+
+
+COMPILER_SECTION = _CompilerSection()
+event.register("numba:compiler_lock", COMPILER_SECTION)
+
+
+def defer(then: Callable[[], None]) -> bool:
+    """If the main thread is inside Numba's compiler lock, call ``then`` when it leaves
+    it (from the lock's release) and return True; otherwise False."""
+    if COMPILER_SECTION.depth <= 0:
+        return False
+    COMPILER_SECTION.then = then
+    return True

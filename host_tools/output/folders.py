@@ -53,6 +53,7 @@ import secrets
 import shutil
 import signal
 import stat
+import sys
 import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -76,11 +77,16 @@ def on_signal(signum, frame):
     """The CLI's handler of SIGINT and SIGTERM: remember the signal, then raise where the
     program is. Python swallows an exception raised inside a finaliser or a weakref
     callback ("Exception ignored in ..."); the memory makes :func:`output_folder` refuse
-    to put the output in place all the same."""
+    to put the output in place all the same. Inside Numba's compiler (a kernel compiled
+    or loaded), the raise waits until the compiler leaves its lock
+    (:func:`gpcemu_firmware.jit.defer`): llvmlite's objects are never left half made."""
     _signalled.append(signum)
     # later signals wait (blocked) until the command has unwound: the unwinding, its
     # clean-up and its one line are never cut short by a second Ctrl-C
     signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    jit = sys.modules.get("gpcemu_firmware.jit")  # loaded with the first kernel, if any
+    if jit is not None and jit.defer(check_signals):
+        return  # inside Numba's compiler: raised as it leaves, the kernel whole
     raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
 
 

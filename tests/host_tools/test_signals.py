@@ -79,7 +79,8 @@ def _judge(sig: int, rc: int, out: str, err: str) -> str:
         assert err == "" and "code_peak" in out, (rc, out, err)
         return "finished"
     code = 130 if sig == signal.SIGINT else 143
-    assert rc == code and err == MESSAGES[code] + "\n", (signal.Signals(sig).name, rc, err)
+    if not (rc == code and err == MESSAGES[code] + "\n"):  # stderr whole: a crash's stack
+        pytest.fail(f"{signal.Signals(sig).name}: exit {rc}, stderr:\n{err}", pytrace=False)
     return "interrupted"
 
 
@@ -215,6 +216,41 @@ def test_what_an_interrupt_breaks_in_a_finaliser_is_not_printed(monkeypatch, sig
     monkeypatch.setattr(app, "_run", command)
     res = run_cli("simulate")
     assert (res.returncode, res.stderr) == (rc, MESSAGES[rc] + "\n")
+
+
+@pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_inside_numbas_compiler_waits_for_the_kernel(monkeypatch, sig, rc):
+    """An interrupt raised while Numba compiles or loads a kernel leaves llvmlite's
+    objects half made (a finaliser failing, a segmentation fault at exit on a fresh
+    clone): the handler lets the compiler finish and raises as it leaves its lock. The
+    signal arrives while the kernel is being typed (inside the lock); the kernel then
+    exists whole, and the command is one line."""
+    from numba.extending import overload
+
+    import gpcemu.cli.app as app
+    from gpcemu_firmware.jit import kernel
+
+    def marker() -> int:
+        return 1
+
+    @overload(marker)
+    def _typed():
+        os.kill(os.getpid(), sig)  # typing time: the compiler lock is held
+        sum(range(1000))  # bytecodes at which Python runs the handler
+        return lambda: 1
+
+    @kernel(cache=False)
+    def compiled():
+        return marker()
+
+    def command(args) -> int:
+        compiled()
+        return 0
+
+    monkeypatch.setattr(app, "_run", command)
+    res = run_cli("simulate")
+    assert (res.returncode, res.stderr) == (rc, MESSAGES[rc] + "\n")
+    assert len(compiled.overloads) == 1  # compiled whole, then interrupted
 
 
 @pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
