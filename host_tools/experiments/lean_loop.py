@@ -36,8 +36,11 @@ from gpcemu_firmware.jit import kernel
 def firmware_arrays(ctrl: Controller) -> tuple[np.ndarray, np.ndarray]:
     """The state and parameter arrays of ``ctrl``'s firmware (the clamp step's), the
     lean kernel's ``st`` and ``fw``: their type picks the arithmetic."""
-    arrays = {FIXED: (ctrl.qst, ctrl.qprm), FLOAT32: (ctrl.sst, ctrl.sprm)}
-    arrays[FLOAT] = (ctrl.fst, ctrl.fprm)
+    arrays = {
+        FIXED: (ctrl.qst, ctrl.qprm),
+        FLOAT32: (ctrl.sst, ctrl.sprm),
+        FLOAT: (ctrl.fst, ctrl.fprm),
+    }
     if ctrl.kind not in arrays or (ctrl.qqp.size + ctrl.fqp.size + ctrl.sqp.size) > 0:
         raise ValueError("lean kernel: a firmware's clamp step only")
     return arrays[ctrl.kind]

@@ -87,7 +87,7 @@ def on_signal(signum, frame):
     jit = sys.modules.get("gpcemu_firmware.jit")  # loaded with the first kernel, if any
     if jit is not None and jit.defer(check_signals):
         return  # inside Numba's compiler: raised as it leaves, the kernel whole
-    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
+    check_signals()
 
 
 def forget_signals() -> None:

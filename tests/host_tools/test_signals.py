@@ -162,6 +162,16 @@ def test_a_signal_to_the_process_group_of_a_campaign_is_one_line(tmp_path, comma
         assert not alive, f"a process of the group outlived gpcemu ({after} s)"
 
 
+def _as_a_command(monkeypatch, body) -> tuple[int, str]:
+    """``(exit code, stderr)`` of ``gpcemu simulate`` run in process with ``body(args)``
+    as the command (the CLI's handlers, hooks and exit codes are real)."""
+    import gpcemu.cli.app as app
+
+    monkeypatch.setattr(app, "_run", body)
+    res = run_cli("simulate")
+    return res.returncode, res.stderr
+
+
 @pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypatch, sig, rc):
     """matplotlib's C code reports an interrupt raised while it converts a rectangle as
@@ -171,8 +181,6 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypat
     import numpy as np
     from matplotlib import _path
     from matplotlib.path import Path as MplPath
-
-    import gpcemu.cli.app as app
 
     class CutShort:
         def __array__(self, dtype=None, copy=None):
@@ -184,9 +192,8 @@ def test_an_interrupt_a_library_turned_into_its_own_error_is_still_one(monkeypat
         clip(MplPath(np.array([[0.0, 0.0], [1.0, 1.0]])), CutShort(), True)
         return 0
 
-    monkeypatch.setattr(app, "_run", plot)
-    res = run_cli("simulate")
-    assert (res.returncode, res.stderr.strip()) == (rc, MESSAGES[rc])
+    code, err = _as_a_command(monkeypatch, plot)
+    assert (code, err.strip()) == (rc, MESSAGES[rc])
 
 
 @pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
@@ -195,7 +202,6 @@ def test_what_an_interrupt_breaks_in_a_finaliser_is_not_printed(monkeypatch, sig
     (llvmlite's ``OutputString`` has no ``_ptr``: "Exception ignored in ..." before
     gpcemu's line, a fresh clone's random-instant test, 2026-12-20). The signal and the
     handler are real; the object is the pattern itself."""
-    import gpcemu.cli.app as app
 
     class CutShort:
         def __init__(self):
@@ -213,9 +219,7 @@ def test_what_an_interrupt_breaks_in_a_finaliser_is_not_printed(monkeypatch, sig
         CutShort()
         return 0
 
-    monkeypatch.setattr(app, "_run", command)
-    res = run_cli("simulate")
-    assert (res.returncode, res.stderr) == (rc, MESSAGES[rc] + "\n")
+    assert _as_a_command(monkeypatch, command) == (rc, MESSAGES[rc] + "\n")
 
 
 @pytest.mark.parametrize("sig, rc", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
@@ -227,7 +231,6 @@ def test_a_signal_inside_numbas_compiler_waits_for_the_kernel(monkeypatch, sig, 
     exists whole, and the command is one line."""
     from numba.extending import overload
 
-    import gpcemu.cli.app as app
     from gpcemu_firmware.jit import kernel
 
     def marker() -> int:
@@ -247,9 +250,7 @@ def test_a_signal_inside_numbas_compiler_waits_for_the_kernel(monkeypatch, sig, 
         compiled()
         return 0
 
-    monkeypatch.setattr(app, "_run", command)
-    res = run_cli("simulate")
-    assert (res.returncode, res.stderr) == (rc, MESSAGES[rc] + "\n")
+    assert _as_a_command(monkeypatch, command) == (rc, MESSAGES[rc] + "\n")
     assert len(compiled.overloads) == 1  # compiled whole, then interrupted
 
 
