@@ -1,18 +1,19 @@
-"""The controller a loop runs, as one named bundle, and the call the ISR makes.
+"""The controller a loop runs, as one named bundle of one number type, and the call its
+ISR makes.
 
-:class:`Controller` carries every implementation's arrays so that one compiled loop runs
-any: ``kind`` picks :data:`FLOAT` (the float64 reference, :mod:`gpcemu_firmware.gpc_step_f64`),
-:data:`FIXED` (the integer firmware, :mod:`gpcemu_firmware.gpc_step`, fed rates quantised to its
-rate format), :data:`FLOAT32` (the single-precision FPU firmware,
-:mod:`gpcemu_firmware.gpc_step_f32`, fed the rates rounded to single) or :data:`OPEN_LOOP` (no
-controller: the set-point array holds the codes). The host builds it in one place
+A :class:`Controller` holds the arrays of one arithmetic: the step's state and parameters
+(``int32`` words of the Q-format firmware, :mod:`gpcemu_firmware.gpc_step`; ``float32`` of
+the FPU firmware, :mod:`gpcemu_firmware.gpc_step_f32`; ``float64`` of the reference,
+:mod:`gpcemu_firmware.gpc_step_f64`), the constrained problem's two arrays or ``None`` for
+the clamp step, and the Q-format rate words' fraction length. Their types pick the step:
+:func:`isr` is resolved when a loop is compiled, so a loop compiles once per arithmetic and
+law and loads only the firmware it runs. :data:`OPEN_LOOP` (every array ``None``) runs no
+controller: the set-point array holds the codes. The host builds one in one place
 (``gpcemu.core.build.controller``).
 
->>> c = Controller(FIXED, np.zeros(L.ST_SIZE), np.zeros(L.PRM_SIZE),
-...                np.zeros(L.ST_SIZE, np.int32), np.zeros(L.PRM_SIZE, np.int32), 17,
-...                *no_qp(), *no_f32())
->>> c.kind == FIXED, int(to_rate_word(1.0, 2.0**17))
-(True, 131072)
+>>> c = Controller(np.zeros(L.ST_SIZE, np.int32), np.zeros(L.PRM_SIZE, np.int32), None, None, 17)
+>>> arithmetic(c), arithmetic(OPEN_LOOP), int(to_rate_word(1.0, 2.0**17))
+('fixed', None, 131072)
 """
 
 from __future__ import annotations
@@ -22,45 +23,34 @@ from typing import Any, NamedTuple
 import numpy as np
 from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
-from gpcemu_emulator.names import FIXED, FLOAT, FLOAT32
 from gpcemu_firmware import layout as L
-from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step
-from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
-from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 from gpcemu_firmware.jit import inline, kernel
 
 
 class Controller(NamedTuple):
-    """Everything a loop needs to run the controller."""
+    """Everything a loop needs to run the controller, in one number type."""
 
-    kind: int  # FLOAT, FIXED, FLOAT32 or OPEN_LOOP
-    fst: np.ndarray  # float64[ST_SIZE]: the reference's state
-    fprm: np.ndarray  # float64[PRM_SIZE]: the reference's parameters
-    qst: np.ndarray  # int32[ST_SIZE]: the firmware's state
-    qprm: np.ndarray  # int32[PRM_SIZE]: the firmware's parameters
-    rate_frac: int  # QY, the fraction length of the firmware's rate words
-    # the constrained problem's arrays (gpcemu_firmware.qp_layout), empty for the clamp step
-    fqs: np.ndarray  # float64[QS_SIZE]: the reference's problem state
-    fqp: np.ndarray  # float64[QP_PRM_SIZE]: the reference's problem parameters
-    qqs: np.ndarray  # int32[QS_SIZE]: the firmware's
-    qqp: np.ndarray  # int32[QP_PRM_SIZE]
-    # the single-precision firmware's arrays, empty for the others
-    sst: np.ndarray  # float32[ST_SIZE]
-    sprm: np.ndarray  # float32[PRM_SIZE]
-    sqs: np.ndarray  # float32[QS_SIZE]: its problem state (empty for its clamp step)
-    sqp: np.ndarray  # float32[QP_PRM_SIZE]
+    st: Any  # the step's state (gpcemu_firmware.layout): int32, float32 or float64 words
+    prm: Any  # its parameters, the same type
+    qs: Any  # the constrained problem's state (gpcemu_firmware.qp_layout); None: clamp step
+    qp: Any  # the constrained problem's parameters; None: clamp step
+    rate_frac: int  # QY, the fraction length of the Q-format rate words (0 in floating point)
 
 
-def no_qp() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The constrained problem's four arrays of a clamp controller: empty."""
-    return np.zeros(0), np.zeros(0), np.zeros(0, np.int32), np.zeros(0, np.int32)
+OPEN_LOOP = Controller(None, None, None, None, 0)
+"""No controller: a loop writes the set-point array's values as the codes."""
+
+_ARITHMETICS = {np.dtype(np.int32): "fixed", np.dtype(np.float32): "float32"}
 
 
-def no_f32() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The single-precision firmware's four arrays of another controller: empty."""
-    return tuple(np.zeros(0, np.float32) for _ in range(4))  # type: ignore[return-value]
+def arithmetic(ctrl: Controller) -> str | None:
+    """The ``sim.controller`` name of ``ctrl``'s arithmetic (None: :data:`OPEN_LOOP`)."""
+    if ctrl.st is None:
+        return None
+    return _ARITHMETICS.get(ctrl.st.dtype, "float")
 
 
 @kernel("int32(float64, float64)")
@@ -70,80 +60,171 @@ def to_rate_word(x_dps, scale):
     return np.int32(min(max(v, -2147483648.0), 2147483647.0))
 
 
-@inline()
-def control(
-    kind,
-    fst,
-    fprm,
-    qst,
-    qprm,
-    rate_frac,
-    fqs,
-    fqp,
-    qqs,
-    qqp,
-    sst,
-    sprm,
-    sqs,
-    sqp,
-    y_dps,
-    sp_dps,
-    sil,
-    n,
-):
-    """Controller call ``n`` on the fields of a :class:`Controller`: ``(code, one-step
-    prediction deg/s, correction deg/s)``. A loop unpacks the bundle once before it
-    starts: a field read from the tuple inside the loop costs a reference count.
-
-    ``sil`` is None, or (FIXED and FLOAT32) the tuple of :func:`sil_step`: the C step then
-    computes the code, the Numba step beside it. Both steps are inlined (a call would
-    take a reference count of each array per period)."""
-    if kind == FLOAT:
-        if fqp.size > 0:
-            code = gpc_qp_step_f64(fst, fprm, fqs, fqp, y_dps, sp_dps)
-        else:
-            code = gpc_step_f64(fst, fprm, y_dps, sp_dps)
-        return code, fst[L.ST_PRED], fst[L.ST_CORR]
-    if kind == FIXED:
-        scale = float(1 << rate_frac)
-        yq, sq = to_rate_word(y_dps, scale), to_rate_word(sp_dps, scale)
-        if qqp.size > 0:
-            code = int(gpc_qp_step(qst, qprm, qqs, qqp, yq, sq))
-        else:
-            code = int(gpc_step(qst, qprm, yq, sq))
-        if sil is not None:
-            code = sil_step(sil, yq, sq, code, qst, qqs, n)
-        return float(code), qst[L.ST_PRED] / scale, qst[L.ST_CORR] / scale
-    if kind == FLOAT32:
-        y32, sp32 = np.float32(y_dps), np.float32(sp_dps)
-        if sqp.size > 0:
-            code = int(gpc_qp_step_f32(sst, sprm, sqs, sqp, y32, sp32))
-        else:
-            code = int(gpc_step_f32(sst, sprm, y32, sp32))
-        if sil is not None:
-            code = sil_step_f32(sil, y32, sp32, code, sst, sqs, n)
-        return float(code), float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
-    return sp_dps, 0.0, 0.0
+@kernel()
+def _q_words(rate_frac, y_dps, sp_dps):
+    """The rates as Q-format words of ``rate_frac`` fraction bits."""
+    scale = float(1 << rate_frac)
+    return to_rate_word(y_dps, scale), to_rate_word(sp_dps, scale)
 
 
 @kernel()
-def sil_step(sil, yq, sq, numba_code, qst, qqs, n):
+def _single_words(rate_frac, y_dps, sp_dps):
+    """The rates rounded to single."""
+    return np.float32(y_dps), np.float32(sp_dps)
+
+
+@kernel()
+def _float_words(rate_frac, y_dps, sp_dps):
+    """The rates as they are (the float64 reference, the open loop)."""
+    return y_dps, sp_dps
+
+
+@kernel(error_model="numpy")  # divides by 2^QY, never zero: no error path to keep
+def _q_readout(st, rate_frac):
+    """The one-step prediction and the correction of a Q-format state, deg/s (exact:
+    a quotient by a power of two)."""
+    scale = float(1 << rate_frac)
+    return st[L.ST_PRED] / scale, st[L.ST_CORR] / scale
+
+
+@kernel()
+def _float_readout(st, rate_frac):
+    """The one-step prediction and the correction of a floating-point state, deg/s."""
+    return float(st[L.ST_PRED]), float(st[L.ST_CORR])
+
+
+@kernel()
+def _no_readout(rate_frac):
+    """The open loop predicts nothing."""
+    return 0.0, 0.0
+
+
+def _word(st) -> str:
+    """The arithmetic of a state array's Numba type: "none", "int32", "float32", "float64"."""
+    return "none" if isinstance(st, types.NoneType) else str(st.dtype)
+
+
+def firmware_steps(word: str):
+    """``(clamp step, constrained step)`` of the arithmetic whose state word is ``word``
+    ("int32", "float32" or "float64"), imported when first asked for (a loop of that
+    arithmetic compiling, a replay): a process loads only the firmware it runs."""
+    if word == "int32":
+        from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step
+
+        return gpc_step, gpc_qp_step
+    if word == "float32":
+        from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
+
+        return gpc_step_f32, gpc_qp_step_f32
+    from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
+
+    return gpc_step_f64, gpc_qp_step_f64
+
+
+class _Direct:
+    """A kernel called from generated code: typed for its arguments when the caller is
+    typed, then called directly when it is lowered (no wrapper function in between)."""
+
+    def __init__(self, typingctx, kernel, *argtys):
+        self.callee = types.Dispatcher(kernel)
+        self.sig = self.callee.get_call_type(typingctx, argtys, {})
+
+    def __call__(self, context, builder, *llargs):
+        return context.get_function(self.callee, self.sig)(builder, list(llargs))
+
+
+@intrinsic
+def _isr(typingctx, st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n):
+    word = _word(st)
+    words = _Direct(
+        typingctx,
+        {"int32": _q_words, "float32": _single_words}.get(word, _float_words),
+        rate_frac,
+        y_dps,
+        sp_dps,
+    )
+    y_word, sp_word = words.sig.return_type
+    step = None
+    if word != "none":
+        clamp_step, qp_step = firmware_steps(word)
+        step = (
+            _Direct(typingctx, clamp_step, st, prm, y_word, sp_word)
+            if isinstance(qp, types.NoneType)
+            else _Direct(typingctx, qp_step, st, prm, qs, qp, y_word, sp_word)
+        )
+    code_ty = step.sig.return_type if step is not None else sp_word
+    check = None
+    if not isinstance(sil, types.NoneType):
+        c_step = sil_step_f32 if word == "float32" else sil_step
+        check = _Direct(typingctx, c_step, sil, y_word, sp_word, types.int64, st, qs, n)
+    readout = (
+        _Direct(typingctx, _no_readout, rate_frac)
+        if word == "none"
+        else _Direct(typingctx, _q_readout if word == "int32" else _float_readout, st, rate_frac)
+    )
+    sig = types.UniTuple(types.float64, 3)(st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n)
+
+    def codegen(context, builder, signature, llargs):
+        a_st, a_prm, a_qs, a_qp, a_frac, a_y, a_sp, a_sil, a_n = llargs
+        y_w, sp_w = cgutils.unpack_tuple(builder, words(context, builder, a_frac, a_y, a_sp), 2)
+        if step is None:
+            code = sp_w
+        elif isinstance(qp, types.NoneType):
+            code = step(context, builder, a_st, a_prm, y_w, sp_w)
+        else:
+            code = step(context, builder, a_st, a_prm, a_qs, a_qp, y_w, sp_w)
+        if check is not None:
+            whole = context.cast(builder, code, code_ty, types.int64)
+            code = check(context, builder, a_sil, y_w, sp_w, whole, a_st, a_qs, a_n)
+            code_ty_now = check.sig.return_type
+        else:
+            code_ty_now = code_ty
+        if word == "none":
+            pred, corr = cgutils.unpack_tuple(builder, readout(context, builder, a_frac), 2)
+        else:
+            pred, corr = cgutils.unpack_tuple(builder, readout(context, builder, a_st, a_frac), 2)
+        pred_ty, corr_ty = readout.sig.return_type
+        out = (
+            context.cast(builder, code, code_ty_now, types.float64),
+            context.cast(builder, pred, pred_ty, types.float64),
+            context.cast(builder, corr, corr_ty, types.float64),
+        )
+        return context.make_tuple(builder, signature.return_type, out)
+
+    return sig, codegen
+
+
+isr: Any = _isr
+"""``isr(st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n) -> (code, pred_dps, corr_dps)``,
+in compiled code: controller call ``n`` on the fields of a :class:`Controller`, the code
+as a float (an integer value). The arithmetic's rate words, its step (the constrained one
+when ``qp`` is an array), the C step beside it when ``sil`` is the tuple of
+:func:`sil_step` (Q format and float32: the C computes the code, the Numba step is
+checked against it) and its readout are chosen by the arguments' types when the caller
+is compiled, and called directly: a loop compiles once per arithmetic and law, loads only
+the firmware it runs, and takes no reference count per call. A loop unpacks the bundle
+once before it starts (a field read from the tuple inside the loop costs a reference
+count)."""
+
+
+@kernel()
+def sil_step(sil, yq, sq, numba_code, st, qs, n):
     """Software in the loop: the C step on the same inputs as the Numba step; counts a
     mismatch of the code or of any state word; the C code is the one the plant gets.
 
     ``sil`` is ``(c_step, c_state, state_map, mismatches)``: a ctypes function, the C
     state struct as int32 words, each word's index in the firmware layout (-1:
-    padding; from ``ST_SIZE`` on, in the constrained step's state ``qqs``), and
-    ``[count, first period]``."""
+    padding; from ``ST_SIZE`` on, in the constrained step's state ``qs``, None for a
+    clamp step, whose map has none), and ``[count, first period]``."""
     c_step, cst, cmap, mism = sil
     c = int(c_step(cst.ctypes.data, yq, sq))
     same = c == numba_code
     for i in range(cmap.size):
         k = cmap[i]
         if k >= L.ST_SIZE:
-            if cst[i] != qqs[k - L.ST_SIZE]:
+            if qs is None or cst[i] != qs[k - L.ST_SIZE]:  # a clamp step's map has none
                 same = False
-        elif k >= 0 and cst[i] != qst[k]:
+        elif k >= 0 and cst[i] != st[k]:
             same = False
     _tally_mismatch(mism, same, n)
     return c
@@ -174,10 +255,10 @@ f32_bits: Any = _f32_bits  # called as f32_bits(x) in compiled code
 
 
 @kernel()
-def sil_step_f32(sil, y32, sp32, numba_code, sst, sqs, n):
+def sil_step_f32(sil, y32, sp32, numba_code, st, qs, n):
     """:func:`sil_step` for the single-precision firmware: the C step (``gpc_step_bits``
-    of ``templates/f32/gpc_sil.c``) takes the rates' bit patterns; each float state word
-    (from ``ST_SIZE`` on, the constrained step's ``sqs``) is compared bit for bit, the
+    of the bundle's ``gpc_sil.c``) takes the rates' bit patterns; each float state word
+    (from ``ST_SIZE`` on, the constrained step's ``qs``) is compared bit for bit, the
     saturation count by value."""
     c_step, cst, cmap, mism = sil
     c = int(c_step(cst.ctypes.data, f32_bits(y32), f32_bits(sp32)))
@@ -185,12 +266,12 @@ def sil_step_f32(sil, y32, sp32, numba_code, sst, sqs, n):
     for i in range(cmap.size):
         k = cmap[i]
         if k >= L.ST_SIZE:
-            if cst[i] != f32_bits(sqs[k - L.ST_SIZE]):
+            if qs is None or cst[i] != f32_bits(qs[k - L.ST_SIZE]):
                 same = False
         elif k == L.ST_SAT:
-            if cst[i] != np.int32(sst[k]):
+            if cst[i] != np.int32(st[k]):
                 same = False
-        elif k >= 0 and cst[i] != f32_bits(sst[k]):
+        elif k >= 0 and cst[i] != f32_bits(st[k]):
             same = False
     _tally_mismatch(mism, same, n)
     return c

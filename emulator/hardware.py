@@ -172,6 +172,6 @@ def run(
 ) -> HwRun:
     """Run ``len(sp)`` control periods; ``base_carrier`` has one base rate per carrier
     period; ``window`` = (first, end) carrier periods recorded segment by segment; ``sil``
-    see :func:`gpcemu_emulator.controller.control`."""
+    see :func:`gpcemu_emulator.controller.isr`."""
     session = HwSession(hw, ctrl, window, sil)
     return HwRun(session.advance(sp, base_carrier, faults), session.window())

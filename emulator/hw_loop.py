@@ -32,14 +32,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gpcemu_emulator.controller import sil_step, sil_step_f32, to_rate_word
+from gpcemu_emulator.controller import isr
 from gpcemu_emulator.hw_segments import R2D, advance, affine, bridge_volts, load_torque
-from gpcemu_emulator.names import FIXED, FLOAT, FLOAT32, LOAD_ZERO_PERIOD
+from gpcemu_emulator.names import LOAD_ZERO_PERIOD
 from gpcemu_emulator.pwm import cmpa_of
-from gpcemu_firmware import layout as L
-from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step
-from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
-from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64, gpc_step_f64
 from gpcemu_firmware.jit import kernel
 
 WINDOW_COLUMNS = ("t_s", "bridge_v", "current_a", "rate_dps", "duty")
@@ -135,7 +131,8 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
     :class:`gpcemu_emulator.controller.Controller`; ``st`` a :class:`LoopState`, advanced in
     place; ``base_carrier`` one base rate per carrier period (empty: the base is still);
     ``noise`` the gyro's noise per control period (empty: none); ``faults`` a
-    :class:`Faults`; ``sil`` as in :func:`gpcemu_emulator.controller.control`.
+    :class:`Faults`; ``sil`` as in :func:`gpcemu_emulator.controller.isr`. One compiled
+    loop per arithmetic and law (the controller's types).
     """
     tb = prm.tbprd
     per = 2 * tb
@@ -149,9 +146,7 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
     gyro_mode, gyro_value, skip_write, bus_v = faults
     with_faults = gyro_mode.size > 0
     seg_n, seg_m, seg_legs, vtab = tabs
-    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, sqs, sqp = ctrl
-    scale = float(1 << rate_frac)
-    per_word_dps = 1.0 / scale  # exact: a power of two (a product by it is the quotient)
+    cst, cprm, cqs, cqp, rate_frac = ctrl
     meas_dps, inertial_dps, plant_dps, current_a, code_out, pred_dps, corr_dps = out
     moving_base = base_carrier.size > 0
     recording = prm.win_end > prm.win_start
@@ -225,33 +220,9 @@ def run_emulated(prm, phi, gam, tabs, ctrl, st, sp, base_carrier, noise, faults,
                     elif mode == GYRO_ADD:
                         y += gyro_value[n]
                     y_last[0] = y
-                # the controller (as gpcemu_emulator.controller.control, for the same reason)
-                if kind == FIXED:
-                    yq, sq = to_rate_word(y, scale), to_rate_word(sp[n], scale)
-                    if qqp.size > 0:
-                        code = int(gpc_qp_step(qst, qprm, qqs, qqp, yq, sq))
-                    else:
-                        code = int(gpc_step(qst, qprm, yq, sq))
-                    if sil is not None:
-                        code = sil_step(sil, yq, sq, code, qst, qqs, n0 + n)
-                    pred, corr = qst[L.ST_PRED] * per_word_dps, qst[L.ST_CORR] * per_word_dps
-                elif kind == FLOAT:
-                    if fqp.size > 0:
-                        code = int(gpc_qp_step_f64(fst, fprm, fqs, fqp, y, sp[n]))
-                    else:
-                        code = int(gpc_step_f64(fst, fprm, y, sp[n]))
-                    pred, corr = fst[L.ST_PRED], fst[L.ST_CORR]
-                elif kind == FLOAT32:
-                    y32, sp32 = np.float32(y), np.float32(sp[n])
-                    if sqp.size > 0:
-                        code = int(gpc_qp_step_f32(sst, sprm, sqs, sqp, y32, sp32))
-                    else:
-                        code = int(gpc_step_f32(sst, sprm, y32, sp32))
-                    if sil is not None:
-                        code = sil_step_f32(sil, y32, sp32, code, sst, sqs, n0 + n)
-                    pred, corr = float(sst[L.ST_PRED]), float(sst[L.ST_CORR])
-                else:
-                    code, pred, corr = int(sp[n]), 0.0, 0.0
+                # the controller: its step chosen by the arrays' type when the loop compiles
+                code_f, pred, corr = isr(cst, cprm, cqs, cqp, rate_frac, y, sp[n], sil, n0 + n)
+                code = int(code_f)
                 meas_dps[n] = y
                 inertial_dps[n] = inertial
                 plant_dps[n] = x1 * R2D

@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gpcemu_emulator.controller import control
+from gpcemu_emulator.controller import isr
 from gpcemu_firmware.jit import kernel
 
 
@@ -34,35 +34,14 @@ class IdealTraces(NamedTuple):
 def run_ideal(ctrl, ad, bd, sp_dps, base_dps, out, sil):
     """Run ``len(sp_dps)`` periods of ``ctrl`` (:class:`gpcemu_emulator.controller.Controller`)
     on the plant ``x <- ad x + bd code``; write the traces into ``out``; ``sil`` as in
-    :func:`gpcemu_emulator.controller.control`."""
-    kind, fst, fprm, qst, qprm, rate_frac, fqs, fqp, qqs, qqp, sst, sprm, sqs, sqp = (
-        ctrl  # unpacked once: no refcount per period
-    )
+    :func:`gpcemu_emulator.controller.isr`."""
+    st, prm, qs, qp, rate_frac = ctrl  # unpacked once: no refcount per period
     meas_dps, plant_dps, code, pred_dps, corr_dps = out
     x0 = 0.0
     x1 = 0.0
     for n in range(sp_dps.size):
         y = x0 + base_dps[n]
-        c, pred, corr = control(
-            kind,
-            fst,
-            fprm,
-            qst,
-            qprm,
-            rate_frac,
-            fqs,
-            fqp,
-            qqs,
-            qqp,
-            sst,
-            sprm,
-            sqs,
-            sqp,
-            y,
-            sp_dps[n],
-            sil,
-            n,
-        )
+        c, pred, corr = isr(st, prm, qs, qp, rate_frac, y, sp_dps[n], sil, n)
         meas_dps[n] = y
         plant_dps[n] = x0
         code[n] = c

@@ -15,7 +15,6 @@ CONTROLLERS: tuple[str, ...] = get_args(ControllerName)
 FLOAT = CONTROLLERS.index("float")
 FIXED = CONTROLLERS.index("fixed")
 FLOAT32 = CONTROLLERS.index("float32")
-OPEN_LOOP = len(CONTROLLERS)  # the code is given: for tests and identification
 
 Modulation = Literal["bipolar", "unipolar"]
 """bipolar: legs A and B complementary, bridge voltage +-V_bus; unipolar: leg B on the

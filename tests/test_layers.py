@@ -47,13 +47,15 @@ the targets the C runs on and the campaigns' engine; the experiments (paper, ben
 library surface; the command line. Rooms of one rank do not import each other."""
 RANK = {room: rank for rank, rooms in enumerate(LAYERS) for room in rooms}
 TOOLS = tuple(room for room, rank in RANK.items() if rank > RANK["gpcemu.core"])
-LAZY_OK = {"gpcemu.api"} | {
+LAZY_OK = {"gpcemu.api", "gpcemu_emulator.controller"} | {
     "gpcemu.cli" + (f".{p.stem}" if p.stem != "__init__" else "")
     for p in (ROOT / FOLDERS["gpcemu"] / "cli").glob("*.py")
 }
 """Modules allowed to import project modules inside functions: the command line imports
 each command's module when that command runs, to keep start-up light; the library
-surface (``gpcemu.api``) imports a tool (C, HDL, campaigns) when it is called."""
+surface (``gpcemu.api``) imports a tool (C, HDL, campaigns) when it is called; the
+emulator's controller imports an arithmetic's firmware steps when a loop of that
+arithmetic compiles (each step module compiles or loads its kernels at import)."""
 
 
 FACE = {"gpcemu", "gpcemu.program", "gpcemu.version"}

@@ -19,16 +19,14 @@ from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.scenario import n_samples as n_samples
 from gpcemu.core.scenario import scenario_signals as scenario_signals
 from gpcemu.core.schema import Config
-from gpcemu_emulator.controller import Controller, no_f32, no_qp
+from gpcemu_emulator.controller import Controller
 from gpcemu_emulator.gyro import GyroParams
 from gpcemu_emulator.hardware import Hardware
 from gpcemu_emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
-from gpcemu_emulator.names import FIXED, FLOAT, FLOAT32
 from gpcemu_emulator.pwm import PwmSetup, pwm_setup
 from gpcemu_emulator.scenarios import base_rate_dps
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
-from gpcemu_firmware.gpc_step_f64 import new_state
 
 motor = derived.motor_params
 """The motor of a configuration (:func:`gpcemu.core.derived.motor_params`)."""
@@ -89,31 +87,30 @@ def hardware(cfg: Config) -> Hardware:
 
 
 def controller(cfg: Config) -> Controller:
-    """The controller bundle of ``cfg``, fresh states: the float64 reference's arrays
-    always, the firmware's quantised parameters when ``sim.controller = "fixed"``, the
-    single-precision parameters (the reference's rounded to single) when ``"float32"``,
-    the constrained problem's arrays when ``controller.constraints = "qp"``."""
-    qst = np.zeros(L.ST_SIZE, dtype=np.int32)
-    fqs, fqp, qqs, qqp = no_qp()
-    if cfg.controller.constraints == "qp":
-        fqs, fqp = np.zeros(Q.QS_SIZE), pack_qp(design_qp(cfg, iterations(cfg)))
-    fprm = reference_params(cfg)
+    """The controller of ``cfg``, fresh states, in its arithmetic (``sim.controller``): the
+    firmware's quantised words (``"fixed"``), the reference's parameters rounded to single
+    (``"float32"``) or the float64 reference's; the constrained problem's arrays when
+    ``controller.constraints = "qp"``, None for the clamp step."""
+    constrained = cfg.controller.constraints == "qp"
     if cfg.sim.controller == "fixed":
         qz = quantize(cfg)
-        if cfg.controller.constraints == "qp":
-            qqs, qqp = np.zeros(Q.QS_SIZE, dtype=np.int32), quantize_qp(cfg, qz).prm
-        qp = (fqs, fqp, qqs, qqp)
-        return Controller(FIXED, new_state(), fprm, qst, qz.prm, qz.qy, *qp, *no_f32())
-    none = np.zeros(L.PRM_SIZE, dtype=np.int32)
-    qp = (fqs, fqp, qqs, qqp)
-    if cfg.sim.controller == "float32":
-        sst = np.zeros(L.ST_SIZE, dtype=np.float32)
-        sqs, sqp = no_f32()[2:]
-        if cfg.controller.constraints == "qp":
-            sqs, sqp = np.zeros(Q.QS_SIZE, dtype=np.float32), params_f32(fqp)
-        f32 = (sst, params_f32(fprm), sqs, sqp)
-        return Controller(FLOAT32, new_state(), fprm, qst, none, 0, *qp, *f32)
-    return Controller(FLOAT, new_state(), fprm, qst, none, 0, *qp, *no_f32())
+        if not constrained:
+            return Controller(np.zeros(L.ST_SIZE, np.int32), qz.prm, None, None, qz.qy)
+        qs, qp = np.zeros(Q.QS_SIZE, dtype=np.int32), quantize_qp(cfg, qz).prm
+        return Controller(np.zeros(L.ST_SIZE, np.int32), qz.prm, qs, qp, qz.qy)
+    fprm = reference_params(cfg)
+    single = cfg.sim.controller == "float32"
+    st, prm = (
+        (np.zeros(L.ST_SIZE, np.float32), params_f32(fprm))
+        if single
+        else (np.zeros(L.ST_SIZE), fprm)
+    )
+    if not constrained:
+        return Controller(st, prm, None, None, 0)
+    fqp = pack_qp(design_qp(cfg, iterations(cfg)))
+    if single:
+        return Controller(st, prm, np.zeros(Q.QS_SIZE, np.float32), params_f32(fqp), 0)
+    return Controller(st, prm, np.zeros(Q.QS_SIZE), fqp, 0)
 
 
 def carrier_base_dps(cfg: Config, hw: Hardware, n_control: int, start: int = 0) -> np.ndarray:

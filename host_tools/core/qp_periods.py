@@ -28,13 +28,9 @@ from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.schema import Config
 from gpcemu.output.errors import InvariantError
-from gpcemu_emulator.controller import to_rate_word
-from gpcemu_emulator.names import FIXED, FLOAT32
+from gpcemu_emulator.controller import arithmetic, firmware_steps, to_rate_word
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
-from gpcemu_firmware.gpc_step import gpc_qp_step
-from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32
-from gpcemu_firmware.gpc_step_f64 import gpc_qp_step_f64
 
 KEYS = ("qp_uncertified_periods", "qp_worst_rate_bound_dps", "qp_worst_first_move_bound_code")
 """The metrics this module gives a constrained run."""
@@ -68,27 +64,24 @@ class _Replay(NamedTuple):
 
 def _replay(cfg: Config) -> _Replay:
     c = build.controller(cfg)
-    if c.kind == FIXED:
+    st, prm, qs, qp = c.st, c.prm, c.qs, c.qp
+    step = firmware_steps(str(st.dtype))[1]
+    if arithmetic(c) == "fixed":
         qz = quantize(cfg)
         qq = quantize_qp(cfg, qz)
         lu, scale = 2.0**-qz.qu, float(1 << qz.qy)
         prev = [0.0]
 
         def call(y: float, s: float) -> int:
-            prev[0] = c.qst[L.ST_U] * lu
-            return int(gpc_qp_step(c.qst, c.qprm, c.qqs, c.qqp, to_rate_word(y, scale),
-                                   to_rate_word(s, scale)))  # fmt: skip
+            prev[0] = st[L.ST_U] * lu
+            return int(step(st, prm, qs, qp, to_rate_word(y, scale), to_rate_word(s, scale)))
 
-        du_max, u_max = c.qprm[L.PRM_DU_MAX] * lu, c.qprm[L.PRM_U_MAX] * lu
+        du_max, u_max = prm[L.PRM_DU_MAX] * lu, prm[L.PRM_U_MAX] * lu
         return _Replay(
-            call, lambda: qq.to_float(c.qqs), lambda: prev[0], qq.design, du_max, u_max, qq.step
+            call, lambda: qq.to_float(qs), lambda: prev[0], qq.design, du_max, u_max, qq.step
         )
     design = design_qp(cfg, iterations(cfg))
-    st, prm, qs, qp = (
-        (c.sst, c.sprm, c.sqs, c.sqp) if c.kind == FLOAT32 else (c.fst, c.fprm, c.fqs, c.fqp)
-    )
-    step = gpc_qp_step_f32 if c.kind == FLOAT32 else gpc_qp_step_f64
-    cast = np.float32 if c.kind == FLOAT32 else float
+    cast = np.float32 if arithmetic(c) == "float32" else float
     prev_f = [0.0]
 
     def call_f(y: float, s: float) -> int:

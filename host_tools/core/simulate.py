@@ -26,10 +26,10 @@ from gpcemu.core.qp_periods import Certifier
 from gpcemu.core.stream_metrics import RecoveryAccumulator, StreamMetrics
 from gpcemu.output.errors import ConfigError, InvariantError
 from gpcemu.output.folders import check_signals
+from gpcemu_emulator.controller import arithmetic
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.ideal_loop import IdealTraces, run_ideal
 from gpcemu_emulator.ideal_plant import zoh_matrices
-from gpcemu_emulator.names import FIXED, FLOAT32
 from gpcemu_emulator.scenarios import edges
 from gpcemu_firmware import layout as L
 
@@ -121,11 +121,11 @@ def _finish(cfg: Config, ctrl, metrics: dict) -> dict:
         raise InvariantError(
             f"the run's code peaked at {peak!r}, outside its 16 bits (|code| <= {CODE_MAX})"
         )
-    state = {FIXED: ctrl.qst, FLOAT32: ctrl.sst}.get(ctrl.kind, ctrl.fst)
-    metrics["saturations"] = int(state[L.ST_SAT])
-    metrics["overflows"] = int(ctrl.qst[L.ST_OVF]) if ctrl.kind == FIXED else None
+    fixed = arithmetic(ctrl) == "fixed"
+    metrics["saturations"] = int(ctrl.st[L.ST_SAT])
+    metrics["overflows"] = int(ctrl.st[L.ST_OVF]) if fixed else None
     if cfg.controller.constraints == "qp":  # the solver's a priori certificate
-        cert = _qp_certificate(cfg, ctrl.kind == FIXED)
+        cert = _qp_certificate(cfg, fixed)
         metrics["qp_iterations"] = cert["iterations"]
         metrics["qp_dual_gap_bound"] = cert["dual_gap"]
         metrics["qp_first_move_bound_code"] = cert["first_move_code"]

@@ -83,7 +83,7 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
     shapes += [("proposed", p) for p in HORIZONS_F32 if p != 6]
     for preset, p in shapes:
         cfg = resolve(preset, overrides=[f"controller.p={p}", "sim.controller=float32"])
-        prm32 = build.controller(cfg).sprm
+        prm32 = build.controller(cfg).prm
         row = budget_f32(prm32, meas[:200], ref[:200], fpu)
         na1, nb = int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB])
         q_cycles = fixed.step_cycles(step_op_counts(p, na1, nb)) + fixed.isr_cycles()
@@ -101,7 +101,7 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
     # the constrained step with the envelope at p = 6, with the N its quantiser chooses
     cfg = resolve("proposed", overrides=[*QP_SETS, "sim.controller=float32"])
     ctrl = build.controller(cfg)
-    row = budget_f32(ctrl.sprm, meas[:200], ref[:200], fpu, ctrl.sqp)
+    row = budget_f32(ctrl.prm, meas[:200], ref[:200], fpu, ctrl.qp)
     qcfg = resolve("proposed", overrides=QP_SETS)
     qz = quantize(qcfg)
     z = np.zeros(4, np.int32)
@@ -110,12 +110,12 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
     host.append(
         {
             "preset": "proposed-qp",
-            **host_step_times_f32(ctrl.sprm, qp_meas, qp_ref, repeats, ctrl.sqp),
+            **host_step_times_f32(ctrl.prm, qp_meas, qp_ref, repeats, ctrl.qp),
         }
     )
     rows.append(
         {
-            "preset": f"proposed-qp N={int(ctrl.sqp[Q.QP_N])}",
+            "preset": f"proposed-qp N={int(ctrl.qp[Q.QP_N])}",
             "p": 6,
             **row,
             "fixed_cycles": q_cycles,

@@ -24,7 +24,7 @@ from numba.extending import overload
 
 from gpcemu_emulator.controller import Controller, to_rate_word
 from gpcemu_emulator.hw_segments import R2D, affine, bridge_volts
-from gpcemu_emulator.names import BIPOLAR, FIXED, FLOAT, FLOAT32, LOAD_ZERO
+from gpcemu_emulator.names import BIPOLAR, LOAD_ZERO
 from gpcemu_emulator.pwm import cmpa_of
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
@@ -36,14 +36,9 @@ from gpcemu_firmware.jit import kernel
 def firmware_arrays(ctrl: Controller) -> tuple[np.ndarray, np.ndarray]:
     """The state and parameter arrays of ``ctrl``'s firmware (the clamp step's), the
     lean kernel's ``st`` and ``fw``: their type picks the arithmetic."""
-    arrays = {
-        FIXED: (ctrl.qst, ctrl.qprm),
-        FLOAT32: (ctrl.sst, ctrl.sprm),
-        FLOAT: (ctrl.fst, ctrl.fprm),
-    }
-    if ctrl.kind not in arrays or (ctrl.qqp.size + ctrl.fqp.size + ctrl.sqp.size) > 0:
+    if ctrl.st is None or ctrl.qp is not None:
         raise ValueError("lean kernel: a firmware's clamp step only")
-    return arrays[ctrl.kind]
+    return ctrl.st, ctrl.prm
 
 
 def _step(st, fw, y_dps, sp_dps, scale):

@@ -162,7 +162,7 @@ def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
     """The single-precision bundle's files (``sim.controller = "float32"``) and its
     vector count."""
     ctrl = build.controller(cfg)
-    prm32, qp32 = ctrl.sprm, ctrl.sqp
+    prm32, qp32 = ctrl.prm, ctrl.qp
     segs = vectors_f32(cfg, prm32, qp32)
     files = generate_f32(prm32, qp32)
     n = sum(s[0].size for s in segs)

@@ -113,7 +113,7 @@ def numba_states_f32(
     constrained step's with its problem's ``qp32``: the problem state beside it)."""
     code = np.zeros(meas.size, np.int32)
     meas, ref = meas.astype(np.float32), ref.astype(np.float32)
-    if qp32 is None or qp32.size == 0:
+    if qp32 is None:
         states = np.zeros((meas.size, L.ST_SIZE), np.float32)
         run_f32_with_states(new_state_f32(), prm32, meas, ref, code, states)
     else:

@@ -189,8 +189,6 @@ def build_f32(
     """Generate, compile and load the single-precision C step of ``prm32`` (constrained:
     its problem's ``qp32``), with the float flags of its Makefile; ``folder`` as for
     :func:`build`."""
-    if qp32 is not None and qp32.size == 0:
-        qp32 = None
     with work_folder(folder, "gpcemu-sil32-") as w:
         _write({**generate_f32(prm32, qp32), "gpc_sil.c": template("f32/gpc_sil.c")}, str(w))
         lib = ctypes.CDLL(compile_library(str(w), extra=(*FLOAT_FLAGS, *extra)))

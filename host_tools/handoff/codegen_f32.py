@@ -173,8 +173,6 @@ def generate_f32(prm: np.ndarray, qp: np.ndarray | None = None) -> dict[str, str
     (float32, ``gpcemu.core.design.pack.params_f32``) and, for the constrained step, its
     problem's ``qp``, by file name."""
     prm = np.asarray(prm, dtype=np.float32)
-    if qp is not None and qp.size == 0:
-        qp = None
     files = {"gpc_params.h": params_header_f32(prm, qp), "gpc_ctrl.h": ctrl_header_f32(prm, qp)}
     files.update({name: template(f"f32/{name}") for name in STATIC_FILES_F32})
     return files

@@ -39,7 +39,7 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
         prm32 = qp32 = qz = qq = None
         if single:
             ctrl = build.controller(base)
-            prm32, qp32 = ctrl.sprm, ctrl.sqp
+            prm32, qp32 = ctrl.prm, ctrl.qp
             cs = cbuild.build_f32(prm32, qp32=qp32)
         else:
             qz = quantize(base)

@@ -12,6 +12,7 @@ from numba import njit
 from gpcemu.core import build
 from gpcemu.core.config import resolve
 from gpcemu_emulator import hw_loop
+from gpcemu_emulator.controller import OPEN_LOOP
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.hw_loop import Faults, HwTraces
 from gpcemu_testing import llvm_ir
@@ -20,6 +21,7 @@ pytestmark = pytest.mark.slow
 
 ALLOWED_CALLS = (
     "_ZN15gpcemu_emulator11hw_segments7advance",
+    "_ZN15gpcemu_emulator10controller",  # the ISR's rate words, readout and C check
     "_ZN15gpcemu_firmware8gpc_step8gpc_step",
     "_ZN15gpcemu_firmware12gpc_step_f6412gpc_step_f64",
     "_ZN15gpcemu_firmware12gpc_step_f3212gpc_step_f32",
@@ -30,19 +32,30 @@ ALLOWED_CALLS = (
 )
 
 
+LOOPS = {
+    "fixed": {"sim.controller": "fixed"},
+    "float": {"sim.controller": "float"},
+    "float32": {"sim.controller": "float32"},
+    "fixed qp": {"sim.controller": "fixed", "controller.constraints": "qp"},
+    "open loop": {},
+}
+"""The loops checked: one per arithmetic (the clamp step), the constrained step's (its
+step is the only difference, called, not inlined) and the open loop."""
+
+
 @pytest.fixture(scope="module")
-def loop_module() -> str:
+def loop_modules() -> dict[str, str]:
     """The LLVM module of ``run_emulated`` compiled afresh (a cached dispatcher cannot be
-    inspected) for each controller, with noise, faults and a base rate."""
+    inspected) for each loop of :data:`LOOPS`, with noise, faults and a base rate."""
     fresh = njit(nogil=True)(hw_loop.run_emulated.py_func)
-    for ctrl_name in ("fixed", "float", "float32"):
-        cfg = resolve(flags={"sim.controller": ctrl_name, "scenario.duration_s": 0.02})
-        hw, ctrl = build.hardware(cfg), build.controller(cfg)
-        s = HwSession(hw, ctrl)
+    for flags in LOOPS.values():
+        cfg = resolve(flags={**flags, "scenario.duration_s": 0.02})
+        ctrl = build.controller(cfg) if flags else OPEN_LOOP
+        s = HwSession(build.hardware(cfg), ctrl)
         n = build.n_samples(cfg)
         _, sp, _ = build.scenario_signals(cfg)
         faults = Faults(np.zeros(n, np.int64), np.zeros(n), np.zeros(n, np.bool_), np.full(n, 60.0))
-        args = (
+        fresh(
             s.prm,
             s.phi,
             s.gam,
@@ -57,24 +70,26 @@ def loop_module() -> str:
             s.win,
             None,
         )
-        fresh(*args)
-    assert len(fresh.signatures) == 1  # the controllers are one compiled loop
-    return fresh.inspect_llvm(fresh.signatures[0])
+    assert len(fresh.signatures) == len(LOOPS)  # one compiled loop per controller type
+    return {name: fresh.inspect_llvm(sig) for name, sig in zip(LOOPS, fresh.signatures)}
 
 
-def test_no_refcount_on_any_loop_of_the_emulated_loop(loop_module):
-    (body,) = llvm_ir.own(loop_module, "_ZN15gpcemu_emulator7hw_loop12run_emulated")
+@pytest.mark.parametrize("name", LOOPS)
+def test_no_refcount_on_any_loop_of_the_emulated_loop(loop_modules, name):
+    (body,) = llvm_ir.own(loop_modules[name], "_ZN15gpcemu_emulator7hw_loop12run_emulated")
     assert len(llvm_ir.loop_blocks(body)) > 10  # the loops were found
     assert llvm_ir.refcounts_in_loops(body) == []
 
 
-def test_its_loops_call_only_refcount_free_functions(loop_module):
-    (body,) = llvm_ir.own(loop_module, "_ZN15gpcemu_emulator7hw_loop12run_emulated")
+@pytest.mark.parametrize("name", LOOPS)
+def test_its_loops_call_only_refcount_free_functions(loop_modules, name):
+    module = loop_modules[name]
+    (body,) = llvm_ir.own(module, "_ZN15gpcemu_emulator7hw_loop12run_emulated")
     called = llvm_ir.calls_in_loops(body)
-    assert called and all(c.startswith(ALLOWED_CALLS) for c in called), called
-    for name in called - {c for c in called if c.startswith("llvm.")}:
-        fn = llvm_ir.functions(loop_module)[name]
-        assert not llvm_ir.REFCOUNT.search(fn), name
+    assert called and sorted(c for c in called if not c.startswith(ALLOWED_CALLS)) == []
+    for fn_name in called - {c for c in called if c.startswith("llvm.")}:
+        fn = llvm_ir.functions(module)[fn_name]
+        assert not llvm_ir.REFCOUNT.search(fn), fn_name
 
 
 def test_the_check_finds_refcounts_an_inlined_helper_brings():

@@ -156,7 +156,7 @@ def test_the_constrained_step_is_its_float32_model(preset, sets):
 
     cfg = resolve(preset, overrides=[*sets, "sim.controller=float32"])
     c = build.controller(cfg)
-    prm, qp = c.sprm, c.sqp
+    prm, qp = c.prm, c.qp
     gold = GoldenF32QpGpc(prm, qp)
     st, qs = new_state_f32(), np.zeros(Q.QS_SIZE, np.float32)
     p = int(prm[L.PRM_P])

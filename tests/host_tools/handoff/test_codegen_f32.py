@@ -49,7 +49,7 @@ def cfg_of(name):
 
 @cache
 def prm_of(name) -> np.ndarray:
-    return build.controller(cfg_of(name)).sprm
+    return build.controller(cfg_of(name)).prm
 
 
 @cache
@@ -225,15 +225,15 @@ def test_the_constrained_step_in_c_closed_loop_and_a_multiplier_constant_off_is_
         flags={"scenario.duration_s": 0.2},
     )
     ctrl = build.controller(cfg)
-    cs = cbuild.build_f32(ctrl.sprm, qp32=ctrl.sqp)
+    cs = cbuild.build_f32(ctrl.prm, qp32=ctrl.qp)
     assert cs.qp_p == 6 and cs.state_map().size == 3 + 2 + 6 + 2 + 18
     _, bad, codes = sil.emulated_closed_loop(cs, cfg)
     assert bad == 0 and codes.size == 200
     meas, ref = limit_inputs_f32(1500, 1000.0, seed=4)
-    assert sil.open_loop_f32(cs, ctrl.sprm, meas, ref, ctrl.sqp)[1] == 0
-    off = ctrl.sqp.copy()
+    assert sil.open_loop_f32(cs, ctrl.prm, meas, ref, ctrl.qp)[1] == 0
+    off = ctrl.qp.copy()
     off[Q.QP_BETA + 5] = np.nextafter(off[Q.QP_BETA + 5], np.float32(1.0))
-    _, bad, _ = sil.emulated_closed_loop(cbuild.build_f32(ctrl.sprm, qp32=off), cfg)
+    _, bad, _ = sil.emulated_closed_loop(cbuild.build_f32(ctrl.prm, qp32=off), cfg)
     assert bad > 0
 
 

@@ -8,10 +8,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from gpcemu.core.build import hardware
-from gpcemu_emulator.controller import Controller, no_f32, no_qp
+from gpcemu_emulator.controller import OPEN_LOOP
 from gpcemu_emulator.hardware import run
-from gpcemu_emulator.names import OPEN_LOOP
-from gpcemu_firmware import layout as L
 
 
 def hw_for(cfg, **kw):
@@ -24,15 +22,5 @@ def open_loop(hw, codes, window=(0, 0), base=None):
     the carrier window as attributes of one object."""
     n_car = len(codes) * hw.pwm.periods_per_control
     base = np.zeros(n_car) if base is None else base
-    ctrl = Controller(
-        OPEN_LOOP,
-        np.zeros(L.ST_SIZE),
-        np.zeros(L.PRM_SIZE),
-        np.zeros(L.ST_SIZE, np.int32),
-        np.zeros(L.PRM_SIZE, np.int32),
-        0,
-        *no_qp(),
-        *no_f32(),
-    )
-    hr = run(hw, ctrl, np.asarray(codes, dtype=float), base, window)
+    hr = run(hw, OPEN_LOOP, np.asarray(codes, dtype=float), base, window)
     return SimpleNamespace(**hr.traces._asdict(), window=hr.window)
