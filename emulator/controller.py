@@ -194,6 +194,33 @@ def _isr(typingctx, st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n):
     return sig, codegen
 
 
+@intrinsic
+def _firmware_step(typingctx, st, prm, qs, qp, y_word, sp_word):
+    word = _word(st)
+    clamp_step, qp_step = firmware_steps(word)
+    clamp = isinstance(qp, types.NoneType)
+    step = (
+        _Direct(typingctx, clamp_step, st, prm, y_word, sp_word)
+        if clamp
+        else _Direct(typingctx, qp_step, st, prm, qs, qp, y_word, sp_word)
+    )
+    sig = step.sig.return_type(st, prm, qs, qp, y_word, sp_word)
+
+    def codegen(context, builder, signature, llargs):
+        a_st, a_prm, a_qs, a_qp, a_y, a_sp = llargs
+        if clamp:
+            return step(context, builder, a_st, a_prm, a_y, a_sp)
+        return step(context, builder, a_st, a_prm, a_qs, a_qp, a_y, a_sp)
+
+    return sig, codegen
+
+
+firmware_step: Any = _firmware_step
+"""``firmware_step(st, prm, qs, qp, y_word, sp_word) -> code``, in compiled code: the
+step of ``st``'s arithmetic (the constrained one when ``qp`` is an array) on rate words
+as that firmware takes them, called directly (no wrapper: no reference count)."""
+
+
 isr: Any = _isr
 """``isr(st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n) -> (code, pred_dps, corr_dps)``,
 in compiled code: controller call ``n`` on the fields of a :class:`Controller`, the code
@@ -256,7 +283,7 @@ f32_bits: Any = _f32_bits  # called as f32_bits(x) in compiled code
 
 @kernel()
 def sil_step_f32(sil, y32, sp32, numba_code, st, qs, n):
-    """:func:`sil_step` for the single-precision firmware: the C step (``gpc_step_bits``
+    """:func:`sil_step` for the single-precision firmware: the C step (``gpc_step_words``
     of the bundle's ``gpc_sil.c``) takes the rates' bit patterns; each float state word
     (from ``ST_SIZE`` on, the constrained step's ``qs``) is compared bit for bit, the
     saturation count by value."""

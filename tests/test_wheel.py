@@ -89,7 +89,7 @@ def test_the_wheel_holds_only_gpcemu_names_and_its_data(installed):
     assert top == TOP_LEVEL
     for data in (
         "gpcemu/handoff/templates/gpc_ctrl.c",
-        "gpcemu/handoff/templates/f32/gpc_ctrl.c",
+        "gpcemu/handoff/templates/gpc_arith_f32.h",
         "gpcemu/targets/avr/port_avr.c",
         "gpcemu/targets/cortex_m4/mps2.ld",
         "gpcemu/targets/eva/eva_main.c",

@@ -29,6 +29,7 @@ from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, squar
 from gpcemu.handoff import cbuild, sil
 from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
+from gpcemu.handoff.replay import replay
 from gpcemu.targets import run as targets
 from gpcemu_emulator.hardware import run as run_hw
 from gpcemu_firmware import layout as L
@@ -95,14 +96,14 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=
         shaped = lambda: shaped_loop(
             np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["shaped"], pred
         )
-        generic = lambda: sil.numba_run(
-            np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["generic"], pred
+        generic = lambda: replay(
+            np.zeros(L.ST_SIZE, np.int32), prm, None, None, meas, ref, codes["generic"], pred, None
         )
     else:  # the C is compiled for its design: so is its Numba partner
         qp_loop = sil.design_qp_run(prm, qq.prm)
         fresh = lambda: (np.zeros(L.ST_SIZE, np.int32), np.zeros(Q.QS_SIZE, np.int32))
         shaped = lambda: qp_loop(*fresh(), meas, ref, codes["shaped"], pred)
-        generic = lambda: sil.numba_qp_run(
+        generic = lambda: replay(
             np.zeros(L.ST_SIZE, np.int32),
             prm,
             np.zeros(Q.QS_SIZE, np.int32),
@@ -111,6 +112,7 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=
             ref,
             codes["generic"],
             pred,
+            None,
         )
     out: dict = {}
 

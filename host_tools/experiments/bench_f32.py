@@ -24,6 +24,7 @@ from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
 from gpcemu.handoff import cbuild, sil
 from gpcemu.handoff.cycles import budget, budget_f32
+from gpcemu.handoff.replay import replay
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 
@@ -54,14 +55,12 @@ def host_step_times_f32(
     if qp32 is None:
         shaped_loop = sil.shaped_run(*shape)
         shaped = lambda: shaped_loop(st(), prm32, meas, ref, codes["shaped"], pred)
-        generic = lambda: sil.numba_run_f32(st(), prm32, meas, ref, codes["generic"], pred)
+        generic = lambda: replay(st(), prm32, None, None, meas, ref, codes["generic"], pred, None)
     else:
         qs = lambda: np.zeros(Q.QS_SIZE, np.float32)
         qp_loop = sil.design_qp_run(prm32, qp32)
         shaped = lambda: qp_loop(st(), qs(), meas, ref, codes["shaped"], pred)
-        generic = lambda: sil.numba_qp_run_f32(
-            st(), prm32, qs(), qp32, meas, ref, codes["generic"], pred
-        )
+        generic = lambda: replay(st(), prm32, qs(), qp32, meas, ref, codes["generic"], pred, None)
     out: dict = {}
 
     def c_run() -> None:

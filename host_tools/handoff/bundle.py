@@ -30,7 +30,7 @@ from gpcemu.handoff.bundle_f32 import (
 from gpcemu.handoff.codegen import generate, template
 from gpcemu.handoff.codegen_f32 import generate_f32
 from gpcemu.handoff.digest import state_digests, vectors_header
-from gpcemu.handoff.sil import numba_states
+from gpcemu.handoff.replay import states_from_reset
 from gpcemu.output.folders import output_folder
 from gpcemu_firmware import layout as L
 
@@ -79,7 +79,7 @@ def vectors(
     out = []
     qp_p = qq.design.p if qq is not None else 0
     for meas, ref in segs:
-        code, states = numba_states(qz, qq, meas, ref)
+        code, states = states_from_reset(qz.prm, qq.prm if qq is not None else None, meas, ref)
         out.append((meas, ref, code, state_digests(states, qz.prm, qp_p)))
     return out
 
@@ -130,16 +130,32 @@ def vector_text(segs) -> str:
     return "\n".join(lines) + "\n"
 
 
+def readme_parts(arithmetic: str) -> dict[str, str]:
+    """The parts of the bundle's README that are its arithmetic's
+    (``templates/readme/<arithmetic>.md``: blocks headed ``@@ name``), each still a
+    template of the design's fields."""
+    parts: dict[str, list[str]] = {}
+    key = None
+    for line in template(f"readme/{arithmetic}.md").splitlines():
+        if line.startswith("@@ "):
+            key = line[3:].strip()
+            parts[key] = []
+        elif key is not None:
+            parts[key].append(line)
+    return {k: "\n".join(v) for k, v in parts.items()}
+
+
 def readme(
     cfg: Config,
     qz: Quantized | None,
     n_vectors: int,
-    name: str = "README.md",
+    arithmetic: str = "fixed",
     deviations: tuple = misra.DEVIATIONS,
 ) -> str:
-    """The bundle's README, from ``templates/README.md`` (or ``name``)."""
+    """The bundle's README: ``templates/README.md`` with its arithmetic's parts
+    (:func:`readme_parts`) and the design's fields."""
     c = cfg.controller
-    return string.Template(template(name)).substitute(
+    fields = dict(
         correction=c.correction,
         p=c.p,
         alpha=c.alpha,
@@ -156,6 +172,8 @@ def readme(
         n_vectors=n_vectors,
         misra=misra.markdown(deviations),
     )
+    parts = {k: string.Template(v).substitute(fields) for k, v in readme_parts(arithmetic).items()}
+    return string.Template(template("README.md")).substitute(fields | parts)
 
 
 def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
@@ -168,7 +186,7 @@ def files_f32(cfg: Config) -> tuple[dict[str, str], int]:
     n = sum(s[0].size for s in segs)
     files["vectors.txt"] = vector_text_f32(segs)
     files["gpc_vectors.h"] = vectors_header(files["vectors.txt"])
-    files["README.md"] = readme(cfg, None, n, "f32/README.md", misra.DEVIATIONS_F32)
+    files["README.md"] = readme(cfg, None, n, "float32", misra.DEVIATIONS_F32)
     files["misra_deviations.txt"] = misra.suppressions(files, misra.DEVIATIONS_F32)
     files.update(kit.files(files["vectors.txt"], kit.ARITHMETICS["float32"], n))
     return files, n

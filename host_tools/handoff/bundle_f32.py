@@ -14,10 +14,8 @@ import numpy as np
 
 from gpcemu.handoff.cbuild import state_map_f32
 from gpcemu.handoff.digest import digest_words
+from gpcemu.handoff.replay import states_from_reset
 from gpcemu_firmware import layout as L
-from gpcemu_firmware import qp_layout as Q
-from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32, new_state_f32
-from gpcemu_firmware.jit import kernel
 
 F32_MAX = float(np.finfo(np.float32).max)
 TINY = 2.0**-126  # the smallest normal single
@@ -88,43 +86,8 @@ def tiny_segments(n_seg: int, calls: int, seed: int) -> list[tuple[np.ndarray, n
     return out
 
 
-@kernel()
-def run_f32_with_states(sst, sprm, meas, ref, code, states):
-    """The single-precision step over arrays, keeping the state after every call."""
-    for i in range(meas.size):
-        code[i] = np.int32(gpc_step_f32(sst, sprm, meas[i], ref[i]))
-        states[i, :] = sst
-
-
-@kernel()
-def run_f32_qp_with_states(sst, sprm, sqs, sqp, meas, ref, code, states):
-    """The single-precision constrained step over arrays, keeping the state and the
-    problem state after every call, side by side (``ST_SIZE`` words, then ``QS_SIZE``)."""
-    for i in range(meas.size):
-        code[i] = np.int32(gpc_qp_step_f32(sst, sprm, sqs, sqp, meas[i], ref[i]))
-        states[i, : L.ST_SIZE] = sst
-        states[i, L.ST_SIZE :] = sqs
-
-
-def numba_states_f32(
-    prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray, qp32: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(codes, the state after every call)`` of the float32 step from reset (the
-    constrained step's with its problem's ``qp32``: the problem state beside it)."""
-    code = np.zeros(meas.size, np.int32)
-    meas, ref = meas.astype(np.float32), ref.astype(np.float32)
-    if qp32 is None:
-        states = np.zeros((meas.size, L.ST_SIZE), np.float32)
-        run_f32_with_states(new_state_f32(), prm32, meas, ref, code, states)
-    else:
-        states = np.zeros((meas.size, L.ST_SIZE + Q.QS_SIZE), np.float32)
-        sqs = np.zeros(Q.QS_SIZE, np.float32)
-        run_f32_qp_with_states(new_state_f32(), prm32, sqs, qp32, meas, ref, code, states)
-    return code, states
-
-
 def state_digests_f32(states: np.ndarray, prm32: np.ndarray, qp_p: int = 0) -> np.ndarray:
-    """The digest (``templates/f32/gpc_digest.h``) of each float32 state row (with the
+    """The digest (``templates/gpc_digest.h``) of each float32 state row (with the
     constrained step's problem state beside it when ``qp_p``)."""
     m = state_map_f32(int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), qp_p)
     words = np.zeros((states.shape[0], m.size), dtype=np.int64)
@@ -142,7 +105,7 @@ def segment_vectors_f32(segs, prm32: np.ndarray, qp32: np.ndarray | None = None)
     out = []
     qp_p = int(prm32[L.PRM_P]) if qp32 is not None and qp32.size else 0
     for meas, ref in segs:
-        code, states = numba_states_f32(prm32, meas, ref, qp32)
+        code, states = states_from_reset(prm32, qp32, meas, ref)
         out.append((meas, ref, code, state_digests_f32(states, prm32, qp_p)))
     return out
 

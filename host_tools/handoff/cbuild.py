@@ -19,7 +19,7 @@ import numpy as np
 from gpcemu.core.design.fpu_cost import OPS_F32
 from gpcemu.core.design.quantize import Quantized
 from gpcemu.core.design.quantize_qp import QuantizedQp
-from gpcemu.handoff.codegen import OPS, generate, template
+from gpcemu.handoff.codegen import FLOAT_CFLAGS, OPS, generate, template
 from gpcemu.handoff.codegen_f32 import generate_f32
 from gpcemu.output.errors import ToolError
 from gpcemu.output.workdir import work_folder
@@ -28,7 +28,7 @@ from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX
 
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
-FLOAT_FLAGS = ("-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off")
+FLOAT_FLAGS = FLOAT_CFLAGS
 """The single-precision step's further flags (its bundle's Makefile has them)."""
 
 
@@ -108,7 +108,7 @@ class CStep:
     na1: int
     nb: int
     qp_p: int = 0  # the constrained step's horizon, 0 for the clamp step
-    single: bool = False  # the single-precision step (templates/f32): rates as bit patterns
+    single: bool = False  # the single-precision step: rates as bit patterns
 
     def state_map(self) -> np.ndarray:
         """Each C state word's index in the firmware layout (:func:`state_map`)."""
@@ -118,7 +118,7 @@ class CStep:
 
     @property
     def step(self):
-        f = self.lib.gpc_step_bits if self.single else self.lib.gpc_step
+        f = self.lib.gpc_step_words  # gpc_sil.c: the rates as int32 words (bit patterns)
         f.argtypes = [ctypes.c_void_p, ctypes.c_int32, ctypes.c_int32]
         f.restype = ctypes.c_int32
         return f
@@ -190,7 +190,7 @@ def build_f32(
     its problem's ``qp32``), with the float flags of its Makefile; ``folder`` as for
     :func:`build`."""
     with work_folder(folder, "gpcemu-sil32-") as w:
-        _write({**generate_f32(prm32, qp32), "gpc_sil.c": template("f32/gpc_sil.c")}, str(w))
+        _write({**generate_f32(prm32, qp32), "gpc_sil.c": template("gpc_sil.c")}, str(w))
         lib = ctypes.CDLL(compile_library(str(w), extra=(*FLOAT_FLAGS, *extra)))
     qp_p = int(prm32[L.PRM_P]) if qp32 is not None else 0
     return CStep(lib, int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), qp_p, True)

@@ -274,6 +274,51 @@ def template(name: str) -> str:
     return resources.files("gpcemu.handoff").joinpath("templates", name).read_text()
 
 
+ARITH_HEADERS = {"fixed": "gpc_arith_q.h", "float32": "gpc_arith_f32.h"}
+"""Each arithmetic's primitives (``templates/``), the bundle's ``gpc_arith.h``: the one
+``gpc_ctrl.c`` is written over them."""
+
+CFLAGS = "-std=c99 -O2 -Wall -Wextra -Werror -pedantic"
+"""The bundle Makefile's flags (a single-precision bundle's add :data:`FLOAT_CFLAGS`)."""
+FLOAT_CFLAGS = ("-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off")
+"""The single-precision step's further flags: no double, no silent float conversion, no
+fused multiply-add."""
+
+
+def ctrl_header_text(arithmetic: str, fields: dict) -> str:
+    """``gpc_ctrl.h`` of ``arithmetic`` ("fixed" or "float32") from its template, with the
+    arithmetic's word type and units and the design's ``fields`` (``na1``, ``nb_words``,
+    ``n_ops``, ``ops``, ``qp_defines``, ``qp_fields``, ``api_defines``, ``ovf_field``,
+    ``rate_contract``)."""
+    q = arithmetic == "fixed"
+    words = {
+        "arith_q": 1 if q else 0,
+        "word": "int32_t" if q else "float",
+        "rate": "rate" if q else "deg/s",
+        "code": "code format" if q else "code",
+        "code_note": ": code format" if q else "",
+    }
+    return string.Template(template("gpc_ctrl.h")).substitute(words | fields)
+
+
+def static_files(arithmetic: str) -> dict[str, str]:
+    """The bundle's files that are one text for every arithmetic (``gpc_ctrl.c``, the
+    digest, the test driver), its arithmetic's primitives as ``gpc_arith.h`` and its
+    Makefile."""
+    files = {name: template(name) for name in STATIC_FILES}
+    files["gpc_arith.h"] = template(ARITH_HEADERS[arithmetic])
+    single = arithmetic == "float32"
+    note = (
+        "# Single precision: -ffp-contract=off, no fused multiply-add (the C28x has none).\n"
+        "# Add -DGPC_FPU_FTZ to CFLAGS when your FPU flushes subnormal results itself.\n"
+    )
+    flags = CFLAGS + (" \\\n\t" + " ".join(FLOAT_CFLAGS) if single else "")
+    files["Makefile"] = string.Template(template("Makefile")).substitute(
+        make_note=note if single else "", cflags=flags
+    )
+    return files
+
+
 def ctrl_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:
     """``gpc_ctrl.h``: the API, from its template."""
     qp_defines = qp_fields = ""
@@ -288,25 +333,36 @@ def ctrl_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:
             f"    int32_t qp_y[GPC_QP_ROWS];  /* multipliers of the scaled rows: "
             f"Q{qq.formats['QD']} */\n"
         )
-    return string.Template(template("gpc_ctrl.h")).substitute(
-        qp_defines=qp_defines,
-        qp_fields=qp_fields,
-        rate_q=qz.qy,
-        code_q=qz.qu,
-        n_ops=len(OPS),
-        nb_words=max(1, int(qz.prm[L.PRM_NB])),
-        na1=int(qz.prm[L.PRM_NA1]),
-        ops=", ".join(OPS),
+    api = (
+        f"#define GPC_RATE_Q {qz.qy}     /* rate_meas and rate_ref: deg/s in Q{qz.qy} */\n"
+        f"#define GPC_CODE_Q {qz.qu}     /* the internal code u: Q{qz.qu}; gpc_step returns "
+        "whole codes */\n"
+    )
+    return ctrl_header_text(
+        "fixed",
+        {
+            "qp_defines": qp_defines,
+            "qp_fields": qp_fields,
+            "api_defines": api,
+            "ovf_field": "    uint32_t ovf_count;  /* 32-bit saturations (zero by the range "
+            "analysis) */\n",
+            "rate_contract": f"deg/s in Q{qz.qy} (GPC_RATE_Q)",
+            "n_ops": len(OPS),
+            "nb_words": max(1, int(qz.prm[L.PRM_NB])),
+            "na1": int(qz.prm[L.PRM_NA1]),
+            "ops": ", ".join(OPS),
+        },
     )
 
 
-STATIC_FILES = ("gpc_ctrl.c", "gpc_digest.h", "gpc_test_driver.c", "Makefile")
-"""Bundle files that are the templates as they are (the design is in the headers)."""
+STATIC_FILES = ("gpc_ctrl.c", "gpc_digest.h", "gpc_test_driver.c")
+"""Bundle files that are one template for every arithmetic, as it is (the design is in
+the headers)."""
 
 
 def generate(qz: Quantized, qq: QuantizedQp | None = None) -> dict[str, str]:
     """The C sources of the handoff bundle, by file name (vectors and README apart);
     ``qq``: the constrained step's quantisation, for a ``constraints = "qp"`` design."""
     files = {"gpc_params.h": params_header(qz, qq), "gpc_ctrl.h": ctrl_header(qz, qq)}
-    files.update({name: template(name) for name in STATIC_FILES})
+    files.update(static_files("fixed"))
     return files

@@ -1,9 +1,10 @@
 """C99 code generation for the single-precision firmware (``firmware/gpc_step_f32.py``).
 
-``generate_f32(prm32)`` returns the bundle's C as text, from ``templates/f32/``: a
-parameter header whose every constant is a hexadecimal float literal (exact: the single
-the emulator holds, the decimal value in a comment), ``gpc_ctrl.h`` / ``gpc_ctrl.c``, the
-test driver and the Makefile. Rules the generated C keeps: ``float`` only (no
+``generate_f32(prm32)`` returns the bundle's C as text: a parameter header whose every
+constant is a hexadecimal float literal (exact: the single the emulator holds, the
+decimal value in a comment), and the templates every arithmetic shares (``gpc_ctrl.h``
+/ ``gpc_ctrl.c``, the test driver, the Makefile) with ``templates/gpc_arith_f32.h`` as
+the bundle's ``gpc_arith.h``. Rules the generated C keeps: ``float`` only (no
 ``double``: it builds with ``-Wdouble-promotion -Wfloat-conversion``), no division, no
 libm and no library call, static storage, no fused multiply-add
 (``-ffp-contract=off``), ``FLT_EVAL_METHOD == 0`` checked at compile time. The same
@@ -16,13 +17,12 @@ the C28x FPU.
 
 from __future__ import annotations
 
-import string
 from pathlib import Path
 
 import numpy as np
 
 from gpcemu.core.design.fpu_cost import OPS_F32
-from gpcemu.handoff.codegen import c_table, template
+from gpcemu.handoff.codegen import c_table, ctrl_header_text, static_files
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX
@@ -149,23 +149,26 @@ def ctrl_header_f32(prm: np.ndarray, qp: np.ndarray | None = None) -> str:
             "    float qp_step;   /* set-point minus rate at its last change: deg/s */\n"
             "    float qp_y[GPC_QP_ROWS];  /* multipliers of the scaled rows */\n"
         )
-    return string.Template(template("f32/gpc_ctrl.h")).substitute(
-        qp_defines=qp_defines,
-        qp_fields=qp_fields,
-        n_ops=len(OPS_F32),
-        nb_words=max(1, int(prm[L.PRM_NB])),
-        na1=int(prm[L.PRM_NA1]),
-        ops=", ".join(OPS_F32),
+    return ctrl_header_text(
+        "float32",
+        {
+            "qp_defines": qp_defines,
+            "qp_fields": qp_fields,
+            "api_defines": "",
+            "ovf_field": "",
+            "rate_contract": "deg/s, finite (a NaN or an infinity is outside the contract)",
+            "n_ops": len(OPS_F32),
+            "nb_words": max(1, int(prm[L.PRM_NB])),
+            "na1": int(prm[L.PRM_NA1]),
+            "ops": ", ".join(OPS_F32),
+        },
     )
 
 
 def is_single_precision(bundle: str | Path) -> bool:
     """Whether the bundle in the folder ``bundle`` is the single-precision step's (its
-    ``gpc_ctrl.c`` is ``templates/f32``'s, which names ``GPC_FPU_FTZ``)."""
-    return "GPC_FPU_FTZ" in Path(bundle, "gpc_ctrl.c").read_text()
-
-
-STATIC_FILES_F32 = ("gpc_ctrl.c", "gpc_digest.h", "gpc_test_driver.c", "Makefile")
+    ``gpc_ctrl.h`` says ``GPC_ARITH_Q 0``)."""
+    return "#define GPC_ARITH_Q 0 " in Path(bundle, "gpc_ctrl.h").read_text()
 
 
 def generate_f32(prm: np.ndarray, qp: np.ndarray | None = None) -> dict[str, str]:
@@ -174,5 +177,5 @@ def generate_f32(prm: np.ndarray, qp: np.ndarray | None = None) -> dict[str, str
     problem's ``qp``, by file name."""
     prm = np.asarray(prm, dtype=np.float32)
     files = {"gpc_params.h": params_header_f32(prm, qp), "gpc_ctrl.h": ctrl_header_f32(prm, qp)}
-    files.update({name: template(f"f32/{name}") for name in STATIC_FILES_F32})
+    files.update(static_files("float32"))
     return files

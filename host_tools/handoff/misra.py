@@ -39,7 +39,7 @@ several and are no deviation."""
 DEVIATIONS = (
     Deviation(
         "10.1",
-        "gpc_ctrl.c",
+        "gpc_arith.h",
         re.escape("return (x < 0) ? ~((~x) >> s) : (x >> s);"),
         "`gpc_floor_shift`",
         "a right shift and a complement of a signed 64-bit value: the floor division by "
@@ -81,8 +81,8 @@ DEVIATIONS = (
     ),
 )
 DEVIATIONS_F32 = (DEVIATIONS[1], DEVIATIONS[4])
-"""The single-precision step's deviations (``templates/f32``): the constant tables and
-``GPC_CALL_HZ``; it has no floor shift and no Q-format macros."""
+"""The single-precision step's deviations: the constant tables and ``GPC_CALL_HZ``; its
+primitives have no floor shift, its API no Q-format macros."""
 CHECKED = ("gpc_ctrl.c",)
 """The translation units checked (with the headers they include)."""
 FINDING = re.compile(r"^(?P<file>[^:\n]+):(?P<line>\d+):\d+: .*\[misra-c2012-(?P<rule>[\d.]+)\]")

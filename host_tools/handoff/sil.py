@@ -17,15 +17,14 @@ from gpcemu.core.config import Config
 from gpcemu.core.design.model import plant_tf
 from gpcemu.core.design.quantize import Quantized
 from gpcemu.core.design.quantize_qp import QuantizedQp
-from gpcemu.handoff.bundle_f32 import numba_states_f32
 from gpcemu.handoff.cbuild import CStep, c_state_as_layout, state_map
+from gpcemu.handoff.replay import states_from_reset
 from gpcemu_emulator.hardware import run as run_hw
 from gpcemu_emulator.ideal_loop import IdealTraces, run_ideal
 from gpcemu_emulator.ideal_plant import zoh_matrices
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
-from gpcemu_firmware.gpc_step import gpc_qp_step, gpc_step, qp_step_body, step_body
-from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32, gpc_step_f32
+from gpcemu_firmware.gpc_step import qp_step_body, step_body
 from gpcemu_firmware.jit import kernel
 from gpcemu_firmware.qp_solve_float import qp_step_shaped_float
 
@@ -61,19 +60,12 @@ def emulated_closed_loop(cs: CStep, cfg: Config) -> tuple[int, int, np.ndarray]:
     return int(mism[1]), int(mism[0]), hr.traces.code
 
 
-@kernel()
-def numba_run(qst, qprm, meas, ref, code, pred):
-    """The Numba step over arrays (the reference side of the open-loop comparison)."""
-    for i in range(meas.size):
-        code[i] = gpc_step(qst, qprm, meas[i], ref[i])
-        pred[i] = qst[L.ST_PRED]
-
-
 @cache
 def shaped_run(p: int, na1: int, nb: int, mode: int):
-    """:func:`numba_run` with the step of one shape inlined (shape as compile-time
-    constants, :func:`gpcemu_firmware.gpc_step.shaped_step`): what a loop that knows its shape
-    runs, the fair partner of the generated C, whose shape is compiled in too."""
+    """The clamp step over arrays (as :func:`gpcemu.handoff.replay.replay`) with the step
+    of one shape inlined (shape as compile-time constants,
+    :func:`gpcemu_firmware.gpc_step.shaped_step`): what a loop that knows its shape runs,
+    the fair partner of the generated C, whose shape is compiled in too."""
     P, NA1, NB, MODE = p, na1, nb, mode
 
     @kernel()
@@ -109,49 +101,6 @@ def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
     return run
 
 
-@kernel()
-def run_with_states(qst, qprm, meas, ref, code, states):
-    """The Numba step over arrays, keeping the state after every call."""
-    for i in range(meas.size):
-        code[i] = gpc_step(qst, qprm, meas[i], ref[i])
-        states[i, :] = qst
-
-
-@kernel()
-def numba_qp_run(qst, qprm, qs, qp, meas, ref, code, pred):
-    """:func:`numba_run` for the constrained step (its shape read at run time)."""
-    for i in range(meas.size):
-        code[i] = gpc_qp_step(qst, qprm, qs, qp, meas[i], ref[i])
-        pred[i] = qst[L.ST_PRED]
-
-
-@kernel()
-def run_qp_with_states(qst, qprm, qs, qp, meas, ref, code, states):
-    """The constrained Numba step over arrays, keeping the state and the problem state
-    after every call, side by side (``ST_SIZE`` words, then ``QS_SIZE``)."""
-    for i in range(meas.size):
-        code[i] = gpc_qp_step(qst, qprm, qs, qp, meas[i], ref[i])
-        states[i, : L.ST_SIZE] = qst
-        states[i, L.ST_SIZE :] = qs
-
-
-def numba_states(
-    qz: Quantized, qq: QuantizedQp | None, meas: np.ndarray, ref: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """The Numba step (constrained with ``qq``) from reset over the input words:
-    ``(codes, the state after every call)`` (with ``qq``, the problem state beside it)."""
-    code = np.zeros(meas.size, np.int32)
-    st = np.zeros(L.ST_SIZE, dtype=np.int32)
-    if qq is None:
-        states = np.zeros((meas.size, L.ST_SIZE), np.int32)
-        run_with_states(st, qz.prm, meas, ref, code, states)
-    else:
-        states = np.zeros((meas.size, L.ST_SIZE + Q.QS_SIZE), np.int32)
-        qs = np.zeros(Q.QS_SIZE, dtype=np.int32)
-        run_qp_with_states(st, qz.prm, qs, qq.prm, meas, ref, code, states)
-    return code, states
-
-
 def open_loop(
     cs: CStep, qz: Quantized, meas: np.ndarray, ref: np.ndarray, qq: QuantizedQp | None = None
 ) -> tuple[int, int]:
@@ -159,7 +108,7 @@ def open_loop(
     mismatches)``: calls whose code or prediction differ, plus one if the final states do."""
     cst = cs.new_state()
     code_c, pred_c = cs.run(cst, meas, ref)
-    code_n, states = numba_states(qz, qq, meas, ref)
+    code_n, states = states_from_reset(qz.prm, qq.prm if qq is not None else None, meas, ref)
     pred_n = states[:, L.ST_PRED] if meas.size else np.zeros(0, np.int32)
     diff = np.nonzero((code_c != code_n) | (pred_c != pred_n))[0]
     words = state_map(cs.na1, cs.nb, cs.qp_p)
@@ -183,7 +132,7 @@ def open_loop_f32(
     meas, ref = meas.astype(np.float32), ref.astype(np.float32)
     cst = cs.new_state()
     code_c, pred_c = cs.run(cst, meas.view(np.int32), ref.view(np.int32))
-    code_n, states = numba_states_f32(prm32, meas, ref, qp32)
+    code_n, states = states_from_reset(prm32, qp32, meas, ref)
     pred_n = states[:, L.ST_PRED].view(np.int32)
     diff = np.nonzero((code_c != code_n) | (pred_c != pred_n))[0]
     m = cs.state_map()
@@ -192,19 +141,3 @@ def open_loop_f32(
     want = np.array([int(final[k]) if k == L.ST_SAT else int(bits[k]) for k in m if k >= 0])
     bad = int(diff.size) + int(np.any(cst[m >= 0] != want))
     return (int(diff[0]) if diff.size else -1), bad
-
-
-@kernel()
-def numba_run_f32(sst, sprm, meas, ref, code, pred):
-    """The single-precision step over arrays (its shape read at run time)."""
-    for i in range(meas.size):
-        code[i] = np.int32(gpc_step_f32(sst, sprm, meas[i], ref[i]))
-        pred[i] = sst[L.ST_PRED]
-
-
-@kernel()
-def numba_qp_run_f32(sst, sprm, sqs, sqp, meas, ref, code, pred):
-    """The single-precision constrained step over arrays (its shape read at run time)."""
-    for i in range(meas.size):
-        code[i] = np.int32(gpc_qp_step_f32(sst, sprm, sqs, sqp, meas[i], ref[i]))
-        pred[i] = sst[L.ST_PRED]

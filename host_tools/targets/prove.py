@@ -56,25 +56,28 @@ def prove(
     machdep: str = "x86_16",
     source: str | None = None,
     precision: int | None = None,
+    planted_in: str = "gpc_ctrl.c",
 ) -> dict:
-    """Run EVA on the bundle's step; ``source`` replaces ``gpc_ctrl.c`` (a planted bug).
+    """Run EVA on the bundle's step; ``source`` replaces its file ``planted_in``
+    (``gpc_ctrl.c`` or its primitives, ``gpc_arith.h``: a planted bug).
     ``precision`` fixes the ``-eva-precision`` (a planted bug is judged at the precision
     that proves the bundle itself); without it, :data:`PRECISIONS` are climbed until one
     proves. Returns the alarm count, the verdict line, the precision and the time taken
     (of every rung tried)."""
     b = Path(bundle).resolve()
     first, *finer = PRECISIONS if precision is None else (precision,)
-    res = _eva(b, machdep, source, first)
+    planted = {planted_in: source} if source is not None else {}
+    res = _eva(b, machdep, planted, first)
     seconds = res["seconds"]
     for level in finer:
         if res["alarms"] == 0:
             break
-        res = _eva(b, machdep, source, level)
+        res = _eva(b, machdep, planted, level)
         seconds += res["seconds"]
     return res | {"seconds": seconds}
 
 
-def _eva(b: Path, machdep: str, source: str | None, precision: int) -> dict:
+def _eva(b: Path, machdep: str, planted: dict[str, str], precision: int) -> dict:
     with tempfile.TemporaryDirectory(prefix="gpcemu-eva-") as tmp:
         w = Path(tmp)
         single = is_single_precision(b)
@@ -82,7 +85,9 @@ def _eva(b: Path, machdep: str, source: str | None, precision: int) -> dict:
         harness = resources.files("gpcemu.targets").joinpath("eva", name)
         (w / "eva_main.c").write_text(harness.read_text())
         ctrl = w / "gpc_ctrl.c"
-        ctrl.write_text(source if source is not None else (b / "gpc_ctrl.c").read_text())
+        ctrl.write_text((b / "gpc_ctrl.c").read_text())
+        for name, text in planted.items():  # found before the bundle's (quoted includes)
+            (w / name).write_text(text)
         t0 = time.perf_counter()
         r = subprocess.run(
             [

@@ -70,6 +70,6 @@ def test_a_tune_takes_the_single_firmware(cli, tmp_path):
     d = tmp_path / "c"
     r = cli("codegen", "--config", str(out / "best.toml"), "--out", str(d))
     assert r.returncode == 0, r.stderr
-    assert "GPC_FPU_FTZ" in (d / "gpc_ctrl.c").read_text()
+    assert "GPC_FPU_FTZ" in (d / "gpc_arith.h").read_text()
     m = subprocess.run(["make", "-C", str(d), "test"], capture_output=True, text=True)
     assert m.returncode == 0 and "PASS: 9660 vectors" in m.stdout, m.stdout + m.stderr

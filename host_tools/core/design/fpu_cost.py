@@ -1,9 +1,10 @@
 """The DSP28335's cost of one single-precision GPC step on its FPU: operation counts per
 shape times a cost model, beside :mod:`gpcemu.core.design.dsp_cost` (the Q-format step's).
 
-The counts are those of the generated C (``host_tools/handoff/templates/f32/gpc_ctrl.c``)
-as the C28x builds it, with ``GPC_FPU_FTZ`` (the FPU flushes subnormal results itself,
-so only the two inputs are flushed in code): :func:`step_op_counts_f32` states them line
+The counts are those of the generated C (``host_tools/handoff/templates/gpc_ctrl.c`` over
+``gpc_arith_f32.h``) as the C28x builds it, with ``GPC_FPU_FTZ`` (the FPU flushes
+subnormal results itself, so only the two inputs are flushed in code):
+:func:`step_op_counts_f32` states them line
 by line and the test suite checks them against that C built with ``-DGPC_COUNT_OPS``.
 The cost of each class is a C28x FPU figure with its source: TI's FPU instruction set
 guide (SPRUEO2) gives MPYF32, ADDF32, SUBF32 and MACF32 two pipelined cycles with one

@@ -1,13 +1,13 @@
 # Builds the generated GPC step with your compiler and replays the emulator's vectors.
-CC ?= cc
-CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Werror -pedantic
+${make_note}CC ?= cc
+CFLAGS ?= ${cflags}
 
 .PHONY: test misra clean
 test: gpc_test
 	./gpc_test vectors.txt
 
-gpc_test: gpc_ctrl.c gpc_ctrl.h gpc_params.h gpc_digest.h gpc_vectors.h gpc_test_driver.c
-	$(CC) $(CFLAGS) -o gpc_test gpc_ctrl.c gpc_test_driver.c
+gpc_test: gpc_ctrl.c gpc_arith.h gpc_ctrl.h gpc_params.h gpc_digest.h gpc_vectors.h gpc_test_driver.c
+	$$(CC) $$(CFLAGS) -o gpc_test gpc_ctrl.c gpc_test_driver.c
 
 clean:
 	rm -f gpc_test

@@ -4,27 +4,26 @@
 
 #include <stdint.h>
 
-#define GPC_RATE_Q ${rate_q}     /* rate_meas and rate_ref: deg/s in Q${rate_q} */
-#define GPC_CODE_Q ${code_q}     /* the internal code u: Q${code_q}; gpc_step returns whole codes */
-#define GPC_CALL_HZ 1000    /* call gpc_step once per control period */
+#define GPC_ARITH_Q ${arith_q}       /* the step's arithmetic: 1 Q-format integers, 0 single precision */
+${api_defines}#define GPC_CALL_HZ 1000    /* call gpc_step once per control period */
 #define GPC_OP_N ${n_ops}
 #define GPC_NA1_WORDS ${na1}   /* words of the measured-rate history */
 #define GPC_NB_WORDS ${nb_words}    /* words of the increment history (at least one) */
 ${qp_defines}
 typedef struct {
-    int32_t yh[GPC_NA1_WORDS];     /* y(t), y(t-1), ...: rate */
-    int32_t duh[GPC_NB_WORDS];    /* du(t-1), du(t-2), ...: code format */
-    int32_t u;         /* code u(t-1): code format */
-    int32_t e_int;     /* E(t), integral of the prediction error: rate */
-    int32_t err;       /* e(t), prediction error: rate */
-    int32_t pred;      /* corrected one-step prediction y'(t+1|t): rate */
-    int32_t corr;      /* correction scalar s(t): rate */
+    ${word} yh[GPC_NA1_WORDS];     /* y(t), y(t-1), ...: ${rate} */
+    ${word} duh[GPC_NB_WORDS];    /* du(t-1), du(t-2), ...: ${code} */
+    ${word} u;         /* code u(t-1)${code_note} */
+    ${word} e_int;     /* E(t), integral of the prediction error: ${rate} */
+    ${word} err;       /* e(t), prediction error: ${rate} */
+    ${word} pred;      /* corrected one-step prediction y'(t+1|t): ${rate} */
+    ${word} corr;      /* correction scalar s(t): ${rate} */
     uint32_t sat_count;  /* steps whose increment or code was clamped */
-    uint32_t ovf_count;  /* 32-bit saturations (zero by the range analysis) */
-${qp_fields}} gpc_state_t;
+${ovf_field}${qp_fields}} gpc_state_t;
 
 void gpc_init(gpc_state_t *s);
-int32_t gpc_step(gpc_state_t *s, int32_t rate_meas, int32_t rate_ref);
+/* rate_meas, rate_ref: ${rate_contract} */
+int32_t gpc_step(gpc_state_t *s, ${word} rate_meas, ${word} rate_ref);
 
 #ifdef GPC_COUNT_OPS
 extern uint32_t gpc_op_counts[GPC_OP_N];  /* ${ops} */

@@ -1,6 +1,6 @@
 /* calib.c: gpcemu's AVR cost model, measured (not part of the handoff). Includes the
  * bundle's gpc_ctrl.c so that each primitive of the step (gpc_mac, gpc_mul,
- * gpc_rshift_round, gpc_clamp) is timed as the same compiler builds it, used as the
+ * gpc_shr, gpc_clamp) is timed as the same compiler builds it, used as the
  * step uses it: 32-bit words multiplied into 64 bits (GCC calls a widening multiply),
  * shifts and bounds that are constants of gpc_params.h, operands of the step's own
  * magnitudes loaded from memory. Timer 1 at the CPU clock; the cost of the timing itself
@@ -67,7 +67,7 @@ int main(void)
         sink64 = gpc_mul(wa, wb);
         s_mul += stop();
         start();
-        sink64 = gpc_rshift_round(acc64, GPC_SH_F);
+        sink64 = gpc_shr(acc64, GPC_SH_F);
         s_shift += stop();
         start();
         sink64 = gpc_clamp(acc64, -(int64_t)GPC_E_MAX, GPC_E_MAX);

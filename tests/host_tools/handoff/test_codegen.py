@@ -23,8 +23,10 @@ from gpcemu.handoff.bundle import limit_inputs, vector_text, write_bundle
 from gpcemu.handoff.codegen import OPS, generate
 from gpcemu.handoff.cycles import count_ops
 from gpcemu.handoff.digest import digest_words, state_digests, vectors_header
+from gpcemu.handoff.replay import states_from_reset
 from gpcemu_firmware import layout as L
 from gpcemu_testing import run_cli
+from gpcemu_testing.c_text import preprocessed
 
 DESIGNS = {
     "proposed": ("proposed", []),
@@ -75,9 +77,13 @@ def strip_comments(c: str) -> str:
 
 @pytest.mark.parametrize("name", list(DESIGNS))
 def test_generated_c_keeps_the_rules(name):
+    """The rules on the C the Q-format bundle compiles (``gpc_ctrl.c`` with its headers,
+    preprocessed: the one text holds the single-precision solver too, for the other
+    arithmetic), and the includes on every file as written."""
     files = generate(qz_of(name), qq_of(name))
-    for fname in ("gpc_ctrl.c", "gpc_ctrl.h", "gpc_params.h"):
-        code = strip_comments(files[fname])
+    for fname in ("gpc_ctrl.c", "gpc_arith.h", "gpc_ctrl.h", "gpc_params.h"):
+        assert not re.search(r"#include\s*<(?!stdint\.h|stddef\.h|stdbool\.h)", files[fname])
+    for code in (preprocessed(files), strip_comments(files["gpc_params.h"])):
         for banned in (
             r"\bfloat\b",
             r"\bdouble\b",
@@ -88,10 +94,9 @@ def test_generated_c_keeps_the_rules(name):
             r"[^/*]/[^/*]",
             r"%",
             r"<<\s*-",
-            r"#include\s*<(?!stdint\.h|stddef\.h|stdbool\.h)",  # freestanding headers only
         ):
-            assert not re.search(banned, code), (fname, banned)
-    c = strip_comments(files["gpc_ctrl.c"])
+            assert not re.search(banned, code), banned
+    c = preprocessed(files)
     # no recursion: no function calls itself
     for fn in re.findall(r"^\w[\w\s\*]*\b(\w+)\(([^;{]*)\)\s*\{", c, flags=re.M):
         body = c.split(fn[0] + "(", 1)[1]
@@ -159,7 +164,8 @@ def test_c_equals_numba_on_random_sequences_at_the_limits(name, seq):
     ref = np.array([b for _, b in seq], dtype=np.int32)
     cst = cs.new_state()
     code_c, pred_c = cs.run(cst, meas, ref)
-    code_n, states = sil.numba_states(qz, qq_of(name), meas, ref)
+    qq = qq_of(name)
+    code_n, states = states_from_reset(qz.prm, qq.prm if qq is not None else None, meas, ref)
     np.testing.assert_array_equal(code_c, code_n)
     np.testing.assert_array_equal(pred_c, states[:, L.ST_PRED])
     words = cbuild.state_map(cs.na1, cs.nb, cs.qp_p)
@@ -266,9 +272,7 @@ def test_op_counts_equal_gcov_call_counts(name, tmp_path):
     meas, ref = limit_inputs(50, qz, seed=3)
     counts = count_ops(qz, meas, ref)
     cbuild.write_sources(qz, str(tmp_path))
-    code = np.zeros(meas.size, np.int32)
-    states = np.zeros((meas.size, L.ST_SIZE), np.int32)
-    sil.run_with_states(np.zeros(L.ST_SIZE, np.int32), qz.prm, meas, ref, code, states)
+    code, states = states_from_reset(qz.prm, None, meas, ref)
     text = vector_text([(meas, ref, code, state_digests(states, qz.prm))])
     (tmp_path / "v.txt").write_text(text)
     (tmp_path / "gpc_vectors.h").write_text(vectors_header(text))  # the driver's evidence
@@ -287,14 +291,15 @@ def test_op_counts_equal_gcov_call_counts(name, tmp_path):
     subprocess.run(
         ["gcov", "-b", "-o", ".", "gpc_ctrl.c"], cwd=tmp_path, capture_output=True, check=True
     )
-    text = (tmp_path / "gpc_ctrl.c.gcov").read_text()
+    # the step's functions, and its primitives' (gpc_arith.h, a file of its own to gcov)
+    text = "".join(f.read_text() for f in sorted(tmp_path.glob("*.gcov")))
     calls = {m[0]: int(m[1]) for m in re.findall(r"function (\w+) called (\d+)", text)}
     steps = calls["gpc_step"]
     assert steps == 50
     for op, fn in (
         ("mac", "gpc_mac"),
         ("mul", "gpc_mul"),
-        ("shift", "gpc_rshift_round"),
+        ("shift", "gpc_shr"),
         ("clamp", "gpc_clamp"),
     ):
         assert calls[fn] == counts[op] * steps, (op, calls[fn], counts[op], steps)
@@ -330,7 +335,7 @@ def test_sil_on_the_emulated_hardware_and_it_can_fail(tmp_path):
     first, bad, codes = sil.emulated_closed_loop(lib_of("proposed"), cfg)
     assert (first, bad) == (-1, 0) and np.abs(codes).max() > 0
     cbuild.write_sources(qz, str(tmp_path))
-    src = tmp_path / "gpc_ctrl.c"
+    src = tmp_path / "gpc_arith.h"  # the Q-format primitives
     text = src.read_text()
     assert "x + ((INT64_C(1) << s) >> 1)" in text
     src.write_text(text.replace("x + ((INT64_C(1) << s) >> 1)", "x"))

@@ -20,15 +20,16 @@ from gpcemu.handoff.bundle_f32 import (
     TINY,
     f32_words,
     limit_inputs_f32,
-    numba_states_f32,
     state_digests_f32,
 )
 from gpcemu.handoff.codegen_f32 import generate_f32, hex_float
 from gpcemu.handoff.cycles import budget_f32
+from gpcemu.handoff.replay import states_from_reset
 from gpcemu.handoff.silrun import run_sil
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_testing import run_cli
+from gpcemu_testing.c_text import preprocessed
 
 DESIGNS = {
     "proposed": ("proposed", []),
@@ -99,10 +100,20 @@ def test_hex_float_refuses_a_value_that_is_not_a_single():
     assert float.fromhex(hex_float(np.float32(2.0**-126))[:-1]) == 2.0**-126
 
 
-def test_the_c_is_float_only_without_division_or_library():
-    files = generate_f32(prm_of("proposed"))
-    for name in ("gpc_ctrl.c", "gpc_ctrl.h", "gpc_params.h"):
-        text = code_only(files[name])
+@pytest.mark.parametrize("constrained", [False, True])
+def test_the_c_is_float_only_without_division_or_library(constrained):
+    """On the C the single-precision bundle compiles (``gpc_ctrl.c`` preprocessed with its
+    headers: the one text holds the Q-format solver too, for the other arithmetic)."""
+    prm = prm_of("proposed")
+    qp_cfg = resolve("proposed", overrides=["sim.controller=float32", "controller.constraints=qp"])
+    qp = build.controller(qp_cfg).qp if constrained else None
+    files = generate_f32(prm, qp)
+    for name in ("gpc_ctrl.c", "gpc_arith.h", "gpc_ctrl.h", "gpc_params.h"):
+        assert not re.search(r"#include\s*<(math|tgmath|fenv)\.h>", files[name]), name
+    compiled = {"gpc_ctrl.c": preprocessed(files), "gpc_params.h": files["gpc_params.h"]}
+    for name, text in compiled.items():
+        text = code_only(text)
+        assert not re.search(r"\bint64_t\b", text), name  # no wide integer arithmetic
         assert not re.search(r"\bdouble\b", text), name
         assert "/" not in text, name  # no division (and no line comment)
         assert not re.search(r"#include\s*<(math|tgmath|fenv)\.h>", text), name
@@ -187,7 +198,7 @@ def test_the_vectors_are_the_float32_firmware_from_reset():
     """The states the digests cover are the Numba step's (checked by replaying one)."""
     prm = prm_of("proposed")
     meas = np.array([1.0, 2.5, -3.0], np.float32)
-    code, states = numba_states_f32(prm, meas, np.full(3, 10.0, np.float32))
+    code, states = states_from_reset(prm, None, meas, np.full(3, 10.0, np.float32))
     from gpcemu_firmware.gpc_step_f32 import gpc_step_f32, new_state_f32
 
     st = new_state_f32()

@@ -179,12 +179,14 @@ def test_eva_proves_no_run_time_error(bundles, name, machdep):
     assert res["alarms"] == 0 and res["coverage_pct"] == 100
 
 
-def alarms_where_the_bundle_proves(bundle, planted: str) -> int:
-    """EVA's alarms on ``planted`` at the precision that proves ``bundle``'s own step (a
-    coarser one could raise alarms on the right code too)."""
+def alarms_where_the_bundle_proves(bundle, planted: str, file: str = "gpc_ctrl.c") -> int:
+    """EVA's alarms on ``planted`` (the text of the bundle's ``file``) at the precision
+    that proves ``bundle``'s own step (a coarser one could raise alarms on the right code
+    too)."""
     clean = prove(bundle, "x86_16")
     assert clean["alarms"] == 0
-    return prove(bundle, "x86_16", source=planted, precision=clean["precision"])["alarms"]
+    res = prove(bundle, "x86_16", source=planted, precision=clean["precision"], planted_in=file)
+    return res["alarms"]
 
 
 @needs_frama_c
@@ -192,8 +194,8 @@ def test_eva_catches_a_single_precision_rate_left_unclamped(bundles):
     """The measured rate used without its clamp: the largest finite singles times the
     free response overflow to infinity, and EVA says so (non-finite values are alarms)."""
     src = (bundles["float32"] / "gpc_ctrl.c").read_text()
-    clamp = "y = gpc_clamp(gpc_flush(rate_meas_dps), -GPC_RATE_MAX, GPC_RATE_MAX);"
-    planted = src.replace(clamp, "y = gpc_flush(rate_meas_dps);")
+    clamp = "y = gpc_clamp(gpc_entry(rate_meas), -GPC_RATE_MAX, GPC_RATE_MAX);"
+    planted = src.replace(clamp, "y = gpc_entry(rate_meas);")
     assert planted != src
     assert alarms_where_the_bundle_proves(bundles["float32"], planted) > 0
 
@@ -204,10 +206,10 @@ MUL32 = ("return acc + (a * b);", "return acc + ((int32_t)a * (int32_t)b);")
 
 @needs_frama_c
 def test_eva_catches_a_multiply_done_in_32_bits(bundles):
-    src = (bundles["proposed-p1"] / "gpc_ctrl.c").read_text()
+    src = (bundles["proposed-p1"] / "gpc_arith.h").read_text()
     planted = src.replace(*MUL32)
     assert planted != src
-    assert alarms_where_the_bundle_proves(bundles["proposed-p1"], planted) > 0
+    assert alarms_where_the_bundle_proves(bundles["proposed-p1"], planted, "gpc_arith.h") > 0
 
 
 @needs_frama_c
@@ -216,7 +218,8 @@ def test_the_precision_climbs_only_while_there_are_alarms(bundles):
     its alarms are the finest one's."""
     b = bundles["proposed-p1"]
     assert prove(b)["precision"] == PRECISIONS[0]
-    planted = prove(b, source=(b / "gpc_ctrl.c").read_text().replace(*MUL32))
+    arith = (b / "gpc_arith.h").read_text()
+    planted = prove(b, source=arith.replace(*MUL32), planted_in="gpc_arith.h")
     assert planted["precision"] == PRECISIONS[-1] and planted["alarms"] > 0
 
 
