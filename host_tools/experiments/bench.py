@@ -27,6 +27,7 @@ from gpcemu.experiments.bench_loop import setup_per_run, startup, yardstick
 from gpcemu.experiments.paper import HARDWARE
 from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
 from gpcemu.handoff import cbuild, sil
+from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
 from gpcemu.handoff.replay import replay
@@ -85,7 +86,7 @@ def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=
     variant's codes are checked equal. ``qq``: the constrained step's quantisation; its
     "shaped" Numba step is compiled for the design (parameters as constants), as its C
     is."""
-    cs = cbuild.build(qz, qq=qq)
+    cs = cbuild.build(CDesign.fixed(qz, qq))
     prm = qz.prm
     shape = (int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]), int(prm[L.PRM_MODE]))
     n = meas.size

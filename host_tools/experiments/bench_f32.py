@@ -23,6 +23,7 @@ from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
 from gpcemu.handoff import cbuild, sil
+from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.cycles import budget, budget_f32
 from gpcemu.handoff.replay import replay
 from gpcemu_firmware import layout as L
@@ -45,7 +46,7 @@ def host_step_times_f32(
     """Host ns per step of the float32 step: shaped Numba, generic Numba, C. The
     constrained step's (``qp32``) "shaped" Numba step is compiled for its design
     (parameters as constants), as its C is."""
-    cs = cbuild.build_f32(prm32, qp32=qp32)
+    cs = cbuild.build(CDesign.single(prm32, qp32))
     shape = (int(prm32[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
     n = meas.size
     codes = {k: np.zeros(n, np.int32) for k in ("shaped", "generic")}

@@ -1,9 +1,11 @@
 """The generated C compiled by the host's gcc and loaded through ctypes.
 
-``build(qz)`` writes the bundle's C and the SIL harness (``templates/gpc_sil.c``) into
-a folder, compiles them with the strict flags into a shared library and returns a
+``build(d)`` writes the bundle's C of a design (:class:`gpcemu.handoff.arithmetic.CDesign`,
+either arithmetic) and the SIL harness (``templates/gpc_sil.c``) into a folder, compiles
+them with the strict flags and the arithmetic's own into a shared library and returns a
 :class:`CStep`: the C step callable from Python and, as a ctypes function, from the
-compiled loops (software in the loop, ``gpcemu.handoff.sil``).
+compiled loops (software in the loop, ``gpcemu.handoff.sil``). Rates and state words
+cross as int32 words (a float's bit pattern).
 """
 
 from __future__ import annotations
@@ -16,11 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gpcemu.core.design.fpu_cost import OPS_F32
-from gpcemu.core.design.quantize import Quantized
-from gpcemu.core.design.quantize_qp import QuantizedQp
-from gpcemu.handoff.codegen import FLOAT_CFLAGS, OPS, generate, template
-from gpcemu.handoff.codegen_f32 import generate_f32
+from gpcemu.handoff.arithmetic import CArithmetic, CDesign
+from gpcemu.handoff.codegen import generate, template
 from gpcemu.output.errors import ToolError
 from gpcemu.output.workdir import work_folder
 from gpcemu_firmware import layout as L
@@ -28,17 +27,15 @@ from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX
 
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
-FLOAT_FLAGS = FLOAT_CFLAGS
-"""The single-precision step's further flags (its bundle's Makefile has them)."""
 
 
 class BuildError(ToolError):
     """The C compiler refused the generated code (message has its output)."""
 
 
-def write_sources(qz: Quantized, folder: str, qq: QuantizedQp | None = None) -> None:
-    """The bundle's C and the SIL harness, into ``folder``."""
-    _write({**generate(qz, qq), "gpc_sil.c": template("gpc_sil.c")}, folder)
+def write_sources(d: CDesign, folder: str) -> None:
+    """The bundle's C of the design ``d`` and the SIL harness, into ``folder``."""
+    _write({**generate(d), "gpc_sil.c": template("gpc_sil.c")}, folder)
 
 
 def _write(files: dict[str, str], folder: str) -> None:
@@ -69,25 +66,20 @@ def compile_library(folder: str, name: str = "libgpc.so", extra: tuple[str, ...]
     return out
 
 
-def state_map(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
+def state_map(na1: int, nb: int, qp_p: int = 0, ovf: bool = True) -> np.ndarray:
     """For each C state word, its index in the firmware layout (-1: padding); with the
     constrained step (``qp_p`` its horizon), its problem state's words follow, at
     ``L.ST_SIZE + `` their index in :mod:`gpcemu_firmware.qp_layout` (the firmware's state and
-    problem state side by side)."""
+    problem state side by side). ``ovf``: the state counts 32-bit saturations (the
+    Q-format step; the single-precision one has no such word)."""
     m = [L.ST_YH + i for i in range(na1)]
     m += [L.ST_DUH + i for i in range(nb)] + ([-1] if nb == 0 else [])
-    m += [L.ST_U, L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR, L.ST_SAT, L.ST_OVF]
+    m += [L.ST_U, L.ST_E, L.ST_ERR, L.ST_PRED, L.ST_CORR, L.ST_SAT]
+    m += [L.ST_OVF] if ovf else []
     if qp_p:
         m += [L.ST_SIZE + Q.QS_SP, L.ST_SIZE + Q.QS_STEP]
         m += [L.ST_SIZE + Q.QS_Y + g * P_MAX + i for g in range(Q.GROUPS) for i in range(qp_p)]
     return np.array(m, dtype=np.int64)
-
-
-def state_map_f32(na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
-    """:func:`state_map` for the single-precision C ``gpc_state_t``: the same words but
-    the overflow count, which the float step has not."""
-    m = state_map(na1, nb, qp_p)
-    return m[m != L.ST_OVF]
 
 
 def c_state_as_layout(cst: np.ndarray, na1: int, nb: int, qp_p: int = 0) -> np.ndarray:
@@ -105,16 +97,19 @@ class CStep:
     """The compiled generated step, through ctypes."""
 
     lib: ctypes.CDLL
+    arithmetic: CArithmetic
     na1: int
     nb: int
     qp_p: int = 0  # the constrained step's horizon, 0 for the clamp step
-    single: bool = False  # the single-precision step: rates as bit patterns
+
+    @property
+    def single(self) -> bool:
+        """The single-precision step: rates and state words as bit patterns."""
+        return self.arithmetic.single
 
     def state_map(self) -> np.ndarray:
         """Each C state word's index in the firmware layout (:func:`state_map`)."""
-        if self.single:
-            return state_map_f32(self.na1, self.nb, self.qp_p)
-        return state_map(self.na1, self.nb, self.qp_p)
+        return state_map(self.na1, self.nb, self.qp_p, self.arithmetic.has_ovf)
 
     @property
     def step(self):
@@ -159,38 +154,17 @@ class CStep:
 
     def counts(self, reset: bool = True) -> dict[str, int]:
         """Operation counts of an instrumented build (``-DGPC_COUNT_OPS``)."""
-        ops = OPS_F32 if self.single else OPS
+        ops = self.arithmetic.ops
         out = (ctypes.c_uint32 * len(ops))()
         self.lib.gpc_counts(out, ctypes.c_int32(1 if reset else 0))
         return dict(zip(ops, (int(v) for v in out)))
 
 
-def build(
-    qz: Quantized,
-    folder: str | None = None,
-    extra: tuple[str, ...] = (),
-    qq: QuantizedQp | None = None,
-) -> CStep:
-    """Generate, compile and load the C step of ``qz`` (constrained: ``qq``), in
-    ``folder`` (kept) or a temporary one (removed once the library is loaded)."""
+def build(d: CDesign, folder: str | None = None, extra: tuple[str, ...] = ()) -> CStep:
+    """Generate, compile and load the C step of the design ``d`` (its arithmetic's flags
+    added, as its bundle's Makefile adds them), in ``folder`` (kept) or a temporary one
+    (removed once the library is loaded)."""
     with work_folder(folder, "gpcemu-sil-") as w:
-        write_sources(qz, str(w), qq)
-        lib = ctypes.CDLL(compile_library(str(w), extra=extra))
-    qp_p = qq.design.p if qq is not None else 0
-    return CStep(lib, int(qz.prm[L.PRM_NA1]), int(qz.prm[L.PRM_NB]), qp_p)
-
-
-def build_f32(
-    prm32: np.ndarray,
-    folder: str | None = None,
-    extra: tuple[str, ...] = (),
-    qp32: np.ndarray | None = None,
-) -> CStep:
-    """Generate, compile and load the single-precision C step of ``prm32`` (constrained:
-    its problem's ``qp32``), with the float flags of its Makefile; ``folder`` as for
-    :func:`build`."""
-    with work_folder(folder, "gpcemu-sil32-") as w:
-        _write({**generate_f32(prm32, qp32), "gpc_sil.c": template("gpc_sil.c")}, str(w))
-        lib = ctypes.CDLL(compile_library(str(w), extra=(*FLOAT_FLAGS, *extra)))
-    qp_p = int(prm32[L.PRM_P]) if qp32 is not None else 0
-    return CStep(lib, int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB]), qp_p, True)
+        write_sources(d, str(w))
+        lib = ctypes.CDLL(compile_library(str(w), extra=(*d.arithmetic.cflags, *extra)))
+    return CStep(lib, d.arithmetic, d.na1, d.nb, d.qp_p)

@@ -1,18 +1,22 @@
 """C99 code generation: the firmware step as C for the DSP, bit for bit.
 
-``generate(qz)`` returns the files of the handoff bundle as text: a parameter header
-(every constant an integer literal, its real value and Q format in a comment),
-``gpc_ctrl.h`` / ``gpc_ctrl.c`` (state struct, ``gpc_init``, ``gpc_step``), a test
-driver and a Makefile. The C is kept as real C in ``templates/``: ``gpc_ctrl.c``, the
-driver and the Makefile as they are, ``gpc_ctrl.h`` with ``${...}`` fields filled in;
-only ``gpc_params.h`` (the design's numbers) is written from here. The C mirrors
-``firmware/gpc_step.py`` operation for operation.
+``generate(d)`` returns the files of the handoff bundle of a design
+(:class:`gpcemu.handoff.arithmetic.CDesign`, in either arithmetic) as text: its parameter
+header (:mod:`gpcemu.handoff.params_header`), ``gpc_ctrl.h`` / ``gpc_ctrl.c`` (state
+struct, ``gpc_init``, ``gpc_step``), the arithmetic's primitives as ``gpc_arith.h``, a
+test driver and a Makefile. The C is kept as real C in ``templates/``, one text for
+every arithmetic: ``gpc_ctrl.c``, the digest and the driver as they are, ``gpc_ctrl.h``
+and the Makefile with ``${...}`` fields filled in. The C mirrors
+``firmware/gpc_core.py`` operation for operation.
 
 Rules the generated C keeps: ``<stdint.h>`` types only (on the C28x ``int`` is 16
-bits); static storage, no malloc, no float, no recursion, no division; no signed
-overflow (every sum is bounded by the quantiser's range analysis); no right shift of a
-negative value (floor shifts are written ``~((~x) >> s)``) and no left shift of one;
-every shift amount below the width. The same design gives byte-identical files.
+bits); static storage, no malloc, no recursion, no division. The Q-format step: no
+float, no signed overflow (every sum is bounded by the quantiser's range analysis), no
+right shift of a negative value (floor shifts are written ``~((~x) >> s)``) and no left
+shift of one, every shift amount below the width. The single-precision step: ``float``
+only (it builds with ``-Wdouble-promotion -Wfloat-conversion``), no libm, no fused
+multiply-add (``-ffp-contract=off``), ``FLT_EVAL_METHOD == 0`` checked at compile time.
+The same design gives byte-identical files.
 
 Operation counting: built with ``-DGPC_COUNT_OPS`` every primitive increments
 ``gpc_op_counts[]``; ``gpcemu.handoff.cycles`` turns the counts into DSP cycles.
@@ -22,251 +26,15 @@ from __future__ import annotations
 
 import string
 from importlib import resources
-
-import numpy as np
+from pathlib import Path
 
 from gpcemu.core.design import dsp_cost
-from gpcemu.core.design.quantize import Quantized
-from gpcemu.core.design.quantize_qp import QuantizedQp
-from gpcemu_firmware import layout as L
+from gpcemu.handoff.arithmetic import CArithmetic, CDesign
+from gpcemu.handoff.params_header import params_header
 from gpcemu_firmware import qp_layout as Q
-from gpcemu_firmware.layout import P_MAX
 
 OPS = dsp_cost.OPS
-"""Operation classes counted by the instrumented build (see gpcemu.handoff.cycles)."""
-
-
-def _i32(v: int) -> str:
-    """An int32 literal as C99 7.18.4 allows it: the macro's argument is never negative.
-
-    >>> _i32(5), _i32(-5), _i32(-2**31)
-    ('INT32_C(5)', '(-INT32_C(5))', '(-INT32_C(2147483647) - 1)')
-    """
-    v = int(v)
-    if v == -(2**31):
-        return "(-INT32_C(2147483647) - 1)"
-    return f"(-INT32_C({-v}))" if v < 0 else f"INT32_C({v})"
-
-
-def c_table(
-    ctype: str,
-    literal,
-    name: str,
-    rows: np.ndarray,
-    real: np.ndarray,
-    what: str,
-    matrix: bool = False,
-) -> str:
-    """A ``static const`` table of ``gpc_params.h``: each value as ``literal(v)``, the
-    real values beside it in a comment (a vector, or with ``matrix`` one row a line)."""
-    rows = np.atleast_2d(rows)
-    real = np.atleast_2d(real)
-    lines = [f"/* {name}: {what} */"]
-    if not matrix:
-        vals = ", ".join(literal(v) for v in rows[0])
-        reals = ", ".join(f"{x:.9g}" for x in real[0])
-        lines.append(f"static const {ctype} {name}[{rows.shape[1]}] = {{{vals}}};")
-        lines.append(f"/*   = {{{reals}}} */")
-        return "\n".join(lines)
-    lines.append(f"static const {ctype} {name}[{rows.shape[0]}][{rows.shape[1]}] = {{")
-    for r, x in zip(rows, real):
-        lines.append(
-            "    {"
-            + ", ".join(literal(v) for v in r)
-            + "},  /* "
-            + ", ".join(f"{v:.9g}" for v in x)
-            + " */"
-        )
-    lines.append("};")
-    return "\n".join(lines)
-
-
-def _array(
-    name: str, rows: np.ndarray, real: np.ndarray, q: int, unit: str, matrix: bool = False
-) -> str:
-    return c_table("int32_t", _i32, name, rows, real, f"Q{q}, {unit}", matrix)
-
-
-def params_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:
-    """``gpc_params.h``: the quantised design as integer literals (with the constrained
-    step's, ``qq``, when given)."""
-    prm, c = qz.prm, qz.constants
-    p, na1, nb = int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB])
-    fs = np.array([prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + na1] for j in range(p)])
-    fr = c["F"].value.reshape(p, na1)
-    out = [
-        "/* gpc_params.h: generated by gpcemu codegen; do not edit. */",
-        "#ifndef GPC_PARAMS_H",
-        "#define GPC_PARAMS_H",
-        "",
-        "#include <stdint.h>",
-        "",
-        f"#define GPC_P {p}            /* prediction horizon */",
-        f"#define GPC_NA1 {na1}          /* measured outputs in the free response */",
-        f"#define GPC_NB {nb}           /* past increments in the free response */",
-        f"#define GPC_MODE {int(prm[L.PRM_MODE])}"
-        "         /* 0 none, 1 current error, 2 integral */",
-        "",
-        f"/* formats: rates in Q{qz.qy} (deg/s), row errors in Q{qz.qe}, codes in Q{qz.qu} */",
-    ]
-    scal = [
-        ("GPC_ALPHA", L.PRM_ALPHA, c["alpha"].value[0], f"Q{c['alpha'].frac}", "alpha"),
-        (
-            "GPC_OMA",
-            L.PRM_OMA,
-            c["alpha"].value[1],
-            f"Q{c['alpha'].frac}",
-            "1 - alpha (sums to 1 exactly)",
-        ),
-        (
-            "GPC_KC",
-            L.PRM_KC,
-            c["kc"].value[0],
-            f"Q{c['kc'].frac}",
-            "correction weight in the increment, code per deg/s",
-        ),
-        (
-            "GPC_C1",
-            L.PRM_C1,
-            c["c1"].value[0],
-            f"Q{c['c1'].frac}",
-            "correction weight in the one-step prediction",
-        ),
-        ("GPC_G1", L.PRM_G1, c["g1"].value[0], f"Q{c['g1'].frac}", "g_1 = b0, deg/s per code"),
-        (
-            "GPC_DU_MAX",
-            L.PRM_DU_MAX,
-            prm[L.PRM_DU_MAX] / 2.0**qz.qu,
-            f"Q{qz.qu}",
-            "increment bound, code",
-        ),
-        ("GPC_U_MAX", L.PRM_U_MAX, prm[L.PRM_U_MAX] / 2.0**qz.qu, f"Q{qz.qu}", "code bound"),
-        (
-            "GPC_E_MAX",
-            L.PRM_E_MAX,
-            prm[L.PRM_E_MAX] / 2.0**qz.qy,
-            f"Q{qz.qy}",
-            "bound of e and E, deg/s",
-        ),
-        (
-            "GPC_RATE_MAX",
-            L.PRM_RATE_MAX,
-            prm[L.PRM_RATE_MAX] / 2.0**qz.qy,
-            f"Q{qz.qy}",
-            "rate full scale, deg/s",
-        ),
-    ]
-    clamp_only = () if qq is None else ("GPC_KC", "GPC_SH_K", "GPC_SH_KC")  # k . (W - F)
-    out.append("")
-    for name, idx, real, q, what in scal:
-        if name not in clamp_only:
-            out.append(f"#define {name} {_i32(prm[idx])}  /* {real:.9g} in {q}: {what} */")
-    out.append("")
-    for name, idx, what in (
-        ("GPC_SH_F", L.PRM_SH_F, "F y -> rate"),
-        ("GPC_SH_H", L.PRM_SH_H, "H du -> rate"),
-        ("GPC_SH_ALPHA", L.PRM_SH_ALPHA, "alpha w -> rate"),
-        ("GPC_SH_K", L.PRM_SH_K, "k err -> code"),
-        ("GPC_SH_KC", L.PRM_SH_KC, "kc s -> code"),
-        ("GPC_SH_C1", L.PRM_SH_C1, "c1 s -> rate"),
-        ("GPC_SH_G1", L.PRM_SH_G1, "g1 du -> rate"),
-        ("GPC_SH_CODE", L.PRM_SH_CODE, "code format -> integer code"),
-        ("GPC_SH_ERR", L.PRM_SH_ERR, "rate -> row-error format"),
-    ):
-        if name not in clamp_only:
-            out.append(f"#define {name} {int(prm[idx])}  /* right shift: {what} */")
-    gain = [
-        "",
-        _array(
-            "gpc_k",
-            prm[L.PRM_K : L.PRM_K + p],
-            c["k"].value,
-            c["k"].frac,
-            "gain row k, code per deg/s",
-        ),
-    ]
-    out += [
-        *(gain if qq is None else []),
-        "",
-        _array("gpc_F", fs, fr, c["F"].frac, "free response on y(t)..y(t-na)", True),
-    ]
-    if nb:
-        hs = np.array([prm[L.PRM_H + j * L.NB_MAX : L.PRM_H + j * L.NB_MAX + nb] for j in range(p)])
-        out += [
-            "",
-            _array(
-                "gpc_H",
-                hs,
-                c["H"].value.reshape(p, nb),
-                c["H"].frac,
-                "free response on du(t-1)..du(t-nb), deg/s per code",
-                True,
-            ),
-        ]
-    out += ["", *qp_params(qq), "#endif", ""]
-    return "\n".join(out)
-
-
-QP_SHIFTS = (
-    ("GPC_QP_SH_EPS", Q.QP_SH_EPS, "eps s -> row error"),
-    ("GPC_QP_SH_KF", Q.QP_SH_KF, "Kf rc -> QZ"),
-    ("GPC_QP_SH_HI", Q.QP_SH_HI, "H^-1 v -> QZ"),
-    ("GPC_QP_SH_SZ", Q.QP_SH_SZ, "S z -> QR"),
-    ("GPC_QP_SH_SY", Q.QP_SH_SY, "S y -> QV"),
-    ("GPC_QP_SH_GSZ", Q.QP_SH_GSZ, "GS z -> QR"),
-    ("GPC_QP_SH_GSY", Q.QP_SH_GSY, "GS' y -> QV"),
-    ("GPC_QP_SH_SM", Q.QP_SH_SM, "S_y rate -> QR"),
-    ("GPC_QP_SH_STEP", Q.QP_SH_STEP, "step res -> QD"),
-    ("GPC_QP_SH_BETA", Q.QP_SH_BETA, "beta dy -> QD"),
-    ("GPC_QP_SH_PCT", Q.QP_SH_PCT, "pct step -> row error"),
-    ("GPC_QP_SH_ZU", Q.QP_SH_ZU, "left: QZ -> code format (a product by 2^n)"),
-    ("GPC_QP_SH_UZ", Q.QP_SH_UZ, "code format -> QZ"),
-    ("GPC_QP_SH_YE", Q.QP_SH_YE, "rate -> row error"),
-)
-
-
-def qp_params(qq: QuantizedQp | None) -> list[str]:
-    """The constrained step's part of ``gpc_params.h`` (``GPC_QP 0`` without one)."""
-    if qq is None:
-        return ["#define GPC_QP 0  /* the clamp step */", ""]
-    prm, q, f, fr = qq.prm, qq.design, qq.formats, qq.fracs
-    p, n = q.p, q.n_iter
-    out = [
-        "#define GPC_QP 1  /* the constrained step (GPAD) */",
-        f"/* formats: moves Q{f['QZ']}, multipliers Q{f['QD']}, A'y Q{f['QV']}, "
-        f"residuals Q{f['QR']} */",
-        f"#define GPC_QP_N {n}  /* iterations */",
-        f"#define GPC_QP_ENV {int(prm[Q.QP_ENV])}  /* 1: the envelope, overshoot side */",
-        f"#define GPC_QP_PCT {_i32(prm[Q.QP_PCT])}  /* {q.pct:.9g} in Q{fr['pct']}: envelope */",
-        f"#define GPC_QP_RLIM {_i32(prm[Q.QP_RLIM])}  /* {q.rate_limit_dps:.9g} deg/s in "
-        f"Q{f['QE']}: rate bound (0: none) */",
-        f"#define GPC_QP_STEP {_i32(prm[Q.QP_STEP])}  /* {qq.certificate['step']:.9g} in "
-        f"Q{fr['step']}: step size, at most 1/L = {q.step:.9g} */",
-        f"#define GPC_QP_UB_HARD {_i32(prm[Q.QP_UB_HARD])}  /* {q.ub_hard:.9g} in Q{f['QD']}: "
-        "hard rows' multiplier bound */",
-    ]
-    out += [f"#define {name} {int(prm[idx])}  /* shift: {what} */" for name, idx, what in QP_SHIFTS]
-    rows = lambda at, m: np.array([prm[at + i * P_MAX : at + i * P_MAX + p] for i in range(m)])
-    gs = q.G * q.s_y[:, None]
-    for name, at, real, frac, what in (
-        ("gpc_qp_sa", Q.QP_SA, q.s_du, fr["S"], "scale of the increment rows"),
-        ("gpc_qp_sc", Q.QP_SC, q.s_u, fr["S"], "scale of the code rows"),
-        ("gpc_qp_sm", Q.QP_SM, q.s_y, fr["S_y"], "scale of the rate rows"),
-        ("gpc_qp_eps", Q.QP_EPS, q.eps, fr["eps"], "correction weight of each row"),
-        ("gpc_qp_ub_soft", Q.QP_UB_SOFT, q.ub_soft, f["QD"], "rate rows' multiplier bound"),
-    ):
-        out += ["", _array(name, prm[at : at + p], real, frac, what)]
-    out += [
-        "",
-        _array("gpc_qp_beta", prm[Q.QP_BETA : Q.QP_BETA + n], q.beta, fr["beta"], "momentum"),
-    ]
-    for name, at, real, frac, what in (
-        ("gpc_qp_kf", Q.QP_KF, q.Kf, fr["Kf"], "unconstrained moves per row error"),
-        ("gpc_qp_hinv", Q.QP_HINV, q.Hinv, fr["Hinv"], "H^-1"),
-        ("gpc_qp_gs", Q.QP_GS, gs, fr["GS"], "scaled rate rows S_j g_(j-i)"),
-    ):
-        out += ["", _array(name, rows(at, p), real, frac, what, True)]
-    return [*out, ""]
+"""Operation classes counted by the Q-format instrumented build (gpcemu.handoff.cycles)."""
 
 
 def template(name: str) -> str:
@@ -274,23 +42,14 @@ def template(name: str) -> str:
     return resources.files("gpcemu.handoff").joinpath("templates", name).read_text()
 
 
-ARITH_HEADERS = {"fixed": "gpc_arith_q.h", "float32": "gpc_arith_f32.h"}
-"""Each arithmetic's primitives (``templates/``), the bundle's ``gpc_arith.h``: the one
-``gpc_ctrl.c`` is written over them."""
-
 CFLAGS = "-std=c99 -O2 -Wall -Wextra -Werror -pedantic"
-"""The bundle Makefile's flags (a single-precision bundle's add :data:`FLOAT_CFLAGS`)."""
-FLOAT_CFLAGS = ("-Wdouble-promotion", "-Wfloat-conversion", "-ffp-contract=off")
-"""The single-precision step's further flags: no double, no silent float conversion, no
-fused multiply-add."""
+"""The bundle Makefile's flags (and the arithmetic's own, :attr:`CArithmetic.cflags`)."""
 
 
-def ctrl_header_text(arithmetic: str, fields: dict) -> str:
-    """``gpc_ctrl.h`` of ``arithmetic`` ("fixed" or "float32") from its template, with the
-    arithmetic's word type and units and the design's ``fields`` (``na1``, ``nb_words``,
-    ``n_ops``, ``ops``, ``qp_defines``, ``qp_fields``, ``api_defines``, ``ovf_field``,
-    ``rate_contract``)."""
-    q = arithmetic == "fixed"
+def _ctrl_header_text(arithmetic: CArithmetic, fields: dict) -> str:
+    """``gpc_ctrl.h`` from its template: the arithmetic's word type and units, and the
+    design's ``fields``."""
+    q = not arithmetic.single
     words = {
         "arith_q": 1 if q else 0,
         "word": "int32_t" if q else "float",
@@ -298,59 +57,73 @@ def ctrl_header_text(arithmetic: str, fields: dict) -> str:
         "code": "code format" if q else "code",
         "code_note": ": code format" if q else "",
     }
-    return string.Template(template("gpc_ctrl.h")).substitute(words | fields)
+    common = {
+        "n_ops": len(arithmetic.ops),
+        "ops": ", ".join(arithmetic.ops),
+        "ovf_field": (
+            "    uint32_t ovf_count;  /* 32-bit saturations (zero by the range analysis) */\n"
+            if arithmetic.has_ovf
+            else ""
+        ),
+    }
+    return string.Template(template("gpc_ctrl.h")).substitute(words | common | fields)
 
 
-def static_files(arithmetic: str) -> dict[str, str]:
+def static_files(arithmetic: CArithmetic) -> dict[str, str]:
     """The bundle's files that are one text for every arithmetic (``gpc_ctrl.c``, the
     digest, the test driver), its arithmetic's primitives as ``gpc_arith.h`` and its
     Makefile."""
     files = {name: template(name) for name in STATIC_FILES}
-    files["gpc_arith.h"] = template(ARITH_HEADERS[arithmetic])
-    single = arithmetic == "float32"
+    files["gpc_arith.h"] = template(arithmetic.header)
+    single = arithmetic.single
     note = (
         "# Single precision: -ffp-contract=off, no fused multiply-add (the C28x has none).\n"
         "# Add -DGPC_FPU_FTZ to CFLAGS when your FPU flushes subnormal results itself.\n"
     )
-    flags = CFLAGS + (" \\\n\t" + " ".join(FLOAT_CFLAGS) if single else "")
+    flags = CFLAGS + (" \\\n\t" + " ".join(arithmetic.cflags) if arithmetic.cflags else "")
     files["Makefile"] = string.Template(template("Makefile")).substitute(
         make_note=note if single else "", cflags=flags
     )
     return files
 
 
-def ctrl_header(qz: Quantized, qq: QuantizedQp | None = None) -> str:
-    """``gpc_ctrl.h``: the API, from its template."""
+def ctrl_header(d: CDesign) -> str:
+    """``gpc_ctrl.h`` of the design ``d``: the API, from its template."""
     qp_defines = qp_fields = ""
-    if qq is not None:
+    single = d.arithmetic.single
+    word = "float" if single else "int32_t"
+    if d.qp is not None:
         qp_defines = (
-            f"#define GPC_QP_ROWS {Q.GROUPS * qq.design.p}  /* the constrained problem's "
-            f"rows: 6 groups of p */\n"
+            f"#define GPC_QP_ROWS {Q.GROUPS * d.qp_p}  /* the constrained problem's rows: "
+            f"{Q.GROUPS} groups of p */\n"
         )
+        rate = "deg/s" if single else "rate"
+        mult = f": Q{d.qq.formats['QD']}" if d.qq is not None else ""
         qp_fields = (
-            "    int32_t qp_sp;     /* the set-point of the previous period: rate */\n"
-            "    int32_t qp_step;   /* set-point minus rate at its last change: rate */\n"
-            f"    int32_t qp_y[GPC_QP_ROWS];  /* multipliers of the scaled rows: "
-            f"Q{qq.formats['QD']} */\n"
+            f"    {word} qp_sp;     /* the set-point of the previous period: {rate} */\n"
+            f"    {word} qp_step;   /* set-point minus rate at its last change: {rate} */\n"
+            f"    {word} qp_y[GPC_QP_ROWS];  /* multipliers of the scaled rows{mult} */\n"
         )
-    api = (
-        f"#define GPC_RATE_Q {qz.qy}     /* rate_meas and rate_ref: deg/s in Q{qz.qy} */\n"
-        f"#define GPC_CODE_Q {qz.qu}     /* the internal code u: Q{qz.qu}; gpc_step returns "
-        "whole codes */\n"
-    )
-    return ctrl_header_text(
-        "fixed",
+    if single:
+        api, contract = "", "deg/s, finite (a NaN or an infinity is outside the contract)"
+    else:
+        assert d.qz is not None
+        qy, qu = d.qz.qy, d.qz.qu
+        api = (
+            f"#define GPC_RATE_Q {qy}     /* rate_meas and rate_ref: deg/s in Q{qy} */\n"
+            f"#define GPC_CODE_Q {qu}     /* the internal code u: Q{qu}; gpc_step returns "
+            "whole codes */\n"
+        )
+        contract = f"deg/s in Q{qy} (GPC_RATE_Q)"
+    return _ctrl_header_text(
+        d.arithmetic,
         {
             "qp_defines": qp_defines,
             "qp_fields": qp_fields,
             "api_defines": api,
-            "ovf_field": "    uint32_t ovf_count;  /* 32-bit saturations (zero by the range "
-            "analysis) */\n",
-            "rate_contract": f"deg/s in Q{qz.qy} (GPC_RATE_Q)",
-            "n_ops": len(OPS),
-            "nb_words": max(1, int(qz.prm[L.PRM_NB])),
-            "na1": int(qz.prm[L.PRM_NA1]),
-            "ops": ", ".join(OPS),
+            "rate_contract": contract,
+            "nb_words": max(1, d.nb),
+            "na1": d.na1,
         },
     )
 
@@ -360,9 +133,15 @@ STATIC_FILES = ("gpc_ctrl.c", "gpc_digest.h", "gpc_test_driver.c")
 the headers)."""
 
 
-def generate(qz: Quantized, qq: QuantizedQp | None = None) -> dict[str, str]:
-    """The C sources of the handoff bundle, by file name (vectors and README apart);
-    ``qq``: the constrained step's quantisation, for a ``constraints = "qp"`` design."""
-    files = {"gpc_params.h": params_header(qz, qq), "gpc_ctrl.h": ctrl_header(qz, qq)}
-    files.update(static_files("fixed"))
+def generate(d: CDesign) -> dict[str, str]:
+    """The C sources of the handoff bundle of the design ``d`` in its arithmetic, by file
+    name (vectors and README apart)."""
+    files = {"gpc_params.h": params_header(d), "gpc_ctrl.h": ctrl_header(d)}
+    files.update(static_files(d.arithmetic))
     return files
+
+
+def is_single_precision(bundle: str | Path) -> bool:
+    """Whether the bundle in the folder ``bundle`` is the single-precision step's (its
+    ``gpc_ctrl.h`` says ``GPC_ARITH_Q 0``)."""
+    return "#define GPC_ARITH_Q 0 " in Path(bundle, "gpc_ctrl.h").read_text()

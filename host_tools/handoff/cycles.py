@@ -22,6 +22,7 @@ from gpcemu.core.design.fpu_cost import FpuCostModel
 from gpcemu.core.design.quantize import Quantized
 from gpcemu.core.design.quantize_qp import QuantizedQp
 from gpcemu.handoff import cbuild
+from gpcemu.handoff.arithmetic import CDesign
 
 
 def count_ops(
@@ -30,7 +31,8 @@ def count_ops(
     """Operation counts per call of the instrumented generated C (constrained: ``qq``)
     over the inputs; raises if any call's counts differ from the first's (no
     data-dependent path)."""
-    return per_call_counts(cbuild.build(qz, extra=("-DGPC_COUNT_OPS",), qq=qq), meas, ref)
+    cs = cbuild.build(CDesign.fixed(qz, qq), extra=("-DGPC_COUNT_OPS",))
+    return per_call_counts(cs, meas, ref)
 
 
 def per_call_counts(cs: cbuild.CStep, meas: np.ndarray, ref: np.ndarray) -> dict[str, float]:
@@ -89,7 +91,7 @@ def budget_f32(
     on the C28x FPU: the counts of its C built as the C28x builds it (``-DGPC_FPU_FTZ``),
     the cost model of :mod:`gpcemu.core.design.fpu_cost`."""
     model = model or FpuCostModel()
-    cs = cbuild.build_f32(prm32, extra=("-DGPC_COUNT_OPS", "-DGPC_FPU_FTZ"), qp32=qp32)
+    cs = cbuild.build(CDesign.single(prm32, qp32), extra=("-DGPC_COUNT_OPS", "-DGPC_FPU_FTZ"))
     meas_w = np.ascontiguousarray(meas32, np.float32).view(np.int32)
     ref_w = np.ascontiguousarray(ref32, np.float32).view(np.int32)
     return budget_row(per_call_counts(cs, meas_w, ref_w), model)

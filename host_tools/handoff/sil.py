@@ -15,9 +15,8 @@ import numpy as np
 from gpcemu.core import build
 from gpcemu.core.config import Config
 from gpcemu.core.design.model import plant_tf
-from gpcemu.core.design.quantize import Quantized
-from gpcemu.core.design.quantize_qp import QuantizedQp
-from gpcemu.handoff.cbuild import CStep, c_state_as_layout, state_map
+from gpcemu.handoff.arithmetic import CDesign
+from gpcemu.handoff.cbuild import CStep
 from gpcemu.handoff.replay import states_from_reset
 from gpcemu_emulator.hardware import run as run_hw
 from gpcemu_emulator.ideal_loop import IdealTraces, run_ideal
@@ -101,43 +100,22 @@ def design_qp_run(prm: np.ndarray, qp_prm: np.ndarray):
     return run
 
 
-def open_loop(
-    cs: CStep, qz: Quantized, meas: np.ndarray, ref: np.ndarray, qq: QuantizedQp | None = None
-) -> tuple[int, int]:
-    """Both steps over the same input words from reset; ``(first mismatching call,
-    mismatches)``: calls whose code or prediction differ, plus one if the final states do."""
-    cst = cs.new_state()
-    code_c, pred_c = cs.run(cst, meas, ref)
-    code_n, states = states_from_reset(qz.prm, qq.prm if qq is not None else None, meas, ref)
-    pred_n = states[:, L.ST_PRED] if meas.size else np.zeros(0, np.int32)
-    diff = np.nonzero((code_c != code_n) | (pred_c != pred_n))[0]
-    words = state_map(cs.na1, cs.nb, cs.qp_p)
-    words = words[words >= 0]  # the state's words (the problem's scratch is not state)
-    final = c_state_as_layout(cst, cs.na1, cs.nb, cs.qp_p)[words]
-    last = states[-1][words] if meas.size else np.zeros_like(final)
-    bad = int(diff.size) + int(np.any(final != last))
-    return (int(diff[0]) if diff.size else -1), bad
-
-
-def open_loop_f32(
-    cs: CStep,
-    prm32: np.ndarray,
-    meas: np.ndarray,
-    ref: np.ndarray,
-    qp32: np.ndarray | None = None,
-) -> tuple[int, int]:
-    """:func:`open_loop` for the single-precision step (constrained with ``qp32``): codes
-    and predictions compared as bit patterns, then the final state word by word, every
-    float by its bits (the sign of a zero included), the saturation count by value."""
-    meas, ref = meas.astype(np.float32), ref.astype(np.float32)
+def open_loop(cs: CStep, d: CDesign, meas: np.ndarray, ref: np.ndarray) -> tuple[int, int]:
+    """Both steps of the design ``d`` over the same input words from reset; ``(first
+    mismatching call, mismatches)``: calls whose code or prediction differ (as words: a
+    float by its bits), plus one if the final states do (every word by its bits, the sign
+    of a zero included; a single-precision saturation count by value)."""
+    meas = np.ascontiguousarray(meas, d.prm.dtype)
+    ref = np.ascontiguousarray(ref, d.prm.dtype)
     cst = cs.new_state()
     code_c, pred_c = cs.run(cst, meas.view(np.int32), ref.view(np.int32))
-    code_n, states = states_from_reset(prm32, qp32, meas, ref)
+    code_n, states = states_from_reset(d.prm, d.qp, meas, ref)
     pred_n = states[:, L.ST_PRED].view(np.int32)
     diff = np.nonzero((code_c != code_n) | (pred_c != pred_n))[0]
     m = cs.state_map()
-    final = states[-1] if meas.size else np.zeros(states.shape[1], np.float32)
+    final = states[-1] if meas.size else np.zeros(states.shape[1], states.dtype)
     bits = final.view(np.int32)
-    want = np.array([int(final[k]) if k == L.ST_SAT else int(bits[k]) for k in m if k >= 0])
-    bad = int(diff.size) + int(np.any(cst[m >= 0] != want))
+    single = d.arithmetic.single
+    want = [int(final[k]) if single and k == L.ST_SAT else int(bits[k]) for k in m if k >= 0]
+    bad = int(diff.size) + int(np.any(cst[m >= 0] != np.array(want)))
     return (int(diff[0]) if diff.size else -1), bad

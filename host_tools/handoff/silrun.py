@@ -5,13 +5,10 @@ inputs at the range limits, against the Numba firmware; tolerance 0. With
 
 from __future__ import annotations
 
-from gpcemu.core import build
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.handoff import cbuild, sil
-from gpcemu.handoff.bundle import limit_inputs
-from gpcemu.handoff.bundle_f32 import limit_inputs_f32
+from gpcemu.handoff.arithmetic import c_design
+from gpcemu.handoff.vectors import limit_words
 
 DESIGNS = {
     "conventional": ("conventional", []),
@@ -36,15 +33,8 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
     for k, name in enumerate(DESIGNS):
         preset, sets = DESIGNS[name]
         base = resolve(preset, overrides=sets, flags={"sim.controller": controller})
-        prm32 = qp32 = qz = qq = None
-        if single:
-            ctrl = build.controller(base)
-            prm32, qp32 = ctrl.prm, ctrl.qp
-            cs = cbuild.build_f32(prm32, qp32=qp32)
-        else:
-            qz = quantize(base)
-            qq = quantize_qp(base, qz) if base.controller.constraints == "qp" else None
-            cs = cbuild.build(qz, qq=qq)
+        d = c_design(base)
+        cs = cbuild.build(d)
         for plant in PLANTS:
             for scenario in SCENARIOS:
                 cfg = resolve(
@@ -69,13 +59,8 @@ def run_sil(steps: int, controller: str = "fixed") -> dict:
                     }
                 )
         n_lim = left // len(DESIGNS) + (left % len(DESIGNS) if k == len(DESIGNS) - 1 else 0)
-        if prm32 is not None:
-            meas, ref = limit_inputs_f32(n_lim, base.firmware.rate_fullscale_dps, seed=100 + k)
-            first, bad = sil.open_loop_f32(cs, prm32, meas, ref, qp32)
-        else:
-            assert qz is not None
-            meas, ref = limit_inputs(n_lim, qz, seed=100 + k)
-            first, bad = sil.open_loop(cs, qz, meas, ref, qq)
+        meas, ref = limit_words(d, n_lim, seed=100 + k)
+        first, bad = sil.open_loop(cs, d, meas, ref)
         parts.append(
             {
                 "preset": name,

@@ -31,7 +31,7 @@ import time
 from importlib import resources
 from pathlib import Path
 
-from gpcemu.handoff.codegen_f32 import is_single_precision
+from gpcemu.handoff.codegen import is_single_precision
 
 EVA_FLAGS = [
     "-eva",

@@ -39,7 +39,7 @@ from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.handoff import kit, misra
 from gpcemu.handoff.bundle import write_bundle
-from gpcemu.handoff.codegen_f32 import is_single_precision
+from gpcemu.handoff.codegen import is_single_precision
 from gpcemu.handoff.cycles import count_ops
 from gpcemu.handoff.digest import vectors_header
 from gpcemu.output.errors import ToolError

@@ -26,7 +26,7 @@ from typing import ClassVar
 from gpcemu.core.design.dsp_cost import Cost, CostModel
 
 OPS_F32 = ("fmac", "fmpy", "fadd", "fclamp", "fconv", "flush", "load", "store", "branch")
-"""Operation classes of the single-precision step (``gpcemu.handoff.codegen_f32``)."""
+"""Operation classes of the single-precision step (``templates/gpc_arith_f32.h``)."""
 
 SPRUEO2 = "TI SPRUEO2 (C28x FPU instruction set), pipeline chapter"
 

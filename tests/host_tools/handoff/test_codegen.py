@@ -19,11 +19,13 @@ from gpcemu.core.config import resolve
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.handoff import cbuild, sil
-from gpcemu.handoff.bundle import limit_inputs, vector_text, write_bundle
+from gpcemu.handoff.arithmetic import ARITHMETICS, CDesign
+from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.codegen import OPS, generate
 from gpcemu.handoff.cycles import count_ops
 from gpcemu.handoff.digest import digest_words, state_digests, vectors_header
 from gpcemu.handoff.replay import states_from_reset
+from gpcemu.handoff.vectors import limit_inputs, vector_text_q
 from gpcemu_firmware import layout as L
 from gpcemu_testing import run_cli
 from gpcemu_testing.c_text import preprocessed
@@ -66,9 +68,14 @@ def qq_of(name):
     return quantize_qp(cfg, qz_of(name)) if cfg.controller.constraints == "qp" else None
 
 
+def design_of(name) -> CDesign:
+    """The Q-format C design of a design name."""
+    return CDesign.fixed(qz_of(name), qq_of(name))
+
+
 @cache
 def lib_of(name):
-    return cbuild.build(qz_of(name), qq=qq_of(name))
+    return cbuild.build(design_of(name))
 
 
 def strip_comments(c: str) -> str:
@@ -80,7 +87,7 @@ def test_generated_c_keeps_the_rules(name):
     """The rules on the C the Q-format bundle compiles (``gpc_ctrl.c`` with its headers,
     preprocessed: the one text holds the single-precision solver too, for the other
     arithmetic), and the includes on every file as written."""
-    files = generate(qz_of(name), qq_of(name))
+    files = generate(design_of(name))
     for fname in ("gpc_ctrl.c", "gpc_arith.h", "gpc_ctrl.h", "gpc_params.h"):
         assert not re.search(r"#include\s*<(?!stdint\.h|stddef\.h|stdbool\.h)", files[fname])
     for code in (preprocessed(files), strip_comments(files["gpc_params.h"])):
@@ -112,7 +119,7 @@ def test_generated_c_keeps_the_rules(name):
 
 
 def test_api_contract():
-    files = generate(qz_of("proposed"))
+    files = generate(design_of("proposed"))
     h = files["gpc_ctrl.h"]
     assert "int32_t gpc_step(gpc_state_t *s, int32_t rate_meas, int32_t rate_ref);" in h
     assert "void gpc_init(gpc_state_t *s);" in h
@@ -125,7 +132,7 @@ def test_api_contract():
 
 
 def test_generation_is_deterministic(tmp_path):
-    a, b = generate(qz_of("proposed")), generate(quantize(resolve("proposed")))
+    a, b = generate(design_of("proposed")), generate(CDesign.fixed(quantize(resolve("proposed"))))
     assert a == b
     write_bundle(resolve("proposed"), str(tmp_path / "one"))
     write_bundle(resolve("proposed"), str(tmp_path / "two"))
@@ -271,9 +278,9 @@ def test_op_counts_equal_gcov_call_counts(name, tmp_path):
     qz = qz_of(name)
     meas, ref = limit_inputs(50, qz, seed=3)
     counts = count_ops(qz, meas, ref)
-    cbuild.write_sources(qz, str(tmp_path))
+    cbuild.write_sources(CDesign.fixed(qz), str(tmp_path))
     code, states = states_from_reset(qz.prm, None, meas, ref)
-    text = vector_text([(meas, ref, code, state_digests(states, qz.prm))])
+    text = vector_text_q([(meas, ref, code, state_digests(states, qz.prm))])
     (tmp_path / "v.txt").write_text(text)
     (tmp_path / "gpc_vectors.h").write_text(vectors_header(text))  # the driver's evidence
     exe = tmp_path / "cov"
@@ -334,13 +341,14 @@ def test_sil_on_the_emulated_hardware_and_it_can_fail(tmp_path):
     qz = qz_of("proposed")
     first, bad, codes = sil.emulated_closed_loop(lib_of("proposed"), cfg)
     assert (first, bad) == (-1, 0) and np.abs(codes).max() > 0
-    cbuild.write_sources(qz, str(tmp_path))
+    cbuild.write_sources(CDesign.fixed(qz), str(tmp_path))
     src = tmp_path / "gpc_arith.h"  # the Q-format primitives
     text = src.read_text()
     assert "x + ((INT64_C(1) << s) >> 1)" in text
     src.write_text(text.replace("x + ((INT64_C(1) << s) >> 1)", "x"))
     broken = cbuild.CStep(
         ctypes.CDLL(cbuild.compile_library(str(tmp_path))),
+        ARITHMETICS["fixed"],
         lib_of("proposed").na1,
         lib_of("proposed").nb,
     )

@@ -16,16 +16,18 @@ from gpcemu.core import build
 from gpcemu.core.config import resolve
 from gpcemu.core.design import fpu_cost
 from gpcemu.handoff import cbuild, sil
-from gpcemu.handoff.bundle_f32 import (
+from gpcemu.handoff.arithmetic import CDesign
+from gpcemu.handoff.codegen import generate
+from gpcemu.handoff.cycles import budget_f32
+from gpcemu.handoff.params_header import hex_float
+from gpcemu.handoff.replay import states_from_reset
+from gpcemu.handoff.silrun import run_sil
+from gpcemu.handoff.vectors import (
     TINY,
     f32_words,
     limit_inputs_f32,
     state_digests_f32,
 )
-from gpcemu.handoff.codegen_f32 import generate_f32, hex_float
-from gpcemu.handoff.cycles import budget_f32
-from gpcemu.handoff.replay import states_from_reset
-from gpcemu.handoff.silrun import run_sil
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_testing import run_cli
@@ -55,7 +57,7 @@ def prm_of(name) -> np.ndarray:
 
 @cache
 def c_step(name, extra=()):
-    return cbuild.build_f32(prm_of(name), extra=extra)
+    return cbuild.build(CDesign.single(prm_of(name)), extra=extra)
 
 
 def code_only(text: str) -> str:
@@ -66,7 +68,7 @@ def code_only(text: str) -> str:
 @pytest.mark.parametrize("name", list(DESIGNS))
 def test_every_constant_is_the_emulators_single_exactly(name):
     prm = prm_of(name)
-    params = code_only(generate_f32(prm)["gpc_params.h"])
+    params = code_only(generate(CDesign.single(prm))["gpc_params.h"])
     lits = [
         float.fromhex(x) * (-1 if neg else 1)
         for neg, x in re.findall(r"(\(-)?(0x[0-9a-f.]+p[+-]\d+)f", params)
@@ -107,7 +109,7 @@ def test_the_c_is_float_only_without_division_or_library(constrained):
     prm = prm_of("proposed")
     qp_cfg = resolve("proposed", overrides=["sim.controller=float32", "controller.constraints=qp"])
     qp = build.controller(qp_cfg).qp if constrained else None
-    files = generate_f32(prm, qp)
+    files = generate(CDesign.single(prm, qp))
     for name in ("gpc_ctrl.c", "gpc_arith.h", "gpc_ctrl.h", "gpc_params.h"):
         assert not re.search(r"#include\s*<(math|tgmath|fenv)\.h>", files[name]), name
     compiled = {"gpc_ctrl.c": preprocessed(files), "gpc_params.h": files["gpc_params.h"]}
@@ -165,7 +167,7 @@ def test_the_limit_inputs_are_finite_and_reach_every_kind():
 @pytest.mark.parametrize("name", list(DESIGNS))
 def test_sil_open_loop_at_the_limits(name):
     meas, ref = limit_inputs_f32(2000, 1000.0, seed=3)
-    first, bad = sil.open_loop_f32(c_step(name), prm_of(name), meas, ref)
+    first, bad = sil.open_loop(c_step(name), CDesign.single(prm_of(name)), meas, ref)
     assert bad == 0, first
 
 
@@ -181,7 +183,7 @@ def test_sil_closed_loop_and_a_constant_one_ulp_off_is_caught(plant):
     assert bad == 0 and codes.size == 200 and first == -1
     off = prm_of("proposed").copy()
     off[L.PRM_K + 2] = np.nextafter(off[L.PRM_K + 2], np.float32(np.inf))
-    first, bad, _ = loop(cbuild.build_f32(off), cfg)
+    first, bad, _ = loop(cbuild.build(CDesign.single(off)), cfg)
     assert bad > 0 and first >= 0
 
 
@@ -236,15 +238,15 @@ def test_the_constrained_step_in_c_closed_loop_and_a_multiplier_constant_off_is_
         flags={"scenario.duration_s": 0.2},
     )
     ctrl = build.controller(cfg)
-    cs = cbuild.build_f32(ctrl.prm, qp32=ctrl.qp)
+    cs = cbuild.build(CDesign.single(ctrl.prm, ctrl.qp))
     assert cs.qp_p == 6 and cs.state_map().size == 3 + 2 + 6 + 2 + 18
     _, bad, codes = sil.emulated_closed_loop(cs, cfg)
     assert bad == 0 and codes.size == 200
     meas, ref = limit_inputs_f32(1500, 1000.0, seed=4)
-    assert sil.open_loop_f32(cs, ctrl.prm, meas, ref, ctrl.qp)[1] == 0
+    assert sil.open_loop(cs, CDesign.single(ctrl.prm, ctrl.qp), meas, ref)[1] == 0
     off = ctrl.qp.copy()
     off[Q.QP_BETA + 5] = np.nextafter(off[Q.QP_BETA + 5], np.float32(1.0))
-    _, bad, _ = sil.emulated_closed_loop(cbuild.build_f32(ctrl.prm, qp32=off), cfg)
+    _, bad, _ = sil.emulated_closed_loop(cbuild.build(CDesign.single(ctrl.prm, off)), cfg)
     assert bad > 0
 
 
