@@ -21,7 +21,7 @@ import numpy as np
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.gpc_core import apply, free, measure, step_body
-from gpcemu_firmware.jit import inline, kernel
+from gpcemu_firmware.jit import inline, kernel, kernel_on_first_use
 from gpcemu_firmware.qmath import mac, narrow32, rshift_round
 from gpcemu_firmware.qp_solve import qp_first_move
 
@@ -72,7 +72,7 @@ def qp_step_body(st, prm, qs, qp, rate_meas, rate_ref, p, na1, nb, mode, n_iter)
     return apply(st, prm, du, s, free1, nb, ovf)
 
 
-@kernel(QP_STEP_SIGNATURE)
+@kernel_on_first_use(QP_STEP_SIGNATURE)
 def gpc_qp_step(st, prm, qs, qp, rate_meas, rate_ref):
     """One control period of the constrained controller: the clamp step's arrays and the
     problem's (:mod:`gpcemu_firmware.qp_layout`); the shape is read from ``prm``."""
@@ -91,7 +91,7 @@ def gpc_qp_step(st, prm, qs, qp, rate_meas, rate_ref):
     )
 
 
-@kernel(STEP_SIGNATURE)
+@kernel_on_first_use(STEP_SIGNATURE)
 def gpc_step(st, prm, rate_meas, rate_ref):
     """One control period: measured rate and set-point in QY; returns the integer code.
     The shape (horizon, orders, correction mode) is read from ``prm``."""

@@ -16,13 +16,13 @@ import numpy as np
 
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_core import step_read_shape
-from gpcemu_firmware.jit import kernel
+from gpcemu_firmware.jit import kernel_on_first_use
 from gpcemu_firmware.qp_solve_float import qp_step_body_float
 
 STEP_SIGNATURE_F32 = "float32(float32[::1], float32[::1], float32, float32)"
 
 
-@kernel(STEP_SIGNATURE_F32)
+@kernel_on_first_use(STEP_SIGNATURE_F32)
 def gpc_step_f32(st, prm, rate_meas_dps, rate_ref_dps):
     """One control period in single precision: rates in deg/s; returns the code (an
     integer value). The shape is read from ``prm``."""
@@ -39,7 +39,7 @@ QP_STEP_SIGNATURE_F32 = (
 )
 
 
-@kernel(QP_STEP_SIGNATURE_F32)
+@kernel_on_first_use(QP_STEP_SIGNATURE_F32)
 def gpc_qp_step_f32(st, prm, qs, qp, rate_meas_dps, rate_ref_dps):
     """One control period of the constrained controller in single precision: the clamp
     step's arrays ``st``, ``prm`` and the problem's ``qs``, ``qp``

@@ -17,17 +17,17 @@ import numpy as np
 
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_core import step_read_shape
-from gpcemu_firmware.jit import kernel
+from gpcemu_firmware.jit import kernel_on_first_use
 from gpcemu_firmware.qp_solve_float import qp_step_body_float
 
 
-@kernel("float64(float64[::1], float64[::1], float64, float64)")
+@kernel_on_first_use("float64(float64[::1], float64[::1], float64, float64)")
 def gpc_step_f64(st, prm, rate_meas_dps, rate_ref_dps):
     """One control period in float64; returns the code (an integer value)."""
     return step_read_shape(st, prm, rate_meas_dps, rate_ref_dps)
 
 
-@kernel(
+@kernel_on_first_use(
     "float64(float64[::1], float64[::1], float64[::1], float64[::1], float64, float64)",
 )
 def gpc_qp_step_f64(st, prm, qs, qp, rate_meas_dps, rate_ref_dps):

@@ -19,9 +19,11 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from typing import Any
 
 from numba import njit
 from numba.core import event
+from numba.core.registry import CPUDispatcher
 
 OPTIONS = {"cache": True, "nogil": True, "fastmath": False, "error_model": "python"}
 """Numba's options for every kernel (each equal to or stricter than Numba's default)."""
@@ -34,6 +36,47 @@ def kernel(*signature, **options):
     if options.get("fastmath"):
         raise ValueError("fast-math changes the arithmetic: gpcemu's kernels never use it")
     return njit(*signature, **{**OPTIONS, **options})
+
+
+class _FirstUse(CPUDispatcher):  # type: ignore[misc]
+    """A kernel of one signature compiled (or loaded from the cache) when first needed,
+    not at import: by a caller being compiled, or by the first call from Python. Then it
+    is what an eager ``njit(signature)`` is (its compilation disabled: a call converts
+    its arguments to that signature)."""
+
+    _first_signature: tuple = ()
+
+    def _ensure(self) -> None:
+        if self._can_compile:  # type: ignore[attr-defined]
+            for sig in self._first_signature:
+                self.compile(sig)
+            self.disable_compile()
+
+    def get_call_template(self, args, kws):
+        self._ensure()
+        return super().get_call_template(args, kws)
+
+    def _compile_for_args(self, *args, **kws):
+        # called by the dispatcher's C side for a call it found no overload for; it calls
+        # what this returns with the arguments (the one signature's entry point converts
+        # them, as an eager kernel's does)
+        if self._can_compile and len(self._first_signature) == 1:  # type: ignore[attr-defined]
+            self._ensure()
+            return self.overloads[self.signatures[0]].entry_point
+        return super()._compile_for_args(*args, **kws)  # type: ignore[misc]
+
+
+def kernel_on_first_use(*signature, **options):
+    """:func:`kernel` with a ``signature``, compiled when first needed instead of at
+    import (a module holding several steps loads only those a process runs)."""
+
+    def wrap(fn):
+        d: Any = kernel(**options)(fn)
+        d.__class__ = _FirstUse
+        d._first_signature = signature
+        return d
+
+    return wrap
 
 
 def inline(*signature, **options):

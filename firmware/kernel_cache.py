@@ -12,7 +12,9 @@ stamped beside each place Numba may keep the package's kernels:
 * under ``NUMBA_CACHE_DIR`` when it is set (a cluster's shared cache), and under the
   user-wide cache (``$XDG_CACHE_HOME/numba``, where Numba goes when the tree cannot be
   written, as in an installed wheel): for each source folder ``D`` of the package,
-  ``ROOT/<name of D>_<SHA-1 of D's absolute path>``, as Numba names it.
+  ``ROOT/<name of D>_<SHA-1 of D's absolute path>``, as Numba names it. Such a place is
+  stamped before Numba first writes there (a place without a stamp but with kernels
+  would be cleared: every kernel compiled twice).
 """
 
 from __future__ import annotations
@@ -87,8 +89,14 @@ def guard(package: Path, depends_on: list[Path]) -> None:
                 f.unlink(missing_ok=True)
 
     _renew(package / "__pycache__" / STAMP, digest, clear_tree)
+    explicit = os.environ.get("NUMBA_CACHE_DIR")
     for root in external_roots():
-        if not root.is_dir():
+        # a root Numba will write to is stamped before it does (else the next process,
+        # finding kernels and no stamp, would take them for stale ones): the one the
+        # user set, and the user-wide one once it exists or when the tree cannot take
+        # the package's kernels
+        will_use = (explicit and root == Path(explicit)) or not os.access(package, os.W_OK)
+        if not root.is_dir() and not will_use:
             continue
         dirs = [root / numba_subpath(d) for d in _source_dirs(package)]
 

@@ -107,3 +107,25 @@ def test_a_real_kernel_never_runs_stale_with_the_cache_users_set(tmp_path, where
         assert any((tmp_path / "numba-cache").iterdir())  # the kernels were cached there
     assert _run_kernel(tree, "guarded", env) == 31
     assert _run_kernel(tree, "unguarded", env) == 4  # stale: what the guard prevents
+
+
+def test_a_fresh_cache_dir_is_not_cleared_by_its_second_user(tmp_path):
+    """``NUMBA_CACHE_DIR`` pointing at a folder that does not exist yet: the first process
+    compiles and caches there, the second loads the same files (it does not take them
+    for stale ones and compile everything again)."""
+    tree = tmp_path / "src"
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "xdg")
+    cache = tmp_path / "not-yet" / "numba-cache"
+    env["NUMBA_CACHE_DIR"] = str(cache)
+    (tree / "fresh_layouts").mkdir(parents=True)
+    (tree / "fresh_layouts" / "__init__.py").write_text("")
+    (tree / "fresh_layouts" / "layout.py").write_text("OFFSET = 3\n")
+    (tree / "fresh").mkdir()
+    (tree / "fresh" / "__init__.py").write_text(GUARDED.format(layouts="fresh_layouts"))
+    (tree / "fresh" / "loop.py").write_text(LOOP.format(layouts="fresh_layouts"))
+    assert _run_kernel(tree, "fresh", env) == 4
+    first = {f: f.stat().st_mtime_ns for f in cache.rglob("*.nb*")}
+    assert first  # the kernel was cached there
+    assert _run_kernel(tree, "fresh", env) == 4
+    assert {f: f.stat().st_mtime_ns for f in cache.rglob("*.nb*")} == first
