@@ -25,16 +25,12 @@ from gpcemu.experiments.bench_f32 import markdown as f32_markdown
 from gpcemu.experiments.bench_loop import markdown as loop_markdown
 from gpcemu.experiments.bench_loop import setup_per_run, startup, yardstick
 from gpcemu.experiments.paper import HARDWARE
-from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
-from gpcemu.handoff import cbuild, sil
+from gpcemu.experiments.timing import HOST_TABLE, host_rows, host_step_times, square_wave_inputs
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
-from gpcemu.handoff.replay import replay
 from gpcemu.targets import run as targets
 from gpcemu_emulator.hardware import run as run_hw
-from gpcemu_firmware import layout as L
-from gpcemu_firmware import qp_layout as Q
 
 
 def loop_realtime_factor(cfg: Config, repeats: int = 5) -> dict:
@@ -76,55 +72,6 @@ def bench_loops(seconds: float = 20.0, repeats: int = 5) -> list[dict]:
             )
             out.append(loop_realtime_factor(cfg, repeats))
     return out
-
-
-def host_step_times(qz, meas: np.ndarray, ref: np.ndarray, repeats: int = 5, qq=None) -> dict:
-    """Host time per step, measured side by side on the same inputs, alternating: the
-    Numba step compiled for its shape and inlined in its loop, the generic Numba step
-    (shape read at run time) called from its loop, and the generated C (-O2; its shape
-    compiled in). Min and median of ``repeats`` each, after a warm-up round; every
-    variant's codes are checked equal. ``qq``: the constrained step's quantisation; its
-    "shaped" Numba step is compiled for the design (parameters as constants), as its C
-    is."""
-    cs = cbuild.build(CDesign.fixed(qz, qq))
-    prm = qz.prm
-    shape = (int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB]), int(prm[L.PRM_MODE]))
-    n = meas.size
-    codes = {k: np.zeros(n, np.int32) for k in ("shaped", "generic")}
-    pred = np.zeros(n, np.int32)
-    if qq is None:
-        shaped_loop = sil.shaped_run(*shape)
-        shaped = lambda: shaped_loop(
-            np.zeros(L.ST_SIZE, np.int32), prm, meas, ref, codes["shaped"], pred
-        )
-        generic = lambda: replay(
-            np.zeros(L.ST_SIZE, np.int32), prm, None, None, meas, ref, codes["generic"], pred, None
-        )
-    else:  # the C is compiled for its design: so is its Numba partner
-        qp_loop = sil.design_qp_run(prm, qq.prm)
-        fresh = lambda: (np.zeros(L.ST_SIZE, np.int32), np.zeros(Q.QS_SIZE, np.int32))
-        shaped = lambda: qp_loop(*fresh(), meas, ref, codes["shaped"], pred)
-        generic = lambda: replay(
-            np.zeros(L.ST_SIZE, np.int32),
-            prm,
-            np.zeros(Q.QS_SIZE, np.int32),
-            qq.prm,
-            meas,
-            ref,
-            codes["generic"],
-            pred,
-            None,
-        )
-    out: dict = {}
-
-    def c_run() -> None:
-        out["code"], _ = cs.run(cs.new_state(), meas, ref)
-
-    res = side_by_side(shaped, generic, c_run, n, repeats)
-    code_c = out["code"]
-    if not (np.array_equal(codes["shaped"], code_c) and np.array_equal(codes["generic"], code_c)):
-        raise RuntimeError("the bench's step variants disagree")
-    return res
 
 
 def bench_inputs(qz, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -212,7 +159,7 @@ def bench_all(
     for preset in ("conventional", "eps1.7", "proposed"):
         qz = quantize(resolve(preset))
         meas, ref = bench_inputs(qz, steps)
-        host.append({"preset": preset, **host_step_times(qz, meas, ref, repeats)})
+        host.append({"preset": preset, **host_step_times(CDesign.fixed(qz), meas, ref, repeats)})
         cycles.append(
             _with_library_multiply(
                 {"preset": preset, "p": 6, **budget(qz, meas[:200], ref[:200], model)}, lib
@@ -241,7 +188,8 @@ def bench_all(
         qq = quantize_qp(cfg, qz)
         meas, ref = bench_inputs(qz, min(steps, 20_000) if (p, n_iter) == (6, None) else 200)
         if p == 6 and n_iter is None:
-            host.append({"preset": "proposed-qp", **host_step_times(qz, meas, ref, repeats, qq)})
+            times = host_step_times(CDesign.fixed(qz, qq), meas, ref, repeats)
+            host.append({"preset": "proposed-qp", **times})
         row = budget(qz, meas[:200], ref[:200], model, qq)
         cycles.append(
             _with_library_multiply(

@@ -21,11 +21,9 @@ from gpcemu.core.design.dsp_cost import CostModel, step_op_counts
 from gpcemu.core.design.fpu_cost import FpuCostModel
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
-from gpcemu.experiments.timing import HOST_TABLE, host_rows, side_by_side, square_wave_inputs
-from gpcemu.handoff import cbuild, sil
+from gpcemu.experiments.timing import HOST_TABLE, host_rows, host_step_times, square_wave_inputs
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.cycles import budget, budget_f32
-from gpcemu.handoff.replay import replay
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 
@@ -38,40 +36,6 @@ def inputs_f32(n: int) -> tuple[np.ndarray, np.ndarray]:
     firmware), tiled to ``n`` steps."""
     meas, ref = square_wave_inputs("float32", n)
     return meas.astype(np.float32), ref.astype(np.float32)
-
-
-def host_step_times_f32(
-    prm32: np.ndarray, meas: np.ndarray, ref: np.ndarray, repeats: int, qp32=None
-) -> dict:
-    """Host ns per step of the float32 step: shaped Numba, generic Numba, C. The
-    constrained step's (``qp32``) "shaped" Numba step is compiled for its design
-    (parameters as constants), as its C is."""
-    cs = cbuild.build(CDesign.single(prm32, qp32))
-    shape = (int(prm32[k]) for k in (L.PRM_P, L.PRM_NA1, L.PRM_NB, L.PRM_MODE))
-    n = meas.size
-    codes = {k: np.zeros(n, np.int32) for k in ("shaped", "generic")}
-    pred = np.zeros(n, np.float32)
-    mw, rw = meas.view(np.int32), ref.view(np.int32)
-    st = lambda: np.zeros(L.ST_SIZE, np.float32)
-    if qp32 is None:
-        shaped_loop = sil.shaped_run(*shape)
-        shaped = lambda: shaped_loop(st(), prm32, meas, ref, codes["shaped"], pred)
-        generic = lambda: replay(st(), prm32, None, None, meas, ref, codes["generic"], pred, None)
-    else:
-        qs = lambda: np.zeros(Q.QS_SIZE, np.float32)
-        qp_loop = sil.design_qp_run(prm32, qp32)
-        shaped = lambda: qp_loop(st(), qs(), meas, ref, codes["shaped"], pred)
-        generic = lambda: replay(st(), prm32, qs(), qp32, meas, ref, codes["generic"], pred, None)
-    out: dict = {}
-
-    def c_run() -> None:
-        out["code"], _ = cs.run(cs.new_state(), mw, rw)
-
-    res = side_by_side(shaped, generic, c_run, n, repeats)
-    code_c = out["code"]
-    if not (np.array_equal(codes["shaped"], code_c) and np.array_equal(codes["generic"], code_c)):
-        raise RuntimeError("the bench's float32 step variants disagree")
-    return res
 
 
 def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
@@ -97,7 +61,9 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
             }
         )
         if p == 6:
-            host.append({"preset": preset, **host_step_times_f32(prm32, meas, ref, repeats)})
+            host.append(
+                {"preset": preset, **host_step_times(CDesign.single(prm32), meas, ref, repeats)}
+            )
     # the constrained step with the envelope at p = 6, with the N its quantiser chooses
     cfg = resolve("proposed", overrides=[*QP_SETS, "sim.controller=float32"])
     ctrl = build.controller(cfg)
@@ -110,7 +76,7 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
     host.append(
         {
             "preset": "proposed-qp",
-            **host_step_times_f32(ctrl.prm, qp_meas, qp_ref, repeats, ctrl.qp),
+            **host_step_times(CDesign.single(ctrl.prm, ctrl.qp), qp_meas, qp_ref, repeats),
         }
     )
     rows.append(

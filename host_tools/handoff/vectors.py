@@ -67,9 +67,36 @@ def segment(d: CDesign, meas: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray, 
     return code, state_digests(states, d.prm, d.qp_p)
 
 
+VECTOR_HEADERS = {
+    "fixed": "# gpcemu test vectors: R = reset; V rate_meas rate_ref expected_code "
+    "state_digest (gpc_digest.h)",
+    "float32": "# gpcemu test vectors (single precision): R = reset; V rate_meas rate_ref "
+    "expected_code state_digest; rates as the hex bit patterns of their floats",
+}
+"""The first line of each arithmetic's ``vectors.txt``."""
+
+
+def _rate_text(words: np.ndarray, single: bool) -> list[str]:
+    """Rate words as the driver reads them: decimal int32, or a float's bit pattern in
+    hexadecimal."""
+    if single:
+        return [f"0x{w:08x}" for w in np.ascontiguousarray(words, np.float32).view(np.uint32)]
+    return [str(w) for w in words.tolist()]
+
+
 def vector_text(segs, d: CDesign) -> str:
     """``vectors.txt`` of the segments, as the design's driver reads them."""
-    return vector_text_f32(segs) if d.arithmetic.single else vector_text_q(segs)
+    single = d.arithmetic.single
+    lines = [VECTOR_HEADERS[d.arithmetic.name]]
+    for meas, ref, code, dig in segs:
+        lines.append("R")
+        lines += [
+            f"V {a} {b} {c} {e}"
+            for a, b, c, e in zip(
+                _rate_text(meas, single), _rate_text(ref, single), code.tolist(), dig.tolist()
+            )
+        ]
+    return "\n".join(lines) + "\n"
 
 
 def scenario_runs(cfg: Config, controller: str) -> list:
@@ -111,20 +138,6 @@ def limit_inputs(n: int, qz: Quantized, seed: int) -> tuple[np.ndarray, np.ndarr
         )
         out.append(np.clip(v, -(2**31), 2**31 - 1).astype(np.int32))
     return out[0], out[1]
-
-
-def vector_text_q(segs) -> str:
-    lines = [
-        "# gpcemu test vectors: R = reset; V rate_meas rate_ref expected_code "
-        "state_digest (gpc_digest.h)"
-    ]
-    for meas, ref, code, dig in segs:
-        lines.append("R")
-        lines += [
-            f"V {a} {b} {c} {d}"
-            for a, b, c, d in zip(meas.tolist(), ref.tolist(), code.tolist(), dig.tolist())
-        ]
-    return "\n".join(lines) + "\n"
 
 
 F32_MAX = float(np.finfo(np.float32).max)
@@ -207,19 +220,3 @@ def state_digests_f32(states: np.ndarray, prm32: np.ndarray, qp_p: int = 0) -> n
         elif idx >= 0:
             words[:, j] = f32_words(states[:, idx])
     return digest_words(words)
-
-
-def vector_text_f32(segs) -> str:
-    lines = [
-        "# gpcemu test vectors (single precision): R = reset; V rate_meas rate_ref "
-        "expected_code state_digest; rates as the hex bit patterns of their floats"
-    ]
-    for meas, ref, code, dig in segs:
-        lines.append("R")
-        mw = np.ascontiguousarray(meas, np.float32).view(np.uint32).tolist()
-        rw = np.ascontiguousarray(ref, np.float32).view(np.uint32).tolist()
-        lines += [
-            f"V 0x{a:08x} 0x{b:08x} {c} {d}"
-            for a, b, c, d in zip(mw, rw, code.tolist(), dig.tolist())
-        ]
-    return "\n".join(lines) + "\n"

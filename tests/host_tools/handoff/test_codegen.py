@@ -25,7 +25,7 @@ from gpcemu.handoff.codegen import OPS, generate
 from gpcemu.handoff.cycles import count_ops
 from gpcemu.handoff.digest import digest_words, state_digests, vectors_header
 from gpcemu.handoff.replay import states_from_reset
-from gpcemu.handoff.vectors import limit_inputs, vector_text_q
+from gpcemu.handoff.vectors import limit_inputs, vector_text
 from gpcemu_firmware import layout as L
 from gpcemu_testing import run_cli
 from gpcemu_testing.c_text import preprocessed
@@ -280,7 +280,7 @@ def test_op_counts_equal_gcov_call_counts(name, tmp_path):
     counts = count_ops(qz, meas, ref)
     cbuild.write_sources(CDesign.fixed(qz), str(tmp_path))
     code, states = states_from_reset(qz.prm, None, meas, ref)
-    text = vector_text_q([(meas, ref, code, state_digests(states, qz.prm))])
+    text = vector_text([(meas, ref, code, state_digests(states, qz.prm))], CDesign.fixed(qz))
     (tmp_path / "v.txt").write_text(text)
     (tmp_path / "gpc_vectors.h").write_text(vectors_header(text))  # the driver's evidence
     exe = tmp_path / "cov"
