@@ -94,8 +94,8 @@ def _float_readout(st, rate_frac):
 
 
 @kernel()
-def _no_readout(rate_frac):
-    """The open loop predicts nothing."""
+def _no_readout(st, rate_frac):
+    """The open loop predicts nothing (``st`` is None)."""
     return 0.0, 0.0
 
 
@@ -133,6 +133,32 @@ class _Direct:
         return context.get_function(self.callee, self.sig)(builder, list(llargs))
 
 
+class _Step:
+    """The firmware step of ``st``'s arithmetic on rate words of types ``y_word``,
+    ``sp_word``: the clamp step when ``qp`` is None, else the constrained one (None for
+    the open loop: its code is the set-point word)."""
+
+    def __init__(self, typingctx, st, prm, qs, qp, y_word, sp_word):
+        self.clamp = isinstance(qp, types.NoneType)
+        self.direct = None
+        self.return_type = sp_word
+        if not isinstance(st, types.NoneType):
+            clamp_step, qp_step = firmware_steps(_word(st))
+            self.direct = (
+                _Direct(typingctx, clamp_step, st, prm, y_word, sp_word)
+                if self.clamp
+                else _Direct(typingctx, qp_step, st, prm, qs, qp, y_word, sp_word)
+            )
+            self.return_type = self.direct.sig.return_type
+
+    def __call__(self, context, builder, st, prm, qs, qp, y_word, sp_word):
+        if self.direct is None:
+            return sp_word
+        if self.clamp:
+            return self.direct(context, builder, st, prm, y_word, sp_word)
+        return self.direct(context, builder, st, prm, qs, qp, y_word, sp_word)
+
+
 @intrinsic
 def _isr(typingctx, st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n):
     word = _word(st)
@@ -144,48 +170,28 @@ def _isr(typingctx, st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n):
         sp_dps,
     )
     y_word, sp_word = words.sig.return_type
-    step = None
-    if word != "none":
-        clamp_step, qp_step = firmware_steps(word)
-        step = (
-            _Direct(typingctx, clamp_step, st, prm, y_word, sp_word)
-            if isinstance(qp, types.NoneType)
-            else _Direct(typingctx, qp_step, st, prm, qs, qp, y_word, sp_word)
-        )
-    code_ty = step.sig.return_type if step is not None else sp_word
+    step = _Step(typingctx, st, prm, qs, qp, y_word, sp_word)
     check = None
     if not isinstance(sil, types.NoneType):
         c_step = sil_step_f32 if word == "float32" else sil_step
         check = _Direct(typingctx, c_step, sil, y_word, sp_word, types.int64, st, qs, n)
-    readout = (
-        _Direct(typingctx, _no_readout, rate_frac)
-        if word == "none"
-        else _Direct(typingctx, _q_readout if word == "int32" else _float_readout, st, rate_frac)
-    )
+    pick = {"none": _no_readout, "int32": _q_readout}.get(word, _float_readout)
+    readout = _Direct(typingctx, pick, st, rate_frac)
     sig = types.UniTuple(types.float64, 3)(st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n)
 
     def codegen(context, builder, signature, llargs):
         a_st, a_prm, a_qs, a_qp, a_frac, a_y, a_sp, a_sil, a_n = llargs
         y_w, sp_w = cgutils.unpack_tuple(builder, words(context, builder, a_frac, a_y, a_sp), 2)
-        if step is None:
-            code = sp_w
-        elif isinstance(qp, types.NoneType):
-            code = step(context, builder, a_st, a_prm, y_w, sp_w)
-        else:
-            code = step(context, builder, a_st, a_prm, a_qs, a_qp, y_w, sp_w)
+        code = step(context, builder, a_st, a_prm, a_qs, a_qp, y_w, sp_w)
+        code_ty = step.return_type
         if check is not None:
             whole = context.cast(builder, code, code_ty, types.int64)
             code = check(context, builder, a_sil, y_w, sp_w, whole, a_st, a_qs, a_n)
-            code_ty_now = check.sig.return_type
-        else:
-            code_ty_now = code_ty
-        if word == "none":
-            pred, corr = cgutils.unpack_tuple(builder, readout(context, builder, a_frac), 2)
-        else:
-            pred, corr = cgutils.unpack_tuple(builder, readout(context, builder, a_st, a_frac), 2)
+            code_ty = check.sig.return_type
+        pred, corr = cgutils.unpack_tuple(builder, readout(context, builder, a_st, a_frac), 2)
         pred_ty, corr_ty = readout.sig.return_type
         out = (
-            context.cast(builder, code, code_ty_now, types.float64),
+            context.cast(builder, code, code_ty, types.float64),
             context.cast(builder, pred, pred_ty, types.float64),
             context.cast(builder, corr, corr_ty, types.float64),
         )
@@ -196,21 +202,11 @@ def _isr(typingctx, st, prm, qs, qp, rate_frac, y_dps, sp_dps, sil, n):
 
 @intrinsic
 def _firmware_step(typingctx, st, prm, qs, qp, y_word, sp_word):
-    word = _word(st)
-    clamp_step, qp_step = firmware_steps(word)
-    clamp = isinstance(qp, types.NoneType)
-    step = (
-        _Direct(typingctx, clamp_step, st, prm, y_word, sp_word)
-        if clamp
-        else _Direct(typingctx, qp_step, st, prm, qs, qp, y_word, sp_word)
-    )
-    sig = step.sig.return_type(st, prm, qs, qp, y_word, sp_word)
+    step = _Step(typingctx, st, prm, qs, qp, y_word, sp_word)
+    sig = step.return_type(st, prm, qs, qp, y_word, sp_word)
 
     def codegen(context, builder, signature, llargs):
-        a_st, a_prm, a_qs, a_qp, a_y, a_sp = llargs
-        if clamp:
-            return step(context, builder, a_st, a_prm, a_y, a_sp)
-        return step(context, builder, a_st, a_prm, a_qs, a_qp, a_y, a_sp)
+        return step(context, builder, *llargs)
 
     return sig, codegen
 

@@ -53,3 +53,21 @@ def test_a_commit_is_run_from_a_worktree_of_its_own(tmp_path):
         assert gpcemu_wall_s(tree, ["--help"]) > 0.0  # its own sources, no kernel compiled
     finally:
         subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)])
+
+
+def test_compile_times_runs_the_command_and_counts_its_kernels():
+    """With the cache as it is (warm here): the command runs and its kernels are counted
+    (each one loaded goes through Numba's compile, so the count is never 0)."""
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "compile_times.py"), "--"]
+        + ["simulate", "--duration", "0.01", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert r.returncode == 0, r.stderr
+    last = r.stdout.splitlines()[-1]
+    m = re.fullmatch(
+        r"gpcemu simulate .*: (\d+) kernels compiled or loaded .*, [\d.]+ s in all", last
+    )
+    assert m and int(m.group(1)) > 0, r.stdout
