@@ -38,10 +38,12 @@ KEYS = ("qp_uncertified_periods", "qp_worst_rate_bound_dps", "qp_worst_first_mov
 
 def _words(qs: np.ndarray, p: int) -> dict[str, np.ndarray]:
     """A floating-point solver's words as :func:`posterior` takes them (the layout's
-    blocks as they are: the float solvers hold them in real units)."""
-    rows = lambda at: np.asarray(qs[at : at + Q.ROWS_MAX], float).reshape(Q.GROUPS, -1)[:, :p]
+    blocks as they are: the float solvers hold them in real units), copied: the solver
+    writes its state in place, and a view of a float64 state would be the last period's
+    by the time a feed's periods are certified together."""
+    rows = lambda at: np.array(qs[at : at + Q.ROWS_MAX], float).reshape(Q.GROUPS, -1)[:, :p]
     return {
-        "zu": np.asarray(qs[Q.QS_ZU : Q.QS_ZU + p], float),
+        "zu": np.array(qs[Q.QS_ZU : Q.QS_ZU + p], float),
         "y": rows(Q.QS_Y),
         "ubh": rows(Q.QS_UBH),
         "ubl": rows(Q.QS_UBL),

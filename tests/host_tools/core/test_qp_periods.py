@@ -70,9 +70,12 @@ def test_a_run_with_faults_is_not_replayed():
     assert {k: simulate(cfg).metrics[k] for k in KEYS} == dict.fromkeys(KEYS)
 
 
-@pytest.mark.parametrize("arith", ["fixed", "float32"])
+@pytest.mark.parametrize("arith", ["fixed", "float32", "float"])
 def test_the_batched_certificate_is_posterior_of_each_period(arith):
-    """``posterior_many`` over a run's periods gives each period's ``posterior``."""
+    """``posterior_many`` over a run's periods gives each period's ``posterior``, and the
+    run's metrics count the periods each period's own certificate leaves uncertified (a
+    solver's words taken as views of its state, which the next call overwrites, certified
+    every period by the last one's: float64 reported 0 uncertified periods)."""
     from gpcemu.core.design.qp import posterior, posterior_many
     from gpcemu.core.qp_periods import _replay
 
@@ -96,3 +99,6 @@ def test_the_batched_certificate_is_posterior_of_each_period(arith):
     tol = cfg.controller.qp_rate_tol_dps
     assert ((many["rate_dps"] > tol) == (each["rate_dps"] > tol)).all()
     assert max(o["rate_dps"] for o in one) > cfg.controller.qp_rate_tol_dps  # not all trivial
+    m = run.metrics
+    assert m["qp_uncertified_periods"] == int((each["rate_dps"] > tol).sum())
+    assert m["qp_worst_rate_bound_dps"] == pytest.approx(each["rate_dps"].max(), rel=1e-6)
