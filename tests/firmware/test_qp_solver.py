@@ -159,6 +159,46 @@ def _solve_fixed(qq, pb: Problem):
 _ROWS = {"th": Q.QS_TH, "tl": Q.QS_TL, "ubh": Q.QS_UBH, "ubl": Q.QS_UBL}
 
 
+def extreme_problems(cfg, n: int, seed: int):
+    """Periods at the edges of what the step can hand the solver: row errors up to the
+    operating range plus the largest correction (``QpDesign.row_error_dps``: the
+    correction scalar at its clamp, as at the rocking start), the corrected free response
+    and the set-point at their edges, every sign pattern a random draw of corners gives."""
+    rng = np.random.default_rng(seed)
+    q = design_qp(cfg, cfg.controller.qp_iterations)
+    p, R, e = cfg.controller.p, q.range_dps, q.row_error_dps
+    fs = cfg.firmware.rate_fullscale_dps
+    u_max, du_max = model.limits(cfg)
+    corner = lambda a: (
+        a * rng.choice([-1.0, 1.0], p) * rng.choice([1.0, 0.5, 0.0], p, p=[0.6, 0.2, 0.2])
+    )
+    return [
+        Problem(
+            rc=corner(e),
+            fc=corner(fs + e),
+            sp=float(rng.choice([-1.0, 1.0]) * R / 2),
+            step=float(rng.choice([-1.0, 1.0]) * R),
+            u_prev=float(rng.choice([-u_max, 0.0, u_max])),
+            du_max=du_max,
+            u_max=u_max,
+        )
+        for _ in range(n)
+    ]
+
+
+@pytest.mark.parametrize("envelope", ["none", "step"])
+@pytest.mark.parametrize("p", [1, 6, 16])
+def test_no_word_saturates_for_any_row_error_the_step_allows(p, envelope):
+    """The formats hold the row errors the correction makes on top of the operating range
+    (sized for the range alone, the unconstrained moves saturated 114 times in the
+    paper's rocking starts)."""
+    cfg = cfg_for(p, envelope)
+    qq = quantize_qp(cfg)
+    assert qq.design.row_error_dps > qq.design.range_dps  # the correction is on
+    for pb in extreme_problems(cfg, 40, seed=50 + p):
+        assert _solve_fixed(qq, pb)[1] == 0, pb
+
+
 @pytest.mark.parametrize("p", [1, 6])
 def test_the_a_posteriori_certificate_bounds_the_true_error(p):
     """For the fixed-point and the float64 results: the duality gap bounds the plan's

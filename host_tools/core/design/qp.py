@@ -55,7 +55,8 @@ class QpDesign:
     beta: np.ndarray  # momentum after iteration k
     ub_hard: float  # bound of a hard row's multiplier (scaled)
     ub_soft: np.ndarray  # bound of each rate row's multiplier: rho / S_j
-    range_dps: float
+    range_dps: float  # controller.qp_range_dps: |set-point path - free response| up to this
+    row_error_dps: float  # |row error| up to this: the range plus the largest correction
     envelope: bool
     pct: float
     rate_limit_dps: float
@@ -139,6 +140,11 @@ def design_qp(cfg: Config, n_iter: int) -> QpDesign:
     s_du, s_u, s_y = scale[:p], scale[p : 2 * p], scale[2 * p :]
     ub_soft = c.envelope_penalty / s_y
     R = c.qp_range_dps
+    eps = eps_effective(d)
+    # the row errors w_j - f_j - eps_j s: the operating range, and the correction, whose
+    # scalar s the step clamps to +-controller.error_limit_dps
+    s_max = 0.0 if d.correction == "none" else c.error_limit_dps
+    row_error = R + float(np.abs(eps).max()) * s_max
     pct = c.envelope_pct / 100.0
     ub_hard = float(multiplier_bound(H, Kf, d.G, R, du_max, c.envelope_penalty).max())
     ub_hard /= float(min(s_du.min(), s_u.min()))
@@ -149,7 +155,7 @@ def design_qp(cfg: Config, n_iter: int) -> QpDesign:
         Hinv=Hinv,
         Kf=Kf,
         G=d.G.copy(),
-        eps=eps_effective(d),
+        eps=eps,
         s_du=s_du,
         s_u=s_u,
         s_y=s_y,
@@ -161,6 +167,7 @@ def design_qp(cfg: Config, n_iter: int) -> QpDesign:
         ub_hard=ub_hard,
         ub_soft=ub_soft,
         range_dps=R,
+        row_error_dps=row_error,
         envelope=c.envelope == "step",
         pct=pct,
         rate_limit_dps=c.rate_limit_dps,

@@ -1,13 +1,16 @@
 """Quantisation of the constrained step (:mod:`gpcemu_firmware.qp_solve`): its formats, its
 constants, its shifts, the fixed point's gradient error and the certificate with it.
 
-The signal formats come from the operating range ``controller.qp_range_dps`` (row errors,
-set-point errors and steps within it): the moves' QZ from the largest unconstrained move
-and the code bounds, the multipliers' QD from their box, ``A' y``'s QV and the residuals'
-QR from those, each widened by ``firmware.range_margin``. Each constant gets the largest
-fraction length that fits 32 bits (:func:`gpcemu.core.design.quantize.frac_for`) and keeps
-its products' shifts in 0..62; the step size is rounded down, so that it stays at most
-``1/L`` and the certificate holds.
+The signal formats come from the operating range ``controller.qp_range_dps`` (set-point
+errors and steps within it) and the row errors it allows with the correction on top
+(``QpDesign.row_error_dps``: a disturbance that jumps the rate, as the rocking start does,
+makes a row error of up to ``max eps_j`` times the clamped correction scalar; sized for
+the operating range alone, the unconstrained moves saturated there): the moves' QZ from
+the largest unconstrained move and the code bounds, the multipliers' QD from their box,
+``A' y``'s QV and the residuals' QR from those, each widened by ``firmware.range_margin``.
+Each constant gets the largest fraction length that fits 32 bits
+(:func:`gpcemu.core.design.quantize.frac_for`) and keeps its products' shifts in 0..62;
+the step size is rounded down, so that it stays at most ``1/L`` and the certificate holds.
 
 >>> from gpcemu.core.config import resolve
 >>> cfg = resolve(preset="proposed", flags={"controller.constraints": "qp"})
@@ -190,11 +193,13 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
     margin = cfg.firmware.range_margin
     fs = cfg.firmware.rate_fullscale_dps
     R = q.range_dps
+    E = q.row_error_dps  # |row error|: the range plus the correction
+    corr = E - R
     qe, qy, qu = qz.qe, qz.qy, qz.qu
     s_in = np.r_[q.s_du, q.s_u]
     gs = q.G * q.s_y[:, None]
     ub_max = max(q.ub_hard, float(q.ub_soft.max()))
-    zu_max = float(np.abs(q.Kf).sum(1).max()) * R
+    zu_max = float(np.abs(q.Kf).sum(1).max()) * E
     z_range = 2.0 * max(zu_max + du_max, 2.0 * u_max + du_max)
     v_range = (
         float(
@@ -206,7 +211,7 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
         )
         * 3.0
     )
-    rate_far = 2.0 * (fs + R) + (1.0 + q.pct) * R
+    rate_far = 2.0 * (fs + R + corr) + (1.0 + q.pct) * R
     r_range = max(
         float(s_in.max()) * (p * z_range + 2.0 * u_max + du_max),
         float(np.abs(gs).sum(1).max()) * z_range + float(q.s_y.max()) * rate_far,
@@ -216,8 +221,8 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
         "y": 3.0 * ub_max + q.step * r_range,
         "v": v_range,
         "az": r_range,
-        "rc": 2.0 * R,
-        "fc": fs + R,
+        "rc": 2.0 * E,
+        "fc": fs + R + corr,
     }
     qzf = min(_format("z", z_range, margin), qu)
     qd = _format("y", ranges["y"], margin)

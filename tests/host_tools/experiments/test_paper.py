@@ -73,6 +73,18 @@ def test_every_inertia_settles_and_keeps_the_code_in_range(exps):
         assert m["code_peak"] <= 12000 and m["overflows"] == 0
 
 
+def test_no_constrained_run_saturates_a_word(exps):
+    """Every constrained run of the paper, the rocking starts included (a jump of the base
+    rate corrected by up to max eps_j times the clamped correction: the formats sized for
+    the operating range alone saturated there, 114 times), in both arithmetics' loops:
+    no 32-bit saturation in the Q-format step, and its code near the float64 reference's."""
+    runs = [c for e in exps.values() for c in e.cases if "qp" in c.label]
+    assert len(runs) == 20 and any("rock" in e.key for e in exps.values())
+    for c in runs:
+        assert c.fixed.metrics["overflows"] == 0, c.label
+        assert abs(c.fixed.code - c.ref.code).max() <= 100, c.label
+
+
 @pytest.mark.slow
 def test_gpcemu_paper_writes_the_report_from_its_runs(cli, tmp_path):
     out = tmp_path / "paper"
