@@ -15,6 +15,7 @@ import numpy as np
 from gpcemu.campaigns.objective import Problem
 from gpcemu.core.config import resolve
 from gpcemu.core.simulate import simulate
+from gpcemu.output.errors import ConfigError
 
 
 def plot_history(trials, feasible, path: str) -> None:
@@ -114,7 +115,11 @@ def _paper(best_params: dict, experiments: list) -> list[dict]:
                 continue
             flags = {**case.flags, "sim.controller": "fixed", "sim.plant": "emulated"}
             p = simulate(resolve("proposed", overrides=case.sets, flags=flags)).metrics
-            t = simulate(resolve("proposed", overrides=case.sets + sets, flags=flags)).metrics
+            try:  # the tuned parameters need not admit every case (a constrained step
+                # whose iteration count no N certifies): the case says so, the report stands
+                t, refused = _tuned(case.sets + sets, flags), {}
+            except ConfigError as e:
+                t, refused = {}, {"tuned_refused": str(e)}
             for m in exp.metrics:
                 out.append(
                     {
@@ -123,9 +128,14 @@ def _paper(best_params: dict, experiments: list) -> list[dict]:
                         "metric": m,
                         "proposed": p.get(m),
                         "tuned": t.get(m),
+                        **refused,
                     }
                 )
     return out
+
+
+def _tuned(sets: list[str], flags: dict) -> dict:
+    return simulate(resolve("proposed", overrides=sets, flags=flags)).metrics
 
 
 def report(
@@ -173,7 +183,13 @@ def report(
     ]
     lines += [
         f"| {r['experiment']} | {r['case']} | {r['metric']} | {_fmt(r['proposed'])} | "
-        f"{_fmt(r['tuned'])} |"
+        f"{'refused' if 'tuned_refused' in r else _fmt(r['tuned'])} |"
         for r in rows
     ]
+    refused = {
+        (r["experiment"], r["case"]): r["tuned_refused"] for r in rows if "tuned_refused" in r
+    }
+    if refused:
+        lines += ["", "Cases the tuned parameters are refused for:", ""]
+        lines += [f"- {e} / {c}: {why}" for (e, c), why in refused.items()]
     return {"markdown": "\n".join(lines) + "\n", "experiments": rows}
