@@ -72,10 +72,15 @@ def observed(qz: Quantized, qq: QuantizedQp, rate_q, ref_q) -> dict[str, float]:
     return w.result()
 
 
-def replay_ideal(cfg: Config, qz: Quantized, qq: QuantizedQp) -> dict[str, float]:
+def replay_ideal(
+    cfg: Config, qz: Quantized, qq: QuantizedQp, stop_above_dps: float | None = None
+) -> dict[str, float]:
     """:func:`observed` over ``cfg``'s scenario, the fixed-point step in the loop with
     ``cfg``'s ideal plant (what ``gpcemu_emulator.ideal_loop.run_ideal`` runs: the rate words
-    rounded as there)."""
+    rounded as there). ``stop_above_dps``: the replay ends at the first period whose rate
+    bound exceeds it (``stopped`` then True, the figures those of the periods run: the
+    worst so far, a lower bound of the whole run's), as a search that only asks whether
+    the whole run is within a tolerance needs."""
     ad, bd = zoh_matrices(*plant_tf(cfg), cfg.sim.ts_s)
     _, sp, base = scenario_signals(cfg)
     scale = float(1 << qz.qy)
@@ -84,8 +89,10 @@ def replay_ideal(cfg: Config, qz: Quantized, qq: QuantizedQp) -> dict[str, float
     for n in range(sp.size):
         y = x0 + base[n]
         c = w.step(int(to_rate_word(y, scale)), int(to_rate_word(sp[n], scale)))
+        if stop_above_dps is not None and w.worst["rate_dps"] > stop_above_dps:
+            return {**w.result(), "stopped": True}
         x0, x1 = (
             ad[0, 0] * x0 + ad[0, 1] * x1 + bd[0] * c,
             ad[1, 0] * x0 + ad[1, 1] * x1 + bd[1] * c,
         )
-    return w.result()
+    return {**w.result(), "stopped": False}

@@ -65,15 +65,19 @@ class QuantizedQp:
         their bounds scaled, as the float64 solver holds them)."""
         f = self.formats
         p = self.design.p
+        words = qs.astype(np.float64)  # once: every int32 word is exact in a double
 
-        def blk(at, q, n=P_MAX):
-            return np.asarray(qs[at : at + n], dtype=float) / 2.0**q
+        def blk(at, q):
+            return words[at : at + p] / 2.0**q
 
-        rows = lambda at: blk(at, f["QD"], Q.ROWS_MAX).reshape(Q.GROUPS, P_MAX)[:, :p]
+        def rows(at):
+            block = words[at : at + Q.ROWS_MAX].reshape(Q.GROUPS, P_MAX)[:, :p]
+            return block / 2.0 ** f["QD"]
+
         return {
-            "rc": blk(Q.QS_RC, f["QE"])[:p],
-            "fc": blk(Q.QS_FC, f["QE"])[:p],
-            "zu": blk(Q.QS_ZU, f["QZ"])[:p],
+            "rc": blk(Q.QS_RC, f["QE"]),
+            "fc": blk(Q.QS_FC, f["QE"]),
+            "zu": blk(Q.QS_ZU, f["QZ"]),
             "y": rows(Q.QS_Y),
             "ubh": rows(Q.QS_UBH),
             "ubl": rows(Q.QS_UBL),
@@ -172,13 +176,22 @@ def design_run(cfg: Config) -> Config:
 
 
 def _choose(cfg: Config, qz: Quantized) -> int:
+    """The first N whose whole design run is within the tolerance: each N's replay stops
+    at its first period beyond it. None is: the best N (the least worst bound, the
+    smaller N on a tie) for the refusal, found exactly, each N's stopped replay a lower
+    bound of its worst, the most promising replayed whole first."""
     tol = cfg.controller.qp_rate_tol_dps
-    best = (math.inf, 0)
+    lower: dict[int, float] = {}
     for n in range(1, Q.N_MAX + 1):
-        worst = replay_ideal(cfg, qz, _quantize_qp(cfg, qz, n))["rate_dps"]
-        if worst <= tol:
+        r = replay_ideal(cfg, qz, _quantize_qp(cfg, qz, n), stop_above_dps=tol)
+        if not r["stopped"]:
             return n
-        best = min(best, (worst, n))
+        lower[n] = r["rate_dps"]
+    best = (math.inf, 0)
+    for n in sorted(lower, key=lambda k: (lower[k], k)):
+        if (lower[n], n) >= best:
+            break  # this N's worst is at least its lower bound: no better than the best
+        best = min(best, (replay_ideal(cfg, qz, _quantize_qp(cfg, qz, n))["rate_dps"], n))
     raise QuantizeError(
         f"controller.qp_rate_tol_dps = {tol:g}: no iteration count up to {Q.N_MAX} certifies "
         f"it (the best, N = {best[1]}, certifies {best[0]:.3g} deg/s); allowed: a larger "
