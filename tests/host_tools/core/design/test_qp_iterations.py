@@ -8,7 +8,7 @@ import pytest
 
 from gpcemu.core.config import resolve, with_values
 from gpcemu.core.design.qp_check import replay_ideal
-from gpcemu.core.design.quantize import quantize
+from gpcemu.core.design.quantize import QuantizeError, quantize
 from gpcemu.core.design.quantize_qp import design_run, iterations, quantize_qp
 from gpcemu.core.simulate import simulate
 
@@ -64,3 +64,16 @@ def test_a_tolerance_no_count_certifies_is_refused(cli):
     assert r.returncode == 2 and r.stdout == ""
     line = r.stderr.strip()
     assert "\n" not in line and "controller.qp_rate_tol_dps = 0.01" in line, line
+
+
+def test_a_refusal_names_the_best_count_of_every_whole_replay():
+    """The search stops each N's replay at its first period beyond the tolerance; the
+    refusal's best N and its bound are still those of the whole replays (the least
+    worst bound, the smaller N on a tie), checked against all 64 replayed whole."""
+    from gpcemu_firmware.qp_layout import N_MAX
+
+    cfg = resolve("proposed", flags={**QP, "controller.qp_rate_tol_dps": 0.01})
+    whole = min((certified_dps(cfg, n), n) for n in range(1, N_MAX + 1))
+    with pytest.raises(QuantizeError) as e:
+        iterations(cfg)
+    assert f"(the best, N = {whole[1]}, certifies {whole[0]:.3g} deg/s)" in str(e.value)
