@@ -136,6 +136,8 @@ def avr_cycles() -> dict:
                     "bundle": name,
                     "p": cfg.controller.p,
                     "vectors": run["vectors"],
+                    "expected": run["expected"],  # what the kit's tables hold
+                    "passed": run["passed"] and run["table_ok"],
                     "mismatches": run["mismatches"],
                     **{k: v for k, v in chk.items() if k != "cost_model"},
                 }
@@ -292,7 +294,8 @@ def markdown(res: dict) -> str:
             "|---|---|---|---|---|---|---|---|",
         ]
         out += [
-            f"| {r['bundle']} | {r['p']} | {r['vectors']} | {r['mismatches']} | "
+            f"| {r['bundle']} | {r['p']} | {r['vectors']} of {r['expected']} | "
+            f"{r['mismatches']} | "
             f"{r['predicted']:.0f} | {r['measured_mean']:.0f} | {r['measured_min']} / "
             f"{r['measured_median']} / {r['measured_max']} | {r['ratio']:.3f} |"
             for r in avr["rows"]

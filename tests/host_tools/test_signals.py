@@ -30,9 +30,11 @@ EXE = Path(sys.executable).parent / "gpcemu"
 MESSAGES = {130: "gpcemu: interrupted", 143: "gpcemu: interrupted (terminated)"}
 
 
-AT_ONCE = 2
+AT_ONCE = 4
 """Programs signalled side by side: each at its own instant after its own start (a try
-is mostly waiting for its instant and for the imports; two at once halve the wait)."""
+is mostly waiting for its instant and for the imports: four at once take 21 s for the
+60 tries here, two 34-46 s; the bare interpreter's start, measured four at once too, is
+about 150 ms of the 1.5 s span, and about 8 of the 60 instants fall in it)."""
 
 
 def _interpreter_start_s() -> float:

@@ -11,7 +11,7 @@ from gpcemu.core.build import carrier_base_dps, controller, hardware, scenario_s
 from gpcemu.core.config import resolve
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.simulate import simulate
-from gpcemu.experiments.bench import HORIZONS, markdown
+from gpcemu.experiments.bench import AVR_QP_VECTORS, HORIZONS, markdown
 from gpcemu.experiments.lean_loop import firmware_arrays, lean_run
 from gpcemu.experiments.paper import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
@@ -103,9 +103,12 @@ def test_make_bench_writes_json_and_markdown(bench_run):
         pytest.skip(avr["skipped"])
     fixed_point = {n for n in targets.BUNDLES if not n.startswith("float32")}  # no AVR FPU
     assert {r["bundle"] for r in avr["rows"]} == fixed_point
-    for row in avr["rows"]:
-        assert row["mismatches"] == 0 and row["vectors"] > 0, row
+    for row in avr["rows"]:  # every vector the kit holds (the constrained step's first)
+        assert row["passed"] and row["mismatches"] == 0, row
+        assert row["vectors"] == row["expected"] > 0, row
+        assert row["expected"] == AVR_QP_VECTORS or "qp" not in row["bundle"], row
         assert 0.75 <= row["ratio"] <= 1.25, row  # the model within 25 % of simavr
+        assert 0 < row["measured_min"] <= row["measured_median"] <= row["measured_max"], row
 
 
 def test_dsp_latency_from_the_cost_model():

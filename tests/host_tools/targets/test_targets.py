@@ -1,16 +1,14 @@
 """The C handoff where it will run: an ATmega2560 in simavr, a Cortex-M4 in QEMU, and
-Frama-C's proof of no run-time error; each with a planted fault that must be caught."""
+Frama-C's proof of no run-time error; each with a planted fault that must be caught.
+Every Q-format kit bit-exact on the AVR, its cycles against the model, is checked on
+``make bench``'s run of it (``tests/host_tools/experiments/test_bench.py``)."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.handoff.bundle import write_bundle
-from gpcemu.handoff.cycles import count_ops
 from gpcemu.targets import run as targets
 from gpcemu.targets.prove import MACHDEPS, PRECISIONS, missing_frama_c, prove
 
@@ -75,34 +73,14 @@ def corrupt(text: str, k: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-FIXED_POINT = [n for n in targets.BUNDLES if not n.startswith("float32")]
-"""The Q-format bundles (the single-precision ones run on the Cortex-M4F only)."""
-
-
 def n_vectors(bundle) -> int:
     return sum(1 for line in (bundle / "vectors.txt").read_text().splitlines() if line[:1] == "V")
 
 
-@needs_avr
-@pytest.mark.slow
-@pytest.mark.parametrize("name", FIXED_POINT)
-def test_avr_bit_exact_and_the_cycle_model_predicts_it(bundles, tmp_path, name):
-    """The bundle's F28335 kit on the AVR: every vector; the constrained step's first 300
-    (its 9300 take simavr minutes: ``make targets`` runs them all)."""
-    n = 300 if name == "proposed-qp" else None
-    res = targets.run_avr(bundles[name], tmp_path, first=n)
-    assert res["passed"] and res["vectors"] == res["expected"] == (n or n_vectors(bundles[name]))
-    assert res["mismatches"] == 0 and res["table_ok"]
-    c = res["cycles"]
-    assert 0 < c["min"] <= c["median"] <= c["max"] and c["min"] <= c["mean"] <= c["max"]
-    preset, sets = targets.BUNDLES[name]
-    z = np.zeros(4, np.int32)
-    cfg = resolve(preset, overrides=sets)
-    qz = quantize(cfg)
-    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
-    counts = count_ops(qz, z, z, qq)
-    chk = targets.avr_cycle_check(bundles[name], counts, res["cycles"])
-    assert 0.75 <= chk["ratio"] <= 1.25, chk  # the issue's floor: within 25 %
+# The kit of every Q-format bundle on the AVR, bit-exact, its cycles against the model: the
+# suite's one run of it is make bench's (tests/host_tools/experiments/test_bench.py, the
+# AVR rows), which runs the same kits the same way; this module runs the AVR for what
+# only it checks (corrupted and short tables).
 
 
 @needs_arm
