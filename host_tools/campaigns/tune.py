@@ -170,7 +170,7 @@ def run_tune(
     dashboard: bool = False,
 ) -> dict:
     """Tune into ``out``; return what ``--json`` prints. ``paper_experiments`` (those of
-    ``gpcemu.experiments.paper.experiments()``) are compared in the report."""
+    ``gpcemu.experiments.paper_cases.experiments()``) are compared in the report."""
 
     t_start = time.perf_counter()
     cluster.check_address(scheduler)

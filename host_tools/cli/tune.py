@@ -50,7 +50,7 @@ def run(args) -> int:
         resolve,
         with_values,
     )
-    from gpcemu.experiments.paper import experiments
+    from gpcemu.experiments.paper_cases import experiments
 
     cfg = resolve(args.preset, args.config, args.overrides, base_flags(args))
     campaign_checks(args)

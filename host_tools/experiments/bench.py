@@ -24,7 +24,7 @@ from gpcemu.experiments.bench_f32 import bench_f32
 from gpcemu.experiments.bench_f32 import markdown as f32_markdown
 from gpcemu.experiments.bench_loop import markdown as loop_markdown
 from gpcemu.experiments.bench_loop import setup_per_run, startup, yardstick
-from gpcemu.experiments.paper import HARDWARE
+from gpcemu.experiments.paper_cases import HARDWARE
 from gpcemu.experiments.timing import HOST_TABLE, host_rows, host_step_times, square_wave_inputs
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.bundle import write_bundle

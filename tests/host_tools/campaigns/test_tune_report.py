@@ -8,7 +8,7 @@ from types import SimpleNamespace as NS
 from gpcemu.campaigns.objective import Problem
 from gpcemu.campaigns.tune_report import _paper, report
 from gpcemu.core.config import resolve
-from gpcemu.experiments.paper import experiments
+from gpcemu.experiments.paper_cases import experiments
 
 
 def test_a_case_the_tuned_parameters_are_refused_for_is_said_and_the_report_stands():

@@ -13,7 +13,7 @@ from gpcemu.core.design.quantize import quantize
 from gpcemu.core.simulate import simulate
 from gpcemu.experiments.bench import AVR_QP_VECTORS, HORIZONS, markdown
 from gpcemu.experiments.lean_loop import firmware_arrays, lean_run
-from gpcemu.experiments.paper import HARDWARE
+from gpcemu.experiments.paper_cases import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
 from gpcemu.targets import run as targets
 from gpcemu_emulator.hardware import HwSession

@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from gpcemu.experiments.paper import experiments, run_case
+from gpcemu.experiments.paper_cases import experiments, run_case
 
 
 @pytest.fixture(scope="module")
