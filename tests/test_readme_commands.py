@@ -191,9 +191,10 @@ def test_every_readme_command_runs(tmp_path):
 
 
 def test_make_targets_fails_on_a_planted_exit_before_a_definition(tmp_path):
-    """A ``sys.exit(main())`` placed before functions main calls (as it once was) is
-    what the README test catches: planted in a copy of the targets module, run as
-    ``python -m`` would, it ends in a NameError, not a run."""
+    """A ``sys.exit(main())`` placed before a definition the call needs (as it once
+    was, before functions main called) is what the README test catches: planted in a
+    copy of the targets module before ``main``'s own definition, run as ``python -m``
+    would, it ends in a NameError, not a run."""
     why = _skip_reason("make targets")
     if why:
         pytest.skip(why)  # without the toolchains main returns before the planted call
@@ -204,8 +205,8 @@ def test_make_targets_fails_on_a_planted_exit_before_a_definition(tmp_path):
     assert src.endswith(tail)
     body = src[: -len(tail)]
     defs = [n for n in ast.parse(body).body if isinstance(n, ast.FunctionDef)]
-    after = defs[[d.name for d in defs].index("main") + 1]  # the definition after main
-    first = min([after.lineno, *(d.lineno for d in after.decorator_list)])
+    main = defs[[d.name for d in defs].index("main")]
+    first = min([main.lineno, *(d.lineno for d in main.decorator_list)])
     lines = body.splitlines(keepends=True)
     planted = "".join(lines[: first - 1]) + tail.lstrip("\n") + "\n\n" + "".join(lines[first - 1 :])
     path = tmp_path / "planted_targets.py"

@@ -29,7 +29,9 @@ from gpcemu.experiments.timing import HOST_TABLE, host_rows, host_step_times, sq
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
-from gpcemu.targets import run as targets
+from gpcemu.targets.avr_sim import avr_cycle_check, run_avr
+from gpcemu.targets.common import AVR_TOOLS, missing
+from gpcemu.targets.run import BUNDLES
 from gpcemu_emulator.hardware import run as run_hw
 
 
@@ -111,13 +113,13 @@ def avr_cycles() -> dict:
     targets`` but the single-precision ones on the ATmega2560 in simavr, predicted
     (counts x AVR cost model) against measured; skipped, with the reason, when the AVR
     tools are absent."""
-    gaps = targets.missing(targets.AVR_TOOLS)
+    gaps = missing(AVR_TOOLS)
     if gaps:
         return {"skipped": f"AVR tools not installed ({', '.join(gaps)}): make setup-tools"}
     rows = []
     model = None
     with tempfile.TemporaryDirectory(prefix="gpcemu-bench-avr-") as tmp:
-        for name, (preset, sets) in targets.BUNDLES.items():
+        for name, (preset, sets) in BUNDLES.items():
             cfg = resolve(preset, overrides=sets)
             if cfg.sim.controller == "float32":
                 continue  # no FPU on the AVR: the single-precision bundles run on the M4F
@@ -126,11 +128,11 @@ def avr_cycles() -> dict:
             qp = cfg.controller.constraints == "qp"
             # the constrained step's first vectors (all of them take simavr minutes)
             first = AVR_QP_VECTORS if qp else None
-            run = targets.run_avr(d, Path(tmp) / f"{name}-run", first=first)
+            run = run_avr(d, Path(tmp) / f"{name}-run", first=first)
             z = np.zeros(4, np.int32)
             qz = quantize(cfg)
             qq = quantize_qp(cfg, qz) if qp else None
-            chk = targets.avr_cycle_check(d, count_ops(qz, z, z, qq), run["cycles"])
+            chk = avr_cycle_check(d, count_ops(qz, z, z, qq), run["cycles"])
             rows.append(
                 {
                     "bundle": name,

@@ -15,7 +15,7 @@ from gpcemu.experiments.bench import AVR_QP_VECTORS, HORIZONS, markdown
 from gpcemu.experiments.lean_loop import firmware_arrays, lean_run
 from gpcemu.experiments.paper_cases import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
-from gpcemu.targets import run as targets
+from gpcemu.targets.run import BUNDLES
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_testing import make_bench_args, run_make
 
@@ -101,7 +101,7 @@ def test_make_bench_writes_json_and_markdown(bench_run):
     avr = res["avr_cycles"]  # the cycle method checked on the AVR (the suite's one run)
     if "skipped" in avr:
         pytest.skip(avr["skipped"])
-    fixed_point = {n for n in targets.BUNDLES if not n.startswith("float32")}  # no AVR FPU
+    fixed_point = {n for n in BUNDLES if not n.startswith("float32")}  # no AVR FPU
     assert {r["bundle"] for r in avr["rows"]} == fixed_point
     for row in avr["rows"]:  # every vector the kit holds (the constrained step's first)
         assert row["passed"] and row["mismatches"] == 0, row

@@ -12,7 +12,7 @@ import subprocess
 import pytest
 
 from gpcemu.handoff import kit
-from gpcemu.targets import run
+from gpcemu.targets import common as run
 from gpcemu_testing import BUNDLE_KINDS
 
 FILES = {

@@ -13,7 +13,7 @@ import tempfile
 
 import pytest
 
-from gpcemu.targets import run as targets
+from gpcemu.targets import common as targets
 from gpcemu_testing import run_cli
 
 

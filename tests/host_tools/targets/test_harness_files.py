@@ -8,7 +8,7 @@ def test_every_harness_source_the_runs_read_is_there():
     sources from (package data of ``gpcemu.targets``) hold them."""
     from importlib import resources
 
-    from gpcemu.targets.run import _files
+    from gpcemu.targets.common import port_files
 
     for kind, names in {
         "avr": ("port_avr.c", "calib.c", "avr_console.h"),
@@ -16,6 +16,6 @@ def test_every_harness_source_the_runs_read_is_there():
         "host": ("port_host.c",),
     }.items():
         for name in names:
-            assert (_files(kind) / name).is_file(), (kind, name)
+            assert (port_files(kind) / name).is_file(), (kind, name)
     for name in ("eva_main.c", "eva_main_f32.c"):
         assert resources.files("gpcemu.targets").joinpath("eva", name).is_file(), name

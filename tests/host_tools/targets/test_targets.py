@@ -9,13 +9,14 @@ import pytest
 
 from gpcemu.core.config import resolve
 from gpcemu.handoff.bundle import write_bundle
-from gpcemu.targets import run as targets
+from gpcemu.targets import avr_sim, common, m4_qemu
 from gpcemu.targets.prove import MACHDEPS, PRECISIONS, missing_frama_c, prove
+from gpcemu.targets.run import BUNDLES
 
 pytestmark = pytest.mark.toolchain
 
-AVR_MISSING = targets.missing(targets.AVR_TOOLS)
-ARM_MISSING = targets.missing(targets.ARM_TOOLS)
+AVR_MISSING = common.missing(common.AVR_TOOLS)
+ARM_MISSING = common.missing(common.ARM_TOOLS)
 needs_avr = pytest.mark.skipif(
     bool(AVR_MISSING),
     reason=f"AVR toolchain not installed ({', '.join(AVR_MISSING)}): make setup-tools",
@@ -43,8 +44,7 @@ QP_P1_F32 = ("proposed", [*QP_P1[1], "sim.controller=float32"])
 """The same in single precision."""
 EVA_CASES = [
     (name, machdep)
-    for name in [n for n in targets.BUNDLES if not n.endswith("qp")]
-    + ["proposed-qp-p1", "float32-qp-p1"]
+    for name in [n for n in BUNDLES if not n.endswith("qp")] + ["proposed-qp-p1", "float32-qp-p1"]
     for machdep in MACHDEPS
 ]
 """Every bundle ``make targets`` runs, on both machine models, with the constrained step
@@ -57,7 +57,7 @@ def bundles(tmp_path_factory):
     for this module."""
     out = {}
     extra = {"proposed-qp-p1": QP_P1, "float32-qp-p1": QP_P1_F32}
-    for name, (preset, sets) in {**targets.BUNDLES, **extra}.items():
+    for name, (preset, sets) in {**BUNDLES, **extra}.items():
         d = tmp_path_factory.mktemp("bundles") / name
         write_bundle(resolve(preset, overrides=sets), str(d))
         out[name] = d
@@ -84,9 +84,9 @@ def n_vectors(bundle) -> int:
 
 
 @needs_arm
-@pytest.mark.parametrize("name", list(targets.BUNDLES))
+@pytest.mark.parametrize("name", list(BUNDLES))
 def test_cortex_m4_runs_the_bundles_own_driver_and_kit_bit_exact(bundles, tmp_path, name):
-    res = targets.run_cortex_m4(bundles[name], tmp_path)
+    res = m4_qemu.run_cortex_m4(bundles[name], tmp_path)
     assert res["passed"] and res["exit_code"] == 0 and res["vectors"] == n_vectors(bundles[name])
     k = res["kit"]
     assert k["passed"] and k["exit_code"] == 0 and k["table_ok"]
@@ -103,26 +103,26 @@ def test_cortex_m4_runs_the_bundles_own_driver_and_kit_bit_exact(bundles, tmp_pa
 def test_the_m4f_without_flush_to_zero_fails_the_single_precision_vectors(bundles, tmp_path):
     """The step built for an FPU that flushes (GPC_FPU_FTZ), on one that does not: the
     vectors' subnormal results are then kept, and a state differs."""
-    res = targets.run_cortex_m4(bundles["float32"], tmp_path, fpu_ftz=False)
+    res = m4_qemu.run_cortex_m4(bundles["float32"], tmp_path, fpu_ftz=False)
     assert not res["passed"] and res["exit_code"] == 1 and res["first_mismatch"] is not None
     assert not res["kit"]["passed"] and res["kit"]["first_mismatch"] == res["first_mismatch"]
 
 
 def test_the_object_check_sees_a_division_and_a_double(tmp_path):
-    """:func:`targets.object_check`'s pattern on the mnemonics it must refuse."""
+    """:func:`m4_qemu.object_check`'s pattern on the mnemonics it must refuse."""
     bad = ["vdiv.f32", "vsqrt.f32", "vmul.f64", "vcvt.f64.f32", "sdiv", "udiv"]
     good = ["vmul.f32", "vadd.f32", "vcvt.s32.f32", "vcmpe.f32", "bx", "ble.n", "bl", "vmov"]
-    assert all(targets.FORBIDDEN_M4F.search(m) for m in bad)
-    assert not any(targets.FORBIDDEN_M4F.search(m) for m in good)
+    assert all(m4_qemu.FORBIDDEN_M4F.search(m) for m in bad)
+    assert not any(m4_qemu.FORBIDDEN_M4F.search(m) for m in good)
 
 
 @needs_avr
 @needs_arm
 def test_a_corrupted_vector_is_caught_on_each_target(bundles, tmp_path):
     bad = corrupt((bundles["proposed"] / "vectors.txt").read_text(), 4321)
-    avr = targets.run_avr(bundles["proposed"], tmp_path / "avr", vectors=bad)
+    avr = avr_sim.run_avr(bundles["proposed"], tmp_path / "avr", vectors=bad)
     assert not avr["passed"] and avr["first_mismatch"] == 4322 and avr["what"] == "state"
-    m4 = targets.run_cortex_m4(bundles["proposed"], tmp_path / "m4", vectors=bad)
+    m4 = m4_qemu.run_cortex_m4(bundles["proposed"], tmp_path / "m4", vectors=bad)
     assert not m4["passed"] and m4["exit_code"] == 1 and m4["first_mismatch"] == 4322
     assert (m4["kit"]["first_mismatch"], m4["kit"]["what"]) == (4322, "state")
 
@@ -133,9 +133,9 @@ def test_tables_shorter_than_the_bundles_vectors_fail_on_each_target(bundles, tm
     """The kit knows how much evidence it must see (``gpc_vectors.h``): one vector fewer
     than ``vectors.txt`` holds, every one of them right, is a failure on the chips too."""
     b = bundles["proposed"]
-    short = targets.head_vectors((b / "vectors.txt").read_text(), n_vectors(b) - 1)
-    avr = targets.run_avr(b, tmp_path / "avr", vectors=short)
-    m4 = targets.run_cortex_m4(b, tmp_path / "m4", vectors=short)
+    short = common.head_vectors((b / "vectors.txt").read_text(), n_vectors(b) - 1)
+    avr = avr_sim.run_avr(b, tmp_path / "avr", vectors=short)
+    m4 = m4_qemu.run_cortex_m4(b, tmp_path / "m4", vectors=short)
     for res in (avr, m4["kit"]):
         assert not res["passed"] and res["mismatches"] == 0 and not res["table_ok"]
         assert res["vectors"] == res["expected"] - 1
@@ -143,7 +143,7 @@ def test_tables_shorter_than_the_bundles_vectors_fail_on_each_target(bundles, tm
 
 def test_far_flash_vectors_keep_every_vector():
     text = "R\nV 1 2 3 4\nV -5 6 -7 8\nR\nV 9 10 11 12\n"
-    c = targets.avr_vectors(text)
+    c = avr_sim.avr_vectors(text)
     assert "gpc_kit_n_vectors = UINT32_C(3)" in c and "gpc_kit_n_segments = UINT32_C(2)" in c
     assert "{UINT32_C(0), UINT32_C(2)}" in c
     assert "{UINT32_C(4294967291), UINT32_C(6), UINT32_C(4294967289), UINT32_C(8)}" in c
