@@ -34,7 +34,7 @@ run: $(STAMP)   ## the main job: the paper's experiments on the emulated hardwar
 # cores run alone (their timing is the machine's). --durations shows where the time went.
 PARALLEL := -m 'not cores' -n 2 --dist loadfile --no-loadscope-reorder
 ALONE    := -m cores
-test: $(STAMP)  ## the whole test suite, slow tests included (two tiers; here 9-10 minutes on 2 cores, from a fresh clone too)
+test: $(STAMP)  ## the whole test suite, slow tests included (two tiers; here about 9 minutes on 2 cores, from a fresh clone too)
 	@rc=0; $(BIN)/python -m pytest $(PARALLEL) --durations=15 || rc=$$?; \
 	$(BIN)/python -m pytest $(ALONE) --durations=15 || rc=$$?; \
 	exit $$rc
