@@ -32,7 +32,7 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 from gpcemu.output.errors import ConfigError, ToolError
-from gpcemu.output.folders import check_signals
+from gpcemu.output.signals import check_signals
 
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """The environment a local worker process starts with: one BLAS thread (a worker per

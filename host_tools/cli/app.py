@@ -22,7 +22,8 @@ import warnings
 
 import gpcemu.cli.options as options
 from gpcemu.output.errors import ConfigError, ToolError, write_refusal
-from gpcemu.output.folders import Terminated, forget_signals, on_signal, set_command, signalled
+from gpcemu.output.folders import set_command
+from gpcemu.output.signals import Terminated, forget_signals, on_signal, signalled
 from gpcemu.version import version
 
 COMMANDS = ("simulate", "sweep", "tune", "quantize", "bench", "codegen", "hdl", "paper", "sil")

@@ -25,7 +25,7 @@ from gpcemu.core.metrics import all_metrics
 from gpcemu.core.qp_periods import Certifier
 from gpcemu.core.stream_metrics import RecoveryAccumulator, StreamMetrics
 from gpcemu.output.errors import ConfigError, InvariantError
-from gpcemu.output.folders import check_signals
+from gpcemu.output.signals import check_signals
 from gpcemu_emulator.controller import arithmetic
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.ideal_loop import IdealTraces, run_ideal
