@@ -35,8 +35,9 @@ import numpy as np
 
 from gpcemu.campaigns.limits import SEEDS_MAX, WORKERS_MAX
 from gpcemu.core.config import resolve, validate, with_values
+from gpcemu.core.key_spec import is_int
 from gpcemu.core.limits import CHECK_STEPS_MAX
-from gpcemu.core.schema import SEED_MAX, Config, is_int
+from gpcemu.core.schema import SEED_MAX, Config
 from gpcemu.fpga.limits import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
 

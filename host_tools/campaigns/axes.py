@@ -39,7 +39,8 @@ from gpcemu.campaigns.limits import (
     SEEDS_MAX,
 )
 from gpcemu.core.config import SPECS, load_toml, parse_value
-from gpcemu.core.schema import SEED_MAX, is_int, is_real
+from gpcemu.core.key_spec import is_int, is_real
+from gpcemu.core.schema import SEED_MAX
 from gpcemu.output.errors import ConfigError
 
 

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from gpcemu.core import derived
+from gpcemu.core.key_spec import KeySpec, bad, is_int, is_real
 from gpcemu.core.schema import (
     CONFIG_FILE_MAX_BYTES,
     DEFAULT_DURATION_S,
@@ -48,17 +49,13 @@ from gpcemu.core.schema import (
     SEED_MAX,
     SPECS,
     Config,
-    ConfigError,
     ControllerConfig,
-    KeySpec,
-    bad,
     dump_toml,
     duration_s,
     eps_weights,
-    is_int,
-    is_real,
     q_weights,
 )
+from gpcemu.output.errors import ConfigError
 
 __all__ = [
     "DEFAULT_DURATION_S",

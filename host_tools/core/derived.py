@@ -27,15 +27,15 @@ import numpy as np
 from gpcemu.core.design import dsp_cost
 from gpcemu.core.design.model import design, prediction_model, reference_params
 from gpcemu.core.design.names import ORDER_MAX
+from gpcemu.core.key_spec import bad
 from gpcemu.core.schema import (
     TICK_TABLE_MAX_MIB,
     Config,
-    ConfigError,
-    bad,
     duration_s,
     eps_weights,
     q_weights,
 )
+from gpcemu.output.errors import ConfigError
 from gpcemu_emulator.gyro import GyroParams
 from gpcemu_emulator.hardware import plant_tables
 from gpcemu_emulator.hw_plant import TickTableError, system

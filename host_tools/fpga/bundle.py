@@ -7,7 +7,8 @@ import os
 import string
 
 from gpcemu.core.config import Config
-from gpcemu.core.schema import SEED_MAX, is_int
+from gpcemu.core.key_spec import is_int
+from gpcemu.core.schema import SEED_MAX
 from gpcemu.fpga.hdl import block_params, generate, template
 from gpcemu.fpga.limits import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
