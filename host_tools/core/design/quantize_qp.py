@@ -201,14 +201,32 @@ def _choose(cfg: Config, qz: Quantized) -> int:
 
 def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
     q = design_qp(cfg, n_iter)
-    p = q.p
     u_max, du_max = model.limits(cfg)
-    margin = cfg.firmware.range_margin
-    fs = cfg.firmware.rate_fullscale_dps
+    ranges = _ranges(q, cfg.firmware.rate_fullscale_dps, u_max, du_max)
+    formats, fr, sh = _formats(q, qz, ranges, cfg.firmware.range_margin)
+    prm, step_q = _pack(q, formats, fr, sh)
+    step_used = step_q / 2.0 ** fr["step"]
+    grad_err = _gradient_error(q, formats, fr, step_used, ranges)
+    return QuantizedQp(
+        prm.astype(np.int32),
+        q,
+        formats,
+        fr,
+        sh,
+        ranges,
+        grad_err,
+        certificate(q, grad_err, step_used),
+    )
+
+
+def _ranges(q: QpDesign, fs: float, u_max: float, du_max: float) -> dict[str, float]:
+    """Each signal's range, real units: the moves, the multipliers, ``A' y``, the scaled
+    rows, the row errors and the corrected free response (``fs``: the gyro's full scale;
+    the code and increment bounds in code)."""
+    p = q.p
     R = q.range_dps
     E = q.row_error_dps  # |row error|: the range plus the correction
     corr = E - R
-    qe, qy, qu = qz.qe, qz.qy, qz.qu
     s_in = np.r_[q.s_du, q.s_u]
     gs = q.G * q.s_y[:, None]
     ub_max = max(q.ub_hard, float(q.ub_soft.max()))
@@ -229,7 +247,7 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
         float(s_in.max()) * (p * z_range + 2.0 * u_max + du_max),
         float(np.abs(gs).sum(1).max()) * z_range + float(q.s_y.max()) * rate_far,
     )
-    ranges = {
+    return {
         "z": z_range,
         "y": 3.0 * ub_max + q.step * r_range,
         "v": v_range,
@@ -237,10 +255,22 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
         "rc": 2.0 * E,
         "fc": fs + R + corr,
     }
-    qzf = min(_format("z", z_range, margin), qu)
+
+
+def _formats(
+    q: QpDesign, qz: Quantized, ranges: dict[str, float], margin: float
+) -> tuple[dict[str, int], dict[str, int], dict[str, int]]:
+    """``(formats, fracs, shifts)``: the signals' formats from their ranges (widened by
+    ``margin``; the clamp step's QE, QY, QU as they are), each constant's fraction
+    length, and every product's right shift (refused outside 0..62)."""
+    p = q.p
+    qe, qy, qu = qz.qe, qz.qy, qz.qu
+    s_in = np.r_[q.s_du, q.s_u]
+    gs = q.G * q.s_y[:, None]
+    qzf = min(_format("z", ranges["z"], margin), qu)
     qd = _format("y", ranges["y"], margin)
-    qv = _format("v", v_range, margin)
-    qr = _format("az", r_range, margin)
+    qv = _format("v", ranges["v"], margin)
+    qr = _format("az", ranges["az"], margin)
     fr = {
         "eps": _frac("eps", q.eps, (qy - qe,)),
         "Kf": _frac("Kf", q.Kf, (qe - qzf,), p),
@@ -273,6 +303,36 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
             f"shift {bad[0]} = {sh[bad[0]]} of the constrained step (allowed: 0 to "
             f"{SHIFT_MAX}); the design does not quantise ({KEYS})"
         )
+    formats = {"QE": qe, "QZ": qzf, "QD": qd, "QV": qv, "QR": qr, "QU": qu, "QY": qy}
+    return formats, fr, sh
+
+
+_SHIFT_WORDS = (
+    ("eps", Q.QP_SH_EPS),
+    ("Kf", Q.QP_SH_KF),
+    ("Hinv", Q.QP_SH_HI),
+    ("S.z", Q.QP_SH_SZ),
+    ("S.y", Q.QP_SH_SY),
+    ("GS.z", Q.QP_SH_GSZ),
+    ("GS.y", Q.QP_SH_GSY),
+    ("S_y", Q.QP_SH_SM),
+    ("step", Q.QP_SH_STEP),
+    ("beta", Q.QP_SH_BETA),
+    ("pct", Q.QP_SH_PCT),
+    ("z.u", Q.QP_SH_ZU),
+    ("z.u", Q.QP_SH_UZ),
+    ("y.e", Q.QP_SH_YE),
+)
+"""Each shift's word in the parameter array (``z.u`` twice: the first move's left shift
+into the code format, the code bounds' right shift into the moves')."""
+
+
+def _pack(q: QpDesign, formats: dict, fr: dict, sh: dict) -> tuple[np.ndarray, int]:
+    """The parameter array (int64, every word checked to fit 32 bits) and the step's
+    word, rounded down so that the step stays at most ``1/L``."""
+    p = q.p
+    qe, qd = formats["QE"], formats["QD"]
+    gs = q.G * q.s_y[:, None]
 
     def st(x, n):
         return np.round(np.asarray(x, dtype=float) * 2.0**n).astype(np.int64)
@@ -291,22 +351,7 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
     step_q = math.floor(q.step * 2.0 ** fr["step"])  # rounded down: at most 1/L
     prm[Q.QP_STEP] = step_q
     prm[Q.QP_UB_HARD] = st(q.ub_hard, qd)
-    for key, idx in (
-        ("eps", Q.QP_SH_EPS),
-        ("Kf", Q.QP_SH_KF),
-        ("Hinv", Q.QP_SH_HI),
-        ("S.z", Q.QP_SH_SZ),
-        ("S.y", Q.QP_SH_SY),
-        ("GS.z", Q.QP_SH_GSZ),
-        ("GS.y", Q.QP_SH_GSY),
-        ("S_y", Q.QP_SH_SM),
-        ("step", Q.QP_SH_STEP),
-        ("beta", Q.QP_SH_BETA),
-        ("pct", Q.QP_SH_PCT),
-        ("z.u", Q.QP_SH_ZU),
-        ("z.u", Q.QP_SH_UZ),
-        ("y.e", Q.QP_SH_YE),
-    ):
+    for key, idx in _SHIFT_WORDS:
         prm[idx] = sh[key]
     prm[Q.QP_SA : Q.QP_SA + p] = st(q.s_du, fr["S"])
     prm[Q.QP_SC : Q.QP_SC + p] = st(q.s_u, fr["S"])
@@ -324,19 +369,7 @@ def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
             f"constrained-step parameter word {int(wide[0])} = {int(prm[wide[0]])} does not "
             f"fit 32 bits ({KEYS})"
         )
-    formats = {"QE": qe, "QZ": qzf, "QD": qd, "QV": qv, "QR": qr, "QU": qu, "QY": qy}
-    step_used = step_q / 2.0 ** fr["step"]
-    grad_err = _gradient_error(q, formats, fr, step_used, ranges)
-    return QuantizedQp(
-        prm.astype(np.int32),
-        q,
-        formats,
-        fr,
-        sh,
-        ranges,
-        grad_err,
-        certificate(q, grad_err, step_used),
-    )
+    return prm, step_q
 
 
 def _gradient_error(q: QpDesign, f: dict, fr: dict, step: float, rng: dict) -> float:
