@@ -31,8 +31,7 @@ run: $(STAMP)   ## the main job: the paper's experiments on the emulated hardwar
 
 # make test: every test but those that time the machine's cores runs on two pytest-xdist
 # workers, a file to a worker (a module's artefacts built once); then those that time the
-# cores, or judge instants against a span they measure, run alone (their timing is the
-# machine's). --durations shows where the time went.
+# cores run alone (their timing is the machine's). --durations shows where the time went.
 PARALLEL := -m 'not cores' -n 2 --dist loadfile --no-loadscope-reorder
 ALONE    := -m cores
 test: $(STAMP)  ## the whole test suite, slow tests included (two tiers; here about 9 minutes on 2 cores, from a fresh clone too)

@@ -112,11 +112,7 @@ def test_signals_at_random_instants_fast():
 
 
 @pytest.mark.slow
-@pytest.mark.cores  # instants judged against a start-up window measured here: run alone
 def test_signals_at_random_instants_from_the_start():
-    """60 tries. Alone (make test's second tier): under the parallel tier's load its
-    programs started and unwound at the other worker's pace (63-95 s in CI, 21 s alone),
-    and the interpreter-start window it measures was the load's, not the machine's."""
     _run(60, 20261214)
 
 
