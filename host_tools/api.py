@@ -34,9 +34,10 @@ from typing import Any
 import numpy as np
 
 from gpcemu.campaigns.limits import SEEDS_MAX, WORKERS_MAX
-from gpcemu.core.config import resolve, validate, with_values
+from gpcemu.core.config import resolve, with_values
 from gpcemu.core.key_spec import is_int
 from gpcemu.core.limits import CHECK_STEPS_MAX
+from gpcemu.core.plan import rules
 from gpcemu.core.schema import SEED_MAX, Config
 from gpcemu.fpga.limits import PERIODS_MAX, PERIODS_MIN
 from gpcemu.output.errors import ConfigError
@@ -97,8 +98,7 @@ def _config(call: str, cfg) -> Config:
             f"api.{call}: the configuration is a {type(cfg).__name__} "
             f"(allowed: a Config from api.config)"
         )
-    validate(cfg)
-    return cfg
+    return rules(cfg)
 
 
 def _path(call: str, name: str, value) -> str:
@@ -130,7 +130,7 @@ def config(
         if v is not None and not isinstance(v, str):
             raise ConfigError(f"api.config: {name} = {v!r} (allowed: a name, or None)")
     cfg = resolve(preset, file)
-    return with_values(cfg, values, source="api.config") if values is not None else cfg
+    return rules(with_values(cfg, values, source="api.config") if values is not None else cfg)
 
 
 @dataclass

@@ -37,6 +37,7 @@ from gpcemu.campaigns.table import (
     write_table,
 )
 from gpcemu.core.config import Config, dump_toml, with_values
+from gpcemu.core.plan import rules
 from gpcemu.core.simulate import simulate
 from gpcemu.output.errors import ConfigError
 from gpcemu.output.folders import output_folder
@@ -53,7 +54,7 @@ def prepare(base: Config, spec: SweepSpec) -> list[RunSpec]:
     for r in runs:
         if r.point not in coerced:
             try:
-                cfg = config_of(base, replace(r, seed=None))
+                cfg = rules(config_of(base, replace(r, seed=None)))
             except ConfigError as exc:
                 where = ", ".join(f"{k}={v}" for k, v in r.values.items())
                 raise ConfigError(f"sweep run {r.index} ({where}): {exc}") from None

@@ -24,9 +24,11 @@ OPTIONS = (
 
 
 def run(args) -> int:
-    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
+    from gpcemu.core.config import resolve
+    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
 
-    cfg = resolve(args.preset, args.config, args.overrides, {"sim.controller": args.controller})
+    flags = {"sim.controller": args.controller}
+    cfg = rules(resolve(args.preset, args.config, args.overrides, flags))
     from gpcemu.core.design.quantize import quantize
     from gpcemu.handoff.bundle import SCRATCH, write_bundle
 

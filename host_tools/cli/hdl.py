@@ -19,11 +19,12 @@ OPTIONS = (
 
 
 def run(args) -> int:
-    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
+    from gpcemu.core.config import resolve
+    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
     from gpcemu.fpga.bundle import SCRATCH, write_bundle
     from gpcemu.fpga.tools import lint, missing_tools, synth
 
-    cfg = resolve(args.preset, args.config, args.overrides)
+    cfg = rules(resolve(args.preset, args.config, args.overrides))
     check_out_dir(args.out, SCRATCH)
     info = write_bundle(cfg, args.out, args.periods, args.seed)
     missing = missing_tools()

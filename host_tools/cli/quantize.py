@@ -11,11 +11,12 @@ OPTIONS = (*o.COMMON, "--check-steps")
 
 def run(args) -> int:
     from gpcemu.core.build import pwm_map_table
-    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
+    from gpcemu.core.config import resolve
     from gpcemu.core.design.float32_bound import step_bound
     from gpcemu.core.design.quantize import error_bound, quantize, table
+    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
 
-    cfg = resolve(args.preset, args.config, args.overrides)
+    cfg = rules(resolve(args.preset, args.config, args.overrides))
     qz = quantize(cfg)
     tab = table(qz)
     tab["error_bound"] = error_bound(qz, cfg)

@@ -62,13 +62,11 @@ def _vcd_inside(vcd: str, out: str | None) -> str | None:
 
 def run(args) -> int:
     from gpcemu.core.build import n_samples
-    from gpcemu.core.config import (  # at run: the configuration's checks load the design
-        duration_s,
-        resolve,
-    )
+    from gpcemu.core.config import duration_s, resolve
+    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
 
     flags = base_flags(args)
-    cfg = resolve(args.preset, args.config, args.overrides, flags)
+    cfg = rules(resolve(args.preset, args.config, args.overrides, flags))
     check_out_dir(args.out)
     vcd_ticks = None
     vcd_rel = None
@@ -97,16 +95,11 @@ def run(args) -> int:
         if vcd_rel is None:
             check_file_writable(args.vcd, "--vcd")
         vcd_ticks = (round(t0 * p.clock_hz), round(t1 * p.clock_hz))
-        cfg = resolve(
-            args.preset,
-            args.config,
-            args.overrides,
-            {
-                **flags,
-                "sim.carrier_trace_start_s": k0 * p.period_ticks / p.clock_hz,
-                "sim.carrier_trace_periods": k1 - k0,
-            },
-        )
+        window = {
+            "sim.carrier_trace_start_s": k0 * p.period_ticks / p.clock_hz,
+            "sim.carrier_trace_periods": k1 - k0,
+        }
+        cfg = rules(resolve(args.preset, args.config, args.overrides, {**flags, **window}))
     from gpcemu.core.simulate import simulate
 
     if args.out is not None:

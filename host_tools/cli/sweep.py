@@ -35,9 +35,10 @@ OPTIONS = (
 def run(args) -> int:
     from gpcemu.campaigns.axes import SweepSpec, grid_axis, read_sweep_file, sampled_axis
     from gpcemu.campaigns.sweep import run_sweep
-    from gpcemu.core.config import resolve  # at run: the configuration's checks load the design
+    from gpcemu.core.config import resolve
+    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
 
-    cfg = resolve(args.preset, args.config, args.overrides, base_flags(args))
+    cfg = rules(resolve(args.preset, args.config, args.overrides, base_flags(args)))
     campaign_checks(args)
     spec = read_sweep_file(args.sweep) if args.sweep else SweepSpec(base_seed=cfg.gyro.seed)
     spec.grid += [grid_axis(t) for t in args.grid]

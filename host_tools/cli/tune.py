@@ -46,13 +46,11 @@ def run(args) -> int:
     from gpcemu.campaigns.axes import grid_axis
     from gpcemu.campaigns.objective import parse_objective
     from gpcemu.campaigns.tune import SEARCH, base_problem, param, run_tune
-    from gpcemu.core.config import (  # at run: the configuration's checks load the design
-        resolve,
-        with_values,
-    )
+    from gpcemu.core.config import resolve, with_values
+    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
     from gpcemu.experiments.paper_cases import experiments
 
-    cfg = resolve(args.preset, args.config, args.overrides, base_flags(args))
+    cfg = rules(resolve(args.preset, args.config, args.overrides, base_flags(args)))
     campaign_checks(args)
     scen = [x.strip() for x in args.scenarios.split(",")]
     if not scen or any(x not in SCENARIOS for x in scen):
@@ -64,7 +62,7 @@ def run(args) -> int:
         for sc in scen
     ]
     for c in conditions:  # every condition of the set is a valid configuration
-        with_values(cfg, c, source="--robust")
+        rules(with_values(cfg, c, source="--robust"))
     space = {p.key: p for p in SEARCH}
     space.update({p.key: p for p in map(param, args.param)})
     problem = base_problem(

@@ -1,9 +1,10 @@
-"""From a configuration to the objects the loops run: hardware, controller, signals.
+"""From a configuration to the objects the loops run: the hardware, the signals, the
+faults. A run takes its hardware from its plan (:mod:`gpcemu.core.plan`), which builds it
+here once.
 
 >>> from gpcemu.core.config import resolve
->>> cfg = resolve(preset="proposed")
->>> hardware(cfg).pwm.tbprd, controller(resolve(flags={"sim.controller": "fixed"})).rate_frac
-(2500, 17)
+>>> hardware(resolve(preset="proposed")).pwm.tbprd
+2500
 """
 
 from __future__ import annotations
@@ -11,22 +12,14 @@ from __future__ import annotations
 import numpy as np
 
 from gpcemu.core import derived
-from gpcemu.core.design.model import reference_params
-from gpcemu.core.design.pack import params_f32
-from gpcemu.core.design.qp import design_qp, pack_qp
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.scenario import n_samples as n_samples
 from gpcemu.core.scenario import scenario_signals as scenario_signals
 from gpcemu.core.schema import Config
-from gpcemu_emulator.controller import Controller
 from gpcemu_emulator.gyro import GyroParams
 from gpcemu_emulator.hardware import Hardware
 from gpcemu_emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
 from gpcemu_emulator.pwm import PwmSetup, pwm_setup
 from gpcemu_emulator.scenarios import base_rate_dps
-from gpcemu_firmware import layout as L
-from gpcemu_firmware import qp_layout as Q
 
 motor = derived.motor_params
 """The motor of a configuration (:func:`gpcemu.core.derived.motor_params`)."""
@@ -84,33 +77,6 @@ def hardware(cfg: Config) -> Hardware:
         cfg.motor.friction_substep_ticks,
         1.0 / cfg.sim.ts_s,
     )
-
-
-def controller(cfg: Config) -> Controller:
-    """The controller of ``cfg``, fresh states, in its arithmetic (``sim.controller``): the
-    firmware's quantised words (``"fixed"``), the reference's parameters rounded to single
-    (``"float32"``) or the float64 reference's; the constrained problem's arrays when
-    ``controller.constraints = "qp"``, None for the clamp step."""
-    constrained = cfg.controller.constraints == "qp"
-    if cfg.sim.controller == "fixed":
-        qz = quantize(cfg)
-        if not constrained:
-            return Controller(np.zeros(L.ST_SIZE, np.int32), qz.prm, None, None, qz.qy)
-        qs, qp = np.zeros(Q.QS_SIZE, dtype=np.int32), quantize_qp(cfg, qz).prm
-        return Controller(np.zeros(L.ST_SIZE, np.int32), qz.prm, qs, qp, qz.qy)
-    fprm = reference_params(cfg)
-    single = cfg.sim.controller == "float32"
-    st, prm = (
-        (np.zeros(L.ST_SIZE, np.float32), params_f32(fprm))
-        if single
-        else (np.zeros(L.ST_SIZE), fprm)
-    )
-    if not constrained:
-        return Controller(st, prm, None, None, 0)
-    fqp = pack_qp(design_qp(cfg, iterations(cfg)))
-    if single:
-        return Controller(st, prm, np.zeros(Q.QS_SIZE, np.float32), params_f32(fqp), 0)
-    return Controller(st, prm, np.zeros(Q.QS_SIZE), fqp, 0)
 
 
 def carrier_base_dps(cfg: Config, hw: Hardware, n_control: int, start: int = 0) -> np.ndarray:

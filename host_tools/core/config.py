@@ -3,8 +3,9 @@
 Resolution order: built-in defaults (the paper's system), then a preset, then a TOML
 file, then ``--set section.key=value`` overrides. Every key is declared once, with its
 type and range, in :mod:`gpcemu.core.schema`; :func:`validate` checks every key against
-that, then :func:`gpcemu.core.derived.check` checks the rules between keys and what the
-emulator computes from them. A bad value raises :class:`ConfigError` with a one-line
+that, and nothing more: the rules between keys and what the emulator computes from them
+are the plan's (:func:`gpcemu.core.plan.plan`, the one front door of every run, bundle
+and row). A bad value raises :class:`ConfigError` with a one-line
 message that names the key and what is allowed. Input is bounded before it is read: a
 file of at most 1 MiB, integer literals of at most 30 digits, arrays nested at most 4
 deep, a ``--set`` value that is one TOML value on one line.
@@ -36,7 +37,6 @@ from typing import Any
 
 import numpy as np
 
-from gpcemu.core import derived
 from gpcemu.core.key_spec import KeySpec, bad, is_int, is_real
 from gpcemu.core.schema import (
     CONFIG_FILE_MAX_BYTES,
@@ -291,13 +291,11 @@ def parse_value(text: str, name: str = ""):
 
 
 def validate(cfg: Config) -> None:
-    """Check every key against its :class:`KeySpec`, then the rules between keys and the
-    quantities derived from them (:func:`gpcemu.core.derived.check`); raise
-    :class:`ConfigError` on the first bad one."""
+    """Check every key against its :class:`KeySpec`; raise :class:`ConfigError` on the
+    first bad one. The rules between keys are the plan's (:func:`gpcemu.core.plan.rules`)."""
     for name, spec in SPECS.items():
         sec, k = name.split(".")
         v = getattr(getattr(cfg, sec), k)
         why = spec.problem(v)
         if why:
             raise bad(name, v, why)
-    derived.check(cfg)

@@ -1,18 +1,19 @@
 """What the emulator computes from several keys, derived and checked in one place.
 
 :func:`check` runs after every key is inside its own range (:mod:`gpcemu.core.schema`) and
-before anything runs. It derives what the loops will be built from (the run's length in
-periods, the PWM block's integers, the motor and gyro as one linear system and its poles
-against the clock tick, the friction sub-step against the carrier, the GPC design and
-its conditioning, the code bounds in 16 bits, the latency actually used) and refuses, in
-one line naming the keys involved, any configuration whose derived quantities the
-emulator cannot represent exactly or the firmware cannot hold. An internal assertion or
+before anything runs: the first stage of a configuration's plan (:mod:`gpcemu.core.plan`).
+It derives what the loops will be built from (the run's length in periods, the PWM
+block's integers, the motor and gyro as one linear system and its poles against the clock
+tick, the friction sub-step against the carrier, the GPC design and its conditioning, the
+code bounds in 16 bits, the latency actually used) and refuses, in one line naming the
+keys involved, any configuration whose derived quantities the emulator cannot represent
+exactly or the firmware cannot hold. An internal assertion or
 arithmetic exception that a configuration can reach is a rule missing here.
 
 >>> from gpcemu.core.config import resolve
 >>> round(latency_s(resolve()) * 1e6, 3)
 20.0
->>> resolve(overrides=["gyro.lsb_dps=1e-300"])  # doctest: +ELLIPSIS
+>>> check(resolve(overrides=["gyro.lsb_dps=1e-300"]))  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
 gpcemu.output.errors.ConfigError: config key 'gyro.lsb_dps' = 1e-300 (allowed: 0 or ...)

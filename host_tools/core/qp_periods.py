@@ -23,10 +23,8 @@ from typing import NamedTuple
 import numpy as np
 
 from gpcemu.core import build
-from gpcemu.core.design.qp import QpDesign, design_qp, posterior_many
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import iterations, quantize_qp
-from gpcemu.core.schema import Config
+from gpcemu.core.design.qp import QpDesign, posterior_many
+from gpcemu.core.plan import Plan
 from gpcemu.output.errors import InvariantError
 from gpcemu_emulator.controller import arithmetic, firmware_steps, to_rate_word
 from gpcemu_firmware import layout as L
@@ -64,13 +62,12 @@ class _Replay(NamedTuple):
     step: float
 
 
-def _replay(cfg: Config) -> _Replay:
-    c = build.controller(cfg)
+def _replay(plan: Plan) -> _Replay:
+    c = plan.controller()
     st, prm, qs, qp = c.st, c.prm, c.qs, c.qp
     step = firmware_steps(str(st.dtype))[1]
-    if arithmetic(c) == "fixed":
-        qz = quantize(cfg)
-        qq = quantize_qp(cfg, qz)
+    qz, qq = plan.quantized, plan.quantized_qp
+    if qz is not None and qq is not None:
         lu, scale = 2.0**-qz.qu, float(1 << qz.qy)
         prev = [0.0]
 
@@ -82,7 +79,9 @@ def _replay(cfg: Config) -> _Replay:
         return _Replay(
             call, lambda: qq.to_float(qs), lambda: prev[0], qq.design, du_max, u_max, qq.step
         )
-    design = design_qp(cfg, iterations(cfg))
+    design = plan.qp_design
+    if design is None:
+        raise InvariantError("a constrained plan in floating point without its problem")
     cast = np.float32 if arithmetic(c) == "float32" else float
     prev_f = [0.0]
 
@@ -107,10 +106,10 @@ class Certifier:
     period; the certificates of a feed's periods are computed together
     (:func:`gpcemu.core.design.qp.posterior_many`)."""
 
-    def __init__(self, cfg: Config):
-        self.skip = build.fault_window(cfg) is not None
-        self.tol = cfg.controller.qp_rate_tol_dps
-        self.replay = None if self.skip else _replay(cfg)
+    def __init__(self, plan: Plan):
+        self.skip = build.fault_window(plan.cfg) is not None
+        self.tol = plan.cfg.controller.qp_rate_tol_dps
+        self.replay = None if self.skip else _replay(plan)
         self.n = 0
         self.out: dict = {"qp_uncertified_periods": 0} | dict.fromkeys(KEYS[1:], 0.0)
 

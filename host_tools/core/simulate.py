@@ -19,9 +19,8 @@ import numpy as np
 from gpcemu.core import build
 from gpcemu.core.config import Config, duration_s
 from gpcemu.core.design.model import plant_tf
-from gpcemu.core.design.qp import certificate, design_qp
-from gpcemu.core.design.quantize_qp import iterations, quantize_qp
 from gpcemu.core.metrics import all_metrics
+from gpcemu.core.plan import Plan, plan
 from gpcemu.core.qp_periods import Certifier
 from gpcemu.core.stream_metrics import RecoveryAccumulator, StreamMetrics
 from gpcemu.output.errors import ConfigError, InvariantError
@@ -115,17 +114,18 @@ CODE_MAX = 32767
 """The largest magnitude of the DSP's 16-bit code word."""
 
 
-def _finish(cfg: Config, ctrl, metrics: dict) -> dict:
+def _finish(p: Plan, ctrl, metrics: dict) -> dict:
     peak = metrics.get("code_peak")
     if peak is None or not peak <= CODE_MAX:  # also NaN: a code is a 16-bit word
         raise InvariantError(
             f"the run's code peaked at {peak!r}, outside its 16 bits (|code| <= {CODE_MAX})"
         )
+    cfg = p.cfg
     fixed = arithmetic(ctrl) == "fixed"
     metrics["saturations"] = int(ctrl.st[L.ST_SAT])
     metrics["overflows"] = int(ctrl.st[L.ST_OVF]) if fixed else None
-    if cfg.controller.constraints == "qp":  # the solver's a priori certificate
-        cert = _qp_certificate(cfg, fixed)
+    cert = p.qp_certificate
+    if cert is not None:  # the constrained solver's a priori certificate
         metrics["qp_iterations"] = cert["iterations"]
         metrics["qp_dual_gap_bound"] = cert["dual_gap"]
         metrics["qp_first_move_bound_code"] = cert["first_move_code"]
@@ -137,23 +137,19 @@ def _finish(cfg: Config, ctrl, metrics: dict) -> dict:
     return metrics
 
 
-def _qp_certificate(cfg: Config, fixed: bool) -> dict:
-    if fixed:
-        return quantize_qp(cfg).certificate
-    return certificate(design_qp(cfg, iterations(cfg)))
-
-
-def simulate(cfg: Config, trace_dir: str | None = None, chunk: int | None = None) -> Run:
-    """Run ``cfg`` and return its traces and metrics.
+def simulate(cfg: Config | Plan, trace_dir: str | None = None, chunk: int | None = None) -> Run:
+    """Run ``cfg`` (a configuration, made a plan here, or its plan) and return its traces
+    and metrics.
 
     A run of up to :data:`IN_MEMORY_MAX_SAMPLES` is held in memory. A longer one, or any
     run given ``trace_dir`` or ``chunk``, is advanced ``chunk`` control periods at a time
     (emulated plant): the metrics accumulate chunk by chunk (:mod:`gpcemu.core.stream_metrics`)
     and the traces, if ``trace_dir`` is given, stream to ``trace_dir/NAME.npy`` (the Run's
     traces are then those files, mapped lazily); memory does not grow with the run."""
-    if trace_dir is None and chunk is None and build.n_samples(cfg) <= IN_MEMORY_MAX_SAMPLES:
-        return _simulate_in_memory(cfg)
-    return _simulate_chunked(cfg, trace_dir, chunk or CHUNK_SAMPLES)
+    p = cfg if isinstance(cfg, Plan) else plan(cfg)
+    if trace_dir is None and chunk is None and build.n_samples(p.cfg) <= IN_MEMORY_MAX_SAMPLES:
+        return _simulate_in_memory(p)
+    return _simulate_chunked(p, trace_dir, chunk or CHUNK_SAMPLES)
 
 
 def _stream_metrics(cfg: Config, n: int) -> StreamMetrics:
@@ -172,7 +168,8 @@ def _stream_metrics(cfg: Config, n: int) -> StreamMetrics:
     return StreamMetrics(ts, segment=(i0, i1, 0.0, float(head[i0])))
 
 
-def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
+def _simulate_chunked(p: Plan, trace_dir: str | None, chunk: int) -> Run:
+    cfg = p.cfg
     if cfg.sim.plant != "emulated":
         raise ConfigError(
             f"sim.plant = '{cfg.sim.plant}' for a run of {duration_s(cfg):g} s "
@@ -180,12 +177,12 @@ def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
             f" s and streamed traces on the emulated plant)"
         )
     n = build.n_samples(cfg)
-    ctrl = build.controller(cfg)
-    hw = build.hardware(cfg)
+    ctrl = p.controller()
+    hw = p.hardware
     session = HwSession(hw, ctrl, _window(cfg, hw, n))
     acc = _stream_metrics(cfg, n)
     rec = _recovery(cfg)
-    cert = Certifier(cfg) if cfg.controller.constraints == "qp" else None
+    cert = Certifier(p) if cfg.controller.constraints == "qp" else None
     files = {}
     if trace_dir is not None:
         os.makedirs(trace_dir, exist_ok=True)
@@ -225,7 +222,7 @@ def _simulate_chunked(cfg: Config, trace_dir: str | None, chunk: int) -> Run:
                 files[name][n0 : n0 + m] = v
     for f in files.values():
         f.flush()
-    metrics = _finish(cfg, ctrl, acc.result() | (cert.result() if cert is not None else {}))
+    metrics = _finish(p, ctrl, acc.result() | (cert.result() if cert is not None else {}))
     if rec is not None:
         metrics["recovery_time_ms"] = rec.result()
     tr = (
@@ -259,10 +256,10 @@ class Prepared:
     faults: Any
 
 
-def prepare_emulated(cfg: Config, sp: np.ndarray, ctrl) -> Prepared:
-    """The set-up of an emulated run in memory (hardware, tables, session, inputs): what
-    ``gpcemu bench`` times as a run's set-up, with the controller's build."""
-    hw = build.hardware(cfg)
+def prepare_emulated(p: Plan, sp: np.ndarray, ctrl) -> Prepared:
+    """The set-up of an emulated run in memory (tables, session, inputs): what
+    ``gpcemu bench`` times as a run's set-up, with the controller's fresh states."""
+    cfg, hw = p.cfg, p.hardware
     return Prepared(
         HwSession(hw, ctrl, _window(cfg, hw, sp.size)),
         build.carrier_base_dps(cfg, hw, sp.size),
@@ -270,10 +267,11 @@ def prepare_emulated(cfg: Config, sp: np.ndarray, ctrl) -> Prepared:
     )
 
 
-def _simulate_in_memory(cfg: Config) -> Run:
+def _simulate_in_memory(p: Plan) -> Run:
     """The whole run in memory."""
+    cfg = p.cfg
     t, sp, base = build.scenario_signals(cfg)
-    ctrl = build.controller(cfg)
+    ctrl = p.controller()
     extra: dict[str, Any] = {}
     if cfg.sim.plant == "ideal":
         ad, bd = zoh_matrices(*plant_tf(cfg), cfg.sim.ts_s)
@@ -281,7 +279,7 @@ def _simulate_in_memory(cfg: Config) -> Run:
         run_ideal(ctrl, ad, bd, sp, base, tr, None)
         meas, plant, code, pred, corr = tr
     else:
-        run = prepare_emulated(cfg, sp, ctrl)
+        run = prepare_emulated(p, sp, ctrl)
         h = run.session.advance(sp, run.base_carrier, run.faults)
         meas, plant, code, pred, corr = h.meas_dps, h.plant_dps, h.code, h.pred_dps, h.corr_dps
         extra = {
@@ -292,11 +290,11 @@ def _simulate_in_memory(cfg: Config) -> Run:
     s = cfg.scenario
     metrics = all_metrics(t, sp, meas, code, s.name, s.rocking_freq_hz, s.transient_s)
     if cfg.controller.constraints == "qp":  # the a posteriori certificate, every period
-        cert = Certifier(cfg)
+        cert = Certifier(p)
         cert.feed(meas, sp, code)
         metrics.update(cert.result())
     rec = _recovery(cfg)
     if rec is not None:
         rec.feed(0, meas, sp)
         metrics["recovery_time_ms"] = rec.result()
-    return Run(cfg, t, sp, meas, plant, code, pred, corr, _finish(cfg, ctrl, metrics), **extra)
+    return Run(cfg, t, sp, meas, plant, code, pred, corr, _finish(p, ctrl, metrics), **extra)

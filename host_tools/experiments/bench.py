@@ -18,6 +18,7 @@ from gpcemu.core import build
 from gpcemu.core.config import Config, resolve
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.core.plan import plan
 from gpcemu.experiments.bench_campaign import markdown as campaign_markdown
 from gpcemu.experiments.bench_campaign import sweep_throughput
 from gpcemu.experiments.bench_f32 import bench_f32
@@ -37,12 +38,12 @@ from gpcemu_emulator.hardware import run as run_hw
 
 def loop_realtime_factor(cfg: Config, repeats: int = 5) -> dict:
     """Real-time factor of the emulated loop of ``cfg`` (best of ``repeats``)."""
-    hw = build.hardware(cfg)
+    hw = plan(cfg).hardware
     _, sp, _ = build.scenario_signals(cfg)
     base = build.carrier_base_dps(cfg, hw, sp.size)
     best = float("inf")
     for i in range(repeats + 1):
-        ctrl = build.controller(cfg)
+        ctrl = plan(cfg).controller()
         t0 = time.perf_counter()
         run_hw(hw, ctrl, sp, base)
         dt = time.perf_counter() - t0

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from gpcemu.core import build
 from gpcemu.core.config import resolve
 from gpcemu.core.design.dsp_cost import CostModel, step_op_counts
 from gpcemu.core.design.fpu_cost import FpuCostModel
 from gpcemu.core.design.quantize import quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.core.plan import plan
 from gpcemu.experiments.timing import HOST_TABLE, host_rows, host_step_times, square_wave_inputs
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.cycles import budget, budget_f32
@@ -47,7 +47,7 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
     shapes += [("proposed", p) for p in HORIZONS_F32 if p != 6]
     for preset, p in shapes:
         cfg = resolve(preset, overrides=[f"controller.p={p}", "sim.controller=float32"])
-        prm32 = build.controller(cfg).prm
+        prm32 = plan(cfg).controller().prm
         row = budget_f32(prm32, meas[:200], ref[:200], fpu)
         na1, nb = int(prm32[L.PRM_NA1]), int(prm32[L.PRM_NB])
         q_cycles = fixed.step_cycles(step_op_counts(p, na1, nb)) + fixed.isr_cycles()
@@ -66,7 +66,7 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
             )
     # the constrained step with the envelope at p = 6, with the N its quantiser chooses
     cfg = resolve("proposed", overrides=[*QP_SETS, "sim.controller=float32"])
-    ctrl = build.controller(cfg)
+    ctrl = plan(cfg).controller()
     row = budget_f32(ctrl.prm, meas[:200], ref[:200], fpu, ctrl.qp)
     qcfg = resolve("proposed", overrides=QP_SETS)
     qz = quantize(qcfg)

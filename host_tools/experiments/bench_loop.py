@@ -8,9 +8,11 @@
 * Start-up: a fresh ``gpcemu simulate --duration 1 --json`` process (warm Numba cache),
   and a fresh process that only imports the CLI and the simulate path (which loads the
   kernels compiled at import from the cache): the difference is the rest.
-* Set-up: in process, the build of a run before its loop starts (controller, hardware,
-  tables, session, inputs: :func:`gpcemu.core.simulate.prepare_emulated`), when only a
-  controller parameter changed and when the plant changed.
+* Set-up: in process, the plan of a run's configuration (:func:`gpcemu.core.plan.plan`:
+  the keys, the rules, the design, the quantisation, the hardware) and the build of the
+  run before its loop starts (the controller's fresh states, the tables, the session, the
+  inputs: :func:`gpcemu.core.simulate.prepare_emulated`), when only a controller
+  parameter changed and when the plant changed.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import numpy as np
 
 from gpcemu.core import build
 from gpcemu.core.config import resolve, with_values
+from gpcemu.core.plan import plan
 from gpcemu.core.simulate import prepare_emulated, simulate
 from gpcemu.experiments.lean_loop import firmware_arrays, floor_run, lean_run, supported
 from gpcemu_emulator.hardware import HwSession
@@ -51,20 +54,20 @@ def yardstick(sets: list[str], seconds: float, repeats: int, arithmetic: str = "
             "scenario.duration_s": seconds,
         },
     )
-    hw = build.hardware(cfg)
+    hw = plan(cfg).hardware
     _, sp, _ = build.scenario_signals(cfg)
     base = build.carrier_base_dps(cfg, hw, sp.size)
     n = sp.size
     rtf: dict[str, list[float]] = {"project": [], "lean": [], "floor": []}
     for i in range(repeats + 1):
-        ctrl = build.controller(cfg)
+        ctrl = plan(cfg).controller()
         s = HwSession(hw, ctrl)
         why = supported(s.prm)
         if why:
             raise ValueError(f"lean kernel: {why}")
         noise = s.sigma * s.rng.standard_normal(n) if s.rng is not None else np.zeros(0)
         out = HwTraces.empty(n)
-        lean_ctrl = build.controller(cfg)
+        lean_ctrl = plan(cfg).controller()
         meas, code = np.zeros(n), np.zeros(n)
         args = (s.prm, s.phi, s.gam, s.tabs)
         t0 = time.perf_counter()
@@ -124,10 +127,10 @@ def startup(repeats: int = 3) -> dict:
 
 def setup_per_run(runs: int = 40) -> dict:
     """In-process set-up of a 1 s run (fixed-point firmware, emulated hardware), seconds:
-    a new controller parameter each run, and a new load inertia each run; and the
-    validation of each run's configuration before it (``with_values``: the keys, the
-    rules between them and the derived quantities; a new load inertia is a new plant,
-    whose tick tables the validation builds once to check them)."""
+    a new controller parameter each run, and a new load inertia each run; and the plan of
+    each run's configuration before it (``plan(with_values(...))``: the keys, the rules
+    between them, the design, the quantisation, the hardware; a new load inertia is a new
+    plant, whose tick tables the rules build once to check them)."""
     base = resolve(
         "proposed",
         flags={"sim.controller": "fixed", "sim.plant": "emulated", "scenario.duration_s": 1.0},
@@ -141,15 +144,15 @@ def setup_per_run(runs: int = 40) -> dict:
         cfgs, checks = [], []
         for v in np.linspace(lo, hi, runs):
             t0 = time.perf_counter()
-            cfgs.append(with_values(base, {key: float(v)}))
+            cfgs.append(plan(with_values(base, {key: float(v)})))
             checks.append(time.perf_counter() - t0)
         ts = []
-        for cfg in cfgs:
+        for p in cfgs:
             t0 = time.perf_counter()
-            _, sp, _ = build.scenario_signals(cfg)
-            prepare_emulated(cfg, sp, build.controller(cfg))
+            _, sp, _ = build.scenario_signals(p.cfg)
+            prepare_emulated(p, sp, p.controller())
             ts.append(time.perf_counter() - t0)
-        out[label] = {"key": key, **_mm(ts), "validation_s": _mm(checks)}
+        out[label] = {"key": key, **_mm(ts), "plan_s": _mm(checks)}
     return out
 
 
@@ -188,14 +191,14 @@ def markdown(loops: list[dict], start: dict, setup: dict) -> list[str]:
         f"output) {start['rest_s']['median']:.2f} s.",
         f"- `gpcemu --help`, a fresh process (it loads no numpy, no Numba): "
         f"{start['help_s']['min']:.3f} s (min), {start['help_s']['median']:.3f} s (median).",
-        f"- set-up of a 1 s run in process (controller, hardware, tables, session, "
+        f"- set-up of a 1 s run in process from its plan (fresh states, tables, session, "
         f"inputs): {1e3 * c['min']:.3f} / {1e3 * c['median']:.3f} ms (min / median) when "
         f"`{c['key']}` changes, {1e3 * p['min']:.3f} / {1e3 * p['median']:.3f} ms when "
         f"`{p['key']}` changes (new tick and period tables).",
-        f"- validation of each run's configuration (keys, rules, derived quantities): "
-        f"{1e3 * c['validation_s']['min']:.3f} / {1e3 * c['validation_s']['median']:.3f} ms "
-        f"when `{c['key']}` changes, {1e3 * p['validation_s']['min']:.3f} / "
-        f"{1e3 * p['validation_s']['median']:.3f} ms when `{p['key']}` changes (a new plant: "
+        f"- the plan of each run's configuration (keys, rules, design, quantisation, "
+        f"hardware): {1e3 * c['plan_s']['min']:.3f} / {1e3 * c['plan_s']['median']:.3f} ms "
+        f"when `{c['key']}` changes, {1e3 * p['plan_s']['min']:.3f} / "
+        f"{1e3 * p['plan_s']['median']:.3f} ms when `{p['key']}` changes (a new plant: "
         f"its tick tables built once to check that they are exact).",
     ]
     return out

@@ -20,12 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gpcemu.core import build
 from gpcemu.core.config import Config
 from gpcemu.core.design.dsp_cost import OPS
 from gpcemu.core.design.fpu_cost import OPS_F32
 from gpcemu.core.design.quantize import Quantized, quantize
 from gpcemu.core.design.quantize_qp import QuantizedQp, quantize_qp
+from gpcemu.core.plan import plan
 from gpcemu.handoff import kit, misra
 from gpcemu_firmware import layout as L
 
@@ -113,7 +113,7 @@ def c_design(cfg: Config) -> CDesign:
     """The design of ``cfg`` in its arithmetic (``sim.controller``: "float32" is the
     single-precision C, anything else the Q-format C)."""
     if cfg.sim.controller == "float32":
-        ctrl = build.controller(cfg)
+        ctrl = plan(cfg).controller()
         return CDesign.single(ctrl.prm, ctrl.qp)
     qz = quantize(cfg)
     return CDesign.fixed(qz, quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None)

@@ -15,6 +15,7 @@ import numpy as np
 from gpcemu.core import build
 from gpcemu.core.config import Config
 from gpcemu.core.design.model import plant_tf
+from gpcemu.core.plan import plan
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.cbuild import CStep
 from gpcemu.handoff.replay import states_from_reset
@@ -39,19 +40,19 @@ def closed_loop(cs: CStep, cfg: Config) -> tuple[int, int, np.ndarray]:
     _, sp, base = build.scenario_signals(cfg)
     mism = _mismatches()
     out = IdealTraces.empty(sp.size)
-    run_ideal(build.controller(cfg), ad, bd, sp, base, out, cs.sil_tuple(mism))
+    run_ideal(plan(cfg).controller(), ad, bd, sp, base, out, cs.sil_tuple(mism))
     return int(mism[1]), int(mism[0]), out.code
 
 
 def emulated_closed_loop(cs: CStep, cfg: Config) -> tuple[int, int, np.ndarray]:
     """Run the C step in the emulated hardware loop (PWM, motor, gyro) of ``cfg``;
     ``(first mismatching period, mismatches, codes)``."""
-    hw = build.hardware(cfg)
+    hw = plan(cfg).hardware
     _, sp, _ = build.scenario_signals(cfg)
     mism = _mismatches()
     hr = run_hw(
         hw,
-        build.controller(cfg),
+        plan(cfg).controller(),
         sp,
         build.carrier_base_dps(cfg, hw, sp.size),
         sil=cs.sil_tuple(mism),

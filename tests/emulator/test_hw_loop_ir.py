@@ -11,6 +11,7 @@ from numba import njit
 
 from gpcemu.core import build
 from gpcemu.core.config import resolve
+from gpcemu.core.plan import plan
 from gpcemu_emulator import hw_loop
 from gpcemu_emulator.controller import OPEN_LOOP
 from gpcemu_emulator.hardware import HwSession
@@ -50,7 +51,7 @@ def loop_modules() -> dict[str, str]:
     fresh = njit(nogil=True)(hw_loop.run_emulated.py_func)
     for flags in LOOPS.values():
         cfg = resolve(flags={**flags, "scenario.duration_s": 0.02})
-        ctrl = build.controller(cfg) if flags else OPEN_LOOP
+        ctrl = plan(cfg).controller() if flags else OPEN_LOOP
         s = HwSession(build.hardware(cfg), ctrl)
         n = build.n_samples(cfg)
         _, sp, _ = build.scenario_signals(cfg)

@@ -18,6 +18,7 @@ import pytest
 
 from gpcemu.core import build
 from gpcemu.core.config import resolve
+from gpcemu.core.plan import plan
 from gpcemu_emulator.hardware import HwSession
 
 
@@ -44,7 +45,7 @@ def test_python_runs_on_while_another_thread_is_in_the_loop():
     base = build.carrier_base_dps(cfg, hw, sp.size)
 
     def session():
-        return HwSession(hw, build.controller(cfg))
+        return HwSession(hw, plan(cfg).controller())
 
     session().advance(sp, base)  # compiled and cached tables
     shares = []

@@ -9,6 +9,7 @@ import pytest
 
 from gpcemu.core import build
 from gpcemu.core.config import resolve
+from gpcemu.core.plan import plan
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_emulator.hw_segments import segment_marks
 from gpcemu_emulator.names import BIPOLAR
@@ -24,7 +25,7 @@ SAG = ["faults.bus_sag_start_s=0.1", "faults.bus_sag_end_s=0.3", "faults.bus_sag
 
 
 def _traces(cfg, tabulate: bool):
-    hw, ctrl = build.hardware(cfg), build.controller(cfg)
+    hw, ctrl = build.hardware(cfg), plan(cfg).controller()
     s = HwSession(hw, ctrl)
     s.prm = s.prm._replace(tabulate=tabulate)
     n = build.n_samples(cfg)
@@ -60,7 +61,7 @@ def test_tables_step_periods_as_deriving_their_segments(sets, scenario):
 
 def test_tables_hold_every_compare_values_segments():
     cfg = resolve(overrides=HW)
-    s = HwSession(build.hardware(cfg), build.controller(cfg))
+    s = HwSession(build.hardware(cfg), plan(cfg).controller())
     tb, db = s.prm.tbprd, s.prm.dead_band_ticks
     marks = np.zeros(16, np.int64)
     for c in (0, 1, 99, 100, 1250, tb - 100, tb - 1, tb):

@@ -9,6 +9,7 @@ import pytest
 from gpcemu.core.config import resolve
 from gpcemu.core.design import model
 from gpcemu.core.design.pack import params_f32
+from gpcemu.core.plan import plan
 from gpcemu.core.simulate import simulate
 from gpcemu_emulator.ideal_plant import zoh_matrices
 from gpcemu_firmware import layout as L
@@ -149,13 +150,12 @@ def test_the_constrained_step_is_its_float32_model(preset, sets):
     """The constrained step in single precision against tests/golden_f32_qp_model.py:
     the code, the clamp step's state and the multipliers, bit for bit, over set-point
     steps of both signs (the envelope on either side), large errors and the clamps."""
-    from gpcemu.core import build
     from gpcemu_firmware import qp_layout as Q
     from gpcemu_firmware.gpc_step_f32 import gpc_qp_step_f32
     from gpcemu_testing.golden_f32_qp_model import GoldenF32QpGpc
 
     cfg = resolve(preset, overrides=[*sets, "sim.controller=float32"])
-    c = build.controller(cfg)
+    c = plan(cfg).controller()
     prm, qp = c.prm, c.qp
     gold = GoldenF32QpGpc(prm, qp)
     st, qs = new_state_f32(), np.zeros(Q.QS_SIZE, np.float32)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from gpcemu.core.metrics import METRIC_NAMES
+from gpcemu.core.plan import plan
 from gpcemu.output.strict_json import dumps
 from gpcemu_testing import ROOT, run_cli
 
@@ -243,17 +244,16 @@ def test_an_endless_or_unreadable_config_file_is_one_line(cli, tmp_path):
 
 
 def test_a_code_outside_its_16_bits_is_an_error_never_a_metric():
-    from gpcemu.core import build
     from gpcemu.core.config import resolve
     from gpcemu.core.simulate import CODE_MAX, _finish
     from gpcemu.output.errors import InvariantError
 
-    cfg = resolve()
-    ctrl = build.controller(cfg)
-    assert _finish(cfg, ctrl, {"code_peak": float(CODE_MAX)})["code_peak"] == CODE_MAX
+    p = plan(resolve())
+    ctrl = p.controller()
+    assert _finish(p, ctrl, {"code_peak": float(CODE_MAX)})["code_peak"] == CODE_MAX
     for bad in (CODE_MAX + 1.0, float("nan"), 9.22e18, None):
         with pytest.raises(InvariantError, match="outside its 16 bits"):
-            _finish(cfg, ctrl, {"code_peak": bad})
+            _finish(p, ctrl, {"code_peak": bad})
 
 
 def test_the_text_report_names_what_was_not_finite():

@@ -56,12 +56,14 @@ def test_the_latency_used_is_the_cost_models_and_the_cross_key_rule_checks_it():
     # but not for the cost model's would pass with "given"; the reverse is refused
     off = 1e6 * 1e-3 - lat * 1e6 + 1.0  # just too late for the cost model's latency
     with pytest.raises(ConfigError, match="latency used"):
-        resolve(
-            overrides=[
-                "dsp.latency_source='cost_model'",
-                f"gyro.sample_offset_us={off}",
-                "dsp.latency_us=0",
-            ]
+        derived.check(
+            resolve(
+                overrides=[
+                    "dsp.latency_source='cost_model'",
+                    f"gyro.sample_offset_us={off}",
+                    "dsp.latency_us=0",
+                ]
+            )
         )
     resolve(overrides=[f"gyro.sample_offset_us={off - 2.0}", "dsp.latency_us=0"])
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from gpcemu.core.config import resolve
+from gpcemu.core.plan import plan
 from gpcemu.core.qp_periods import KEYS, Certifier
 from gpcemu.core.simulate import simulate
 from gpcemu.output.errors import InvariantError
@@ -53,7 +54,7 @@ def test_the_replay_must_give_the_runs_codes():
     other = np.asarray(run.code).copy()
     other[5] += 1
     with pytest.raises(InvariantError, match="period 5"):
-        Certifier(cfg).feed(run.rate_meas_dps, run.rate_ref_dps, other)
+        Certifier(plan(cfg)).feed(run.rate_meas_dps, run.rate_ref_dps, other)
 
 
 def test_a_run_with_faults_is_not_replayed():
@@ -81,7 +82,7 @@ def test_the_batched_certificate_is_posterior_of_each_period(arith):
 
     cfg = _cfg(arith, **{"scenario.name": "rocking", "scenario.duration_s": 0.05})
     run = simulate(cfg)
-    r = _replay(cfg)
+    r = _replay(plan(cfg))
     words, prev, one = [], [], []
     for y, s in zip(run.rate_meas_dps.tolist(), run.rate_ref_dps.tolist(), strict=True):
         r.call(y, s)

@@ -7,9 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from gpcemu.core.build import carrier_base_dps, controller, hardware, scenario_signals
+from gpcemu.core.build import carrier_base_dps, hardware, scenario_signals
 from gpcemu.core.config import resolve
 from gpcemu.core.design.quantize import quantize
+from gpcemu.core.plan import plan
 from gpcemu.core.simulate import simulate
 from gpcemu.experiments.bench import AVR_QP_VECTORS, HORIZONS, markdown
 from gpcemu.experiments.lean_loop import firmware_arrays, lean_run
@@ -62,7 +63,7 @@ def test_bench_reports_every_figure(bench_run):
     assert st["wall_s"]["min"] > 0 and st["imports_s"]["min"] > 0 and st["rest_s"]["median"] >= 0
     assert set(res["setup_per_run"]) == {"controller_change", "plant_change"}
     for s in res["setup_per_run"].values():  # measured, not compared
-        assert s["validation_s"]["min"] > 0
+        assert s["plan_s"]["min"] > 0
     c = res["campaign"]
     assert c["runs"] == 16 and c["workers_2"]["s_per_run"]["min"] > 0
     assert c["tls_over_plain_tcp_2_workers"]["median_of_walls"] > 0
@@ -148,9 +149,9 @@ def test_the_lean_kernel_gives_the_project_loops_traces(sets, arithmetic):
     _, sp, _ = scenario_signals(cfg)
     base = carrier_base_dps(cfg, hw, sp.size)
     ref = simulate(cfg)
-    s = HwSession(hw, controller(cfg))
+    s = HwSession(hw, plan(cfg).controller())
     noise = s.sigma * s.rng.standard_normal(sp.size) if s.rng is not None else np.zeros(0)
-    c = controller(cfg)
+    c = plan(cfg).controller()
     st, fw = firmware_arrays(c)
     assert st.dtype == {"fixed": np.int32, "float32": np.float32, "float": np.float64}[arithmetic]
     meas, code = np.zeros(sp.size), np.zeros(sp.size)

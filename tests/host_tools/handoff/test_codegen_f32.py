@@ -12,9 +12,9 @@ from functools import cache
 import numpy as np
 import pytest
 
-from gpcemu.core import build
 from gpcemu.core.config import resolve
 from gpcemu.core.design import fpu_cost
+from gpcemu.core.plan import plan
 from gpcemu.handoff import cbuild, sil
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.codegen import generate
@@ -52,7 +52,7 @@ def cfg_of(name):
 
 @cache
 def prm_of(name) -> np.ndarray:
-    return build.controller(cfg_of(name)).prm
+    return plan(cfg_of(name)).controller().prm
 
 
 @cache
@@ -108,7 +108,7 @@ def test_the_c_is_float_only_without_division_or_library(constrained):
     headers: the one text holds the Q-format solver too, for the other arithmetic)."""
     prm = prm_of("proposed")
     qp_cfg = resolve("proposed", overrides=["sim.controller=float32", "controller.constraints=qp"])
-    qp = build.controller(qp_cfg).qp if constrained else None
+    qp = plan(qp_cfg).controller().qp if constrained else None
     files = generate(CDesign.single(prm, qp))
     for name in ("gpc_ctrl.c", "gpc_arith.h", "gpc_ctrl.h", "gpc_params.h"):
         assert not re.search(r"#include\s*<(math|tgmath|fenv)\.h>", files[name]), name
@@ -237,7 +237,7 @@ def test_the_constrained_step_in_c_closed_loop_and_a_multiplier_constant_off_is_
         overrides=[*QP_DESIGN, "sim.controller=float32"],
         flags={"scenario.duration_s": 0.2},
     )
-    ctrl = build.controller(cfg)
+    ctrl = plan(cfg).controller()
     cs = cbuild.build(CDesign.single(ctrl.prm, ctrl.qp))
     assert cs.qp_p == 6 and cs.state_map().size == 3 + 2 + 6 + 2 + 18
     _, bad, codes = sil.emulated_closed_loop(cs, cfg)
