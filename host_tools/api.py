@@ -206,7 +206,8 @@ def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) ->
     """
     from gpcemu.core.design.bound_check import observed_error, observed_f32_error
     from gpcemu.core.design.float32_bound import step_bound
-    from gpcemu.core.design.quantize import error_bound, quantize
+    from gpcemu.core.design.quantize import error_bound
+    from gpcemu.core.plan import plan_fixed
 
     cfg = _config("firmware_against_reference", cfg)
     steps = _arg("firmware_against_reference", "steps", steps)
@@ -223,7 +224,7 @@ def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) ->
             "observed": observed_f32_error(cfg, steps, seed),
             "bound": step_bound(cfg),
         }
-    qz = quantize(cfg)
+    qz = plan_fixed(cfg).q_format()[0]
     return {
         "firmware": "fixed",
         "observed": observed_error(cfg, qz, steps, seed),

@@ -25,16 +25,14 @@ OPTIONS = (
 
 def run(args) -> int:
     from gpcemu.core.config import resolve
-    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
+    from gpcemu.core.plan import plan, rules  # at run: the configuration's rules load the design
 
     flags = {"sim.controller": args.controller}
     cfg = rules(resolve(args.preset, args.config, args.overrides, flags))
-    from gpcemu.core.design.quantize import quantize
     from gpcemu.handoff.bundle import SCRATCH, write_bundle
 
     check_out_dir(args.out, SCRATCH)
-    if cfg.sim.controller != "float32":
-        quantize(cfg)  # a design that does not quantise: exit 2
+    plan(cfg)  # a design that does not quantise: exit 2, before anything is written
 
     if args.prove:
         from gpcemu.targets.prove import missing_frama_c

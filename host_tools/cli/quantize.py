@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from gpcemu.cli import options as o
 from gpcemu.output import strict_json
+from gpcemu.output.errors import InvariantError
+
+if TYPE_CHECKING:
+    from gpcemu.core.plan import Plan
 
 HELP = "the Q-format table of the fixed-point firmware"
 OPTIONS = (*o.COMMON, "--check-steps")
@@ -13,11 +19,12 @@ def run(args) -> int:
     from gpcemu.core.build import pwm_map_table
     from gpcemu.core.config import resolve
     from gpcemu.core.design.float32_bound import step_bound
-    from gpcemu.core.design.quantize import error_bound, quantize, table
-    from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
+    from gpcemu.core.design.quantize import error_bound, table
+    from gpcemu.core.plan import plan_fixed, rules  # at run: the rules load the design
 
     cfg = rules(resolve(args.preset, args.config, args.overrides))
-    qz = quantize(cfg)
+    fixed = plan_fixed(cfg)
+    qz = fixed.q_format()[0]
     tab = table(qz)
     tab["error_bound"] = error_bound(qz, cfg)
     tab["error_bound_float32"] = step_bound(cfg)
@@ -28,7 +35,7 @@ def run(args) -> int:
         tab["observed_error"] = observed_error(cfg, qz, args.check_steps)
         tab["observed_error_float32"] = observed_f32_error(cfg, args.check_steps)
     if cfg.controller.constraints == "qp":
-        tab["constrained"] = _constrained(cfg, qz)
+        tab["constrained"] = _constrained(fixed)
     if args.json:
         print(strict_json.dumps({"config": cfg.to_dict(), "quantization": tab}))
         return 0
@@ -99,18 +106,19 @@ def run(args) -> int:
     return 0
 
 
-def _constrained(cfg, qz) -> dict:
+def _constrained(fixed: Plan) -> dict:
     """The constrained step's formats, solver and certificates, and the a posteriori
     certificate measured over the configured run (fixed point, as configured's plant)."""
-    from gpcemu.core.config import with_values
     from gpcemu.core.design.qp import certificate
     from gpcemu.core.design.qp_check import observed
-    from gpcemu.core.design.quantize_qp import quantize_qp
     from gpcemu.core.simulate import simulate
 
-    qq = quantize_qp(cfg, qz)
+    cfg = fixed.cfg
+    qz, qq = fixed.q_format()
+    if qq is None:
+        raise InvariantError("the constrained step's report of a clamp step's plan")
     q = qq.design
-    run = simulate(with_values(cfg, {"sim.controller": "fixed"}))
+    run = simulate(fixed)
     meas = observed(qz, qq, qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps))
     return {
         "iterations": q.n_iter,

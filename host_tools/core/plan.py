@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gpcemu.core import build, derived
-from gpcemu.core.config import validate
+from gpcemu.core.config import validate, with_values
 from gpcemu.core.design.gpc import GpcDesign
 from gpcemu.core.design.model import design, reference_params
 from gpcemu.core.design.pack import params_f32
@@ -46,6 +46,7 @@ from gpcemu.core.design.qp import QpDesign, certificate, design_qp, pack_qp
 from gpcemu.core.design.quantize import Quantized, quantize
 from gpcemu.core.design.quantize_qp import QuantizedQp, iterations, quantize_qp
 from gpcemu.core.schema import Config
+from gpcemu.output.errors import InvariantError
 from gpcemu_emulator.controller import Controller
 from gpcemu_emulator.hardware import Hardware
 from gpcemu_firmware import layout as L
@@ -69,6 +70,13 @@ class Plan:
     qp_design: QpDesign | None  # the constrained problem in float64 (floating point, qp)
     qp_certificate: dict | None  # the constrained solver's a priori one; None: clamp step
     params: Controller  # the controller's parameter arrays (its states unused: zeros)
+
+    def q_format(self) -> tuple[Quantized, QuantizedQp | None]:
+        """The Q-format words, and the constrained step's (None for the clamp step), of a
+        plan of the Q-format firmware (:func:`plan_fixed`)."""
+        if self.quantized is None:
+            raise InvariantError("the Q-format words of a plan in floating point")
+        return self.quantized, self.quantized_qp
 
     def controller(self) -> Controller:
         """The controller in fresh states, with its own copy of the parameters."""
@@ -102,6 +110,16 @@ def plan(cfg: Config) -> Plan:
 
 
 _PLANS: dict[tuple, Plan] = {}
+
+
+def plan_fixed(cfg: Config) -> Plan:
+    """The plan of ``cfg`` on the Q-format firmware (``sim.controller = "fixed"``): what
+    the Q-format C, the quantisation's report and the bench's Q-format rows are built from,
+    whichever arithmetic ``cfg`` runs."""
+    return plan(cfg if cfg.sim.controller == "fixed" else with_values(cfg, FIXED))
+
+
+FIXED = {"sim.controller": "fixed"}
 
 
 def _key(cfg: Config) -> tuple:

@@ -16,9 +16,7 @@ import numpy as np
 
 from gpcemu.core import build
 from gpcemu.core.config import Config, resolve
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import quantize_qp
-from gpcemu.core.plan import plan
+from gpcemu.core.plan import plan, plan_fixed
 from gpcemu.experiments.bench_campaign import markdown as campaign_markdown
 from gpcemu.experiments.bench_campaign import sweep_throughput
 from gpcemu.experiments.bench_f32 import bench_f32
@@ -131,8 +129,7 @@ def avr_cycles() -> dict:
             first = AVR_QP_VECTORS if qp else None
             run = run_avr(d, Path(tmp) / f"{name}-run", first=first)
             z = np.zeros(4, np.int32)
-            qz = quantize(cfg)
-            qq = quantize_qp(cfg, qz) if qp else None
+            qz, qq = plan_fixed(cfg).q_format()
             chk = avr_cycle_check(d, count_ops(qz, z, z, qq), run["cycles"])
             rows.append(
                 {
@@ -162,7 +159,7 @@ def bench_all(
     lib = model.with_library_multiply()
     host, cycles = [], []
     for preset in ("conventional", "eps1.7", "proposed"):
-        qz = quantize(resolve(preset))
+        qz = plan_fixed(resolve(preset)).q_format()[0]
         meas, ref = bench_inputs(qz, steps)
         host.append({"preset": preset, **host_step_times(CDesign.fixed(qz), meas, ref, repeats)})
         cycles.append(
@@ -173,7 +170,7 @@ def bench_all(
     for p in HORIZONS:
         if p == 6:
             continue
-        qz = quantize(resolve("proposed", overrides=[f"controller.p={p}"]))
+        qz = plan_fixed(resolve("proposed", overrides=[f"controller.p={p}"])).q_format()[0]
         meas, ref = bench_inputs(qz, 200)
         cycles.append(
             _with_library_multiply(
@@ -189,8 +186,9 @@ def bench_all(
         cfg = resolve(
             "proposed", overrides=sets + ([f"controller.qp_iterations={n_iter}"] if n_iter else [])
         )
-        qz = quantize(cfg)
-        qq = quantize_qp(cfg, qz)
+        fixed = plan_fixed(cfg)
+        qz, qq = fixed.q_format()
+        n = fixed.qp_iterations
         meas, ref = bench_inputs(qz, min(steps, 20_000) if (p, n_iter) == (6, None) else 200)
         if p == 6 and n_iter is None:
             times = host_step_times(CDesign.fixed(qz, qq), meas, ref, repeats)
@@ -199,9 +197,9 @@ def bench_all(
         cycles.append(
             _with_library_multiply(
                 {
-                    "preset": f"proposed-qp N={qq.design.n_iter}",
+                    "preset": f"proposed-qp N={n}",
                     "p": p,
-                    "iterations": qq.design.n_iter,
+                    "iterations": n,
                     **row,
                 },
                 lib,

@@ -18,9 +18,7 @@ import numpy as np
 from gpcemu.core.config import resolve
 from gpcemu.core.design.dsp_cost import CostModel, step_op_counts
 from gpcemu.core.design.fpu_cost import FpuCostModel
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import quantize_qp
-from gpcemu.core.plan import plan
+from gpcemu.core.plan import plan, plan_fixed
 from gpcemu.experiments.timing import HOST_TABLE, host_rows, host_step_times, square_wave_inputs
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.cycles import budget, budget_f32
@@ -69,9 +67,9 @@ def bench_f32(steps: int = 200_000, repeats: int = 5) -> dict:
     ctrl = plan(cfg).controller()
     row = budget_f32(ctrl.prm, meas[:200], ref[:200], fpu, ctrl.qp)
     qcfg = resolve("proposed", overrides=QP_SETS)
-    qz = quantize(qcfg)
+    qz, qq = plan_fixed(qcfg).q_format()
     z = np.zeros(4, np.int32)
-    q_cycles = budget(qz, z, z, fixed, quantize_qp(qcfg, qz))["cycles"]
+    q_cycles = budget(qz, z, z, fixed, qq)["cycles"]
     qp_meas, qp_ref = meas[: min(steps, 20_000)], ref[: min(steps, 20_000)]
     host.append(
         {

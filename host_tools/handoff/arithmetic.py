@@ -23,9 +23,9 @@ import numpy as np
 from gpcemu.core.config import Config
 from gpcemu.core.design.dsp_cost import OPS
 from gpcemu.core.design.fpu_cost import OPS_F32
-from gpcemu.core.design.quantize import Quantized, quantize
-from gpcemu.core.design.quantize_qp import QuantizedQp, quantize_qp
-from gpcemu.core.plan import plan
+from gpcemu.core.design.quantize import Quantized
+from gpcemu.core.design.quantize_qp import QuantizedQp
+from gpcemu.core.plan import plan, plan_fixed
 from gpcemu.handoff import kit, misra
 from gpcemu_firmware import layout as L
 
@@ -115,5 +115,4 @@ def c_design(cfg: Config) -> CDesign:
     if cfg.sim.controller == "float32":
         ctrl = plan(cfg).controller()
         return CDesign.single(ctrl.prm, ctrl.qp)
-    qz = quantize(cfg)
-    return CDesign.fixed(qz, quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None)
+    return CDesign.fixed(*plan_fixed(cfg).q_format())

@@ -17,8 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.core.plan import plan_fixed
 from gpcemu.handoff import misra
 from gpcemu.handoff.bundle import write_bundle
 from gpcemu.handoff.codegen import is_single_precision
@@ -95,8 +94,7 @@ def main(argv: list[str] | None = None) -> int:
                 )
                 if cyc:
                     z = np.zeros(4, np.int32)
-                    qz = quantize(cfg)
-                    qq = quantize_qp(cfg, qz) if cfg.controller.constraints == "qp" else None
+                    qz, qq = plan_fixed(cfg).q_format()
                     chk = avr_cycle_check(d, count_ops(qz, z, z, qq), cyc)
                     print(
                         f"{'avr cycle model':<22} {name:<14} predicted "
