@@ -206,8 +206,9 @@ def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) ->
     """
     from gpcemu.core.design.bound_check import observed_error, observed_f32_error
     from gpcemu.core.design.float32_bound import step_bound
+    from gpcemu.core.design.pack import reference_of
     from gpcemu.core.design.quantize import error_bound
-    from gpcemu.core.plan import plan_fixed
+    from gpcemu.core.plan import plan, plan_fixed
 
     cfg = _config("firmware_against_reference", cfg)
     steps = _arg("firmware_against_reference", "steps", steps)
@@ -219,16 +220,18 @@ def firmware_against_reference(cfg: Config, steps: int = 2000, seed: int = 0) ->
             f"(allowed: 'clamp'; the constrained step's C is checked bit for bit by gpcemu sil)"
         )
     if cfg.sim.controller == "float32":
+        p = plan(cfg)
         return {
             "firmware": "float32",
-            "observed": observed_f32_error(cfg, steps, seed),
-            "bound": step_bound(cfg),
+            "observed": observed_f32_error(reference_of(p.design, p.firmware), steps, seed),
+            "bound": step_bound(p.design, p.firmware),
         }
-    qz = plan_fixed(cfg).q_format()[0]
+    p = plan_fixed(cfg)
+    qz = p.q_format()[0]
     return {
         "firmware": "fixed",
-        "observed": observed_error(cfg, qz, steps, seed),
-        "bound": error_bound(qz, cfg),
+        "observed": observed_error(reference_of(p.design, p.firmware), qz, steps, seed),
+        "bound": error_bound(qz, p.design, p.firmware),
         "formats": {"rate_q": qz.qy, "row_q": qz.qe, "code_q": qz.qu},
     }
 

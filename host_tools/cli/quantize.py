@@ -24,16 +24,18 @@ def run(args) -> int:
 
     cfg = rules(resolve(args.preset, args.config, args.overrides))
     fixed = plan_fixed(cfg)
-    qz = fixed.q_format()[0]
+    qz, d, fw = fixed.q_format()[0], fixed.design, fixed.firmware
     tab = table(qz)
-    tab["error_bound"] = error_bound(qz, cfg)
-    tab["error_bound_float32"] = step_bound(cfg)
+    tab["error_bound"] = error_bound(qz, d, fw)
+    tab["error_bound_float32"] = step_bound(d, fw)
     tab["pwm_map"] = pwm_map_table(cfg)
     if args.check_steps:
         from gpcemu.core.design.bound_check import observed_error, observed_f32_error
+        from gpcemu.core.design.pack import reference_of
 
-        tab["observed_error"] = observed_error(cfg, qz, args.check_steps)
-        tab["observed_error_float32"] = observed_f32_error(cfg, args.check_steps)
+        fprm = reference_of(d, fw)
+        tab["observed_error"] = observed_error(fprm, qz, args.check_steps)
+        tab["observed_error_float32"] = observed_f32_error(fprm, args.check_steps)
     if cfg.controller.constraints == "qp":
         tab["constrained"] = _constrained(fixed)
     if args.json:

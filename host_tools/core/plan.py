@@ -40,11 +40,13 @@ import numpy as np
 from gpcemu.core import build, derived
 from gpcemu.core.config import validate, with_values
 from gpcemu.core.design.gpc import GpcDesign
-from gpcemu.core.design.model import design, reference_params
-from gpcemu.core.design.pack import params_f32
+from gpcemu.core.design.model import design, firmware_spec, qp_spec
+from gpcemu.core.design.pack import params_f32, reference_of
 from gpcemu.core.design.qp import QpDesign, certificate, design_qp, pack_qp
 from gpcemu.core.design.quantize import Quantized, quantize
-from gpcemu.core.design.quantize_qp import QuantizedQp, iterations, quantize_qp
+from gpcemu.core.design.quantize_qp import QuantizedQp, quantize_qp
+from gpcemu.core.design.spec import FirmwareSpec, QpSpec
+from gpcemu.core.qp_count import iterations
 from gpcemu.core.schema import Config
 from gpcemu.output.errors import InvariantError
 from gpcemu_emulator.controller import Controller
@@ -63,6 +65,8 @@ class Plan:
 
     cfg: Config  # the configuration, a private copy (read it, never change it)
     design: GpcDesign  # the GPC designed on the prediction model
+    firmware: FirmwareSpec  # the firmware's limits and word sizing
+    qp: QpSpec | None  # the constrained step's problem besides the design; None: clamp
     hardware: Hardware  # the emulated PWM block, motor, gyro and write latency
     quantized: Quantized | None  # the Q-format words (sim.controller = "fixed"), else None
     qp_iterations: int  # the constrained step's iteration count N; 0 for the clamp step
@@ -131,25 +135,31 @@ def _key(cfg: Config) -> tuple:
 
 
 def _derive(cfg: Config) -> Plan:
-    d = design(cfg)
-    constrained = cfg.controller.constraints == "qp"
+    d, fw = design(cfg), firmware_spec(cfg)
+    qs = qp_spec(cfg) if cfg.controller.constraints == "qp" else None
     qz = qq = qd = None
     n_iter = 0
     if cfg.sim.controller == "fixed":
-        qz = quantize(cfg)
-        if constrained:
-            qq = quantize_qp(cfg, qz)
-            n_iter = qq.design.n_iter
-    elif constrained:
+        qz = quantize(d, fw)
+        if qs is not None:
+            n_iter = iterations(cfg, qz)
+            qq = quantize_qp(d, fw, qs, qz, n_iter)
+    elif qs is not None:
         n_iter = iterations(cfg)
-        qd = design_qp(cfg, n_iter)
+        qd = design_qp(d, fw, qs, n_iter)
     cert = qq.certificate if qq is not None else None if qd is None else certificate(qd)
     hw = build.hardware(cfg)
-    return Plan(cfg, d, hw, qz, n_iter, qq, qd, cert, _params(cfg, qz, qq, qd))
+    prm = _params(cfg, d, fw, qz, qq, qd)
+    return Plan(cfg, d, fw, qs, hw, qz, n_iter, qq, qd, cert, prm)
 
 
 def _params(
-    cfg: Config, qz: Quantized | None, qq: QuantizedQp | None, qd: QpDesign | None
+    cfg: Config,
+    d: GpcDesign,
+    fw: FirmwareSpec,
+    qz: Quantized | None,
+    qq: QuantizedQp | None,
+    qd: QpDesign | None,
 ) -> Controller:
     """The controller's arrays in its arithmetic: the firmware's quantised words
     (``"fixed"``), the reference's parameters rounded to single (``"float32"``) or the
@@ -159,7 +169,7 @@ def _params(
         if qq is None:
             return Controller(st, qz.prm, None, None, qz.qy)
         return Controller(st, qz.prm, np.zeros(Q.QS_SIZE, np.int32), qq.prm, qz.qy)
-    fprm = reference_params(cfg)
+    fprm = reference_of(d, fw)
     single = cfg.sim.controller == "float32"
     word = np.float32 if single else np.float64
     prm = params_f32(fprm) if single else fprm

@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gpcemu.core.design.quantize import quantize
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
+from gpcemu_testing.designs import q_words
 from gpcemu_testing.golden_model import GoldenGpc
 from gpcemu_testing.make_golden import GOLDEN_DIR, PRESETS, SCENARIOS, golden_config
 
@@ -39,6 +39,6 @@ def test_step_reproduces_the_golden_codes(preset, scenario):
 @pytest.mark.parametrize("preset,scenario", CASES)
 def test_quantiser_reproduces_the_golden_parameters(preset, scenario):
     g = load(preset, scenario)
-    prm = quantize(golden_config(preset, scenario)).prm
+    prm = q_words(golden_config(preset, scenario)).prm
     changed = np.nonzero(prm != g["prm"])[0].tolist()
     assert changed == [], f"parameter words {changed} changed: the quantisation differs"

@@ -10,10 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
 from gpcemu.core.simulate import simulate
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
+from gpcemu_testing.designs import q_words
 from gpcemu_testing.golden_model import GoldenGpc
 
 PRESET_RUNS = [
@@ -49,7 +49,7 @@ def closed_loop_inputs(preset, scenario, duration, sets=(), plant="ideal"):
             "sim.plant": plant,
         },
     )
-    qz = quantize(cfg)
+    qz = q_words(cfg)
     run = simulate(cfg)
     return qz, qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps), run.code
 
@@ -86,7 +86,7 @@ def params(i: int) -> np.ndarray:
         ["controller.error_reference='model'"],
         ["firmware.rate_fullscale_dps=20.0"],
     ][i]
-    return quantize(resolve("proposed" if i != 0 else "conventional", overrides=sets)).prm
+    return q_words(resolve("proposed" if i != 0 else "conventional", overrides=sets)).prm
 
 
 I32 = st.one_of(

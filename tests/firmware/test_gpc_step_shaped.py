@@ -7,15 +7,15 @@ import numpy as np
 import pytest
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step, shaped_step, step_for
 from gpcemu_testing.cases import SHAPED_CONFIGS
+from gpcemu_testing.designs import q_words
 
 
 @pytest.mark.parametrize("preset, sets", SHAPED_CONFIGS)
 def test_shaped_step_equals_the_generic_step(preset, sets):
-    qz = quantize(resolve(preset, overrides=sets))
+    qz = q_words(resolve(preset, overrides=sets))
     step = step_for(qz.prm)
     rng = np.random.default_rng(4)
     ymax = int(qz.prm[L.PRM_RATE_MAX])
@@ -29,8 +29,8 @@ def test_shaped_step_equals_the_generic_step(preset, sets):
 
 
 def test_one_compiled_step_per_shape():
-    qz = quantize(resolve())
-    other = quantize(resolve(overrides=["controller.alpha=0.6", "controller.lam=1e-5"]))
+    qz = q_words(resolve())
+    other = q_words(resolve(overrides=["controller.alpha=0.6", "controller.lam=1e-5"]))
     assert step_for(qz.prm) is step_for(other.prm)  # a tuning is data
     assert step_for(qz.prm) is not shaped_step(7, 3, 2, 2)
     with pytest.raises(ValueError, match="step shape"):

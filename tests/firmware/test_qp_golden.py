@@ -7,12 +7,11 @@ import numpy as np
 import pytest
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.core.simulate import simulate
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.gpc_step import gpc_qp_step
+from gpcemu_testing.designs import q_words, qp_words
 from gpcemu_testing.golden_qp_model import GoldenQpGpc
 
 QP = ["controller.constraints='qp'"]
@@ -43,8 +42,8 @@ def test_the_constrained_step_is_the_golden_model(scenario, sets):
             "scenario.duration_s": 4.2 if scenario == "square" else 1.0,  # 3 steps
         },
     )
-    qz = quantize(cfg)
-    qq = quantize_qp(cfg, qz)
+    qz = q_words(cfg)
+    qq = qp_words(cfg, qz)
     run = simulate(cfg)
     yq, spq = qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps)
     golden = GoldenQpGpc(qz.prm, qq.prm)

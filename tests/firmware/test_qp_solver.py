@@ -11,12 +11,12 @@ import pytest
 
 from gpcemu.core.config import resolve
 from gpcemu.core.design import model
-from gpcemu.core.design.qp import certificate, design_qp, feasible_plan, pack_qp, posterior
-from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.core.design.qp import certificate, feasible_plan, pack_qp, posterior
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX
 from gpcemu_firmware.qp_solve import qp_first_move
 from gpcemu_firmware.qp_solve_float import qp_first_move_float
+from gpcemu_testing.designs import qp_problem, qp_words
 from gpcemu_testing.slow_qp import Problem, exact, fista, rhs
 
 
@@ -63,7 +63,7 @@ def test_the_dual_iteration_converges_to_the_exact_optimum(p):
     """FISTA on this dual, run long, reaches DAQP's optimum: rows, right-hand sides,
     bounds and the penalty are the problem DAQP solves."""
     cfg = cfg_for(p)
-    q = design_qp(cfg, cfg.controller.qp_iterations)
+    q = qp_problem(cfg, cfg.controller.qp_iterations)
     for pb in problems(cfg, 12, seed=p):
         z, value, _ = exact(q, pb)
         z0, _, dual = fista(q, pb, np.zeros(Q.GROUPS * p), 3000)
@@ -75,7 +75,7 @@ def test_the_dual_iteration_converges_to_the_exact_optimum(p):
 @pytest.mark.parametrize("p", [1, 6, 16])
 def test_the_exact_solution_meets_the_kkt_conditions(p):
     cfg = cfg_for(p)
-    q = design_qp(cfg, cfg.controller.qp_iterations)
+    q = qp_problem(cfg, cfg.controller.qp_iterations)
     for pb in problems(cfg, 8, seed=10 + p):
         z, _, y = exact(q, pb)  # y: signed multipliers of the scaled rows
         up, dn, ubh, ubl, _, _ = rhs(q, pb)
@@ -122,7 +122,7 @@ def _solve_float(q, pb, y_last):
 @pytest.mark.parametrize("p", [1, 6, 16])
 def test_the_numba_float64_solver_is_the_plain_one(p):
     cfg = cfg_for(p)
-    q = design_qp(cfg, cfg.controller.qp_iterations)
+    q = qp_problem(cfg, cfg.controller.qp_iterations)
     rng = np.random.default_rng(p)
     for pb in problems(cfg, 10, seed=20 + p):
         y_last = rng.uniform(0, 1, Q.GROUPS * p) * (rng.uniform() < 0.5)
@@ -165,7 +165,7 @@ def extreme_problems(cfg, n: int, seed: int):
     correction scalar at its clamp, as at the rocking start), the corrected free response
     and the set-point at their edges, every sign pattern a random draw of corners gives."""
     rng = np.random.default_rng(seed)
-    q = design_qp(cfg, cfg.controller.qp_iterations)
+    q = qp_problem(cfg, cfg.controller.qp_iterations)
     p, R, e = cfg.controller.p, q.range_dps, q.row_error_dps
     fs = cfg.firmware.rate_fullscale_dps
     u_max, du_max = model.limits(cfg)
@@ -193,7 +193,7 @@ def test_no_word_saturates_for_any_row_error_the_step_allows(p, envelope):
     (sized for the range alone, the unconstrained moves saturated 114 times in the
     paper's rocking starts)."""
     cfg = cfg_for(p, envelope)
-    qq = quantize_qp(cfg)
+    qq = qp_words(cfg)
     assert qq.design.row_error_dps > qq.design.range_dps  # the correction is on
     for pb in extreme_problems(cfg, 40, seed=50 + p):
         assert _solve_fixed(qq, pb)[1] == 0, pb
@@ -204,8 +204,8 @@ def test_the_a_posteriori_certificate_bounds_the_true_error(p):
     """For the fixed-point and the float64 results: the duality gap bounds the plan's
     suboptimality against DAQP's optimum, and its first move is within the bound."""
     cfg = cfg_for(p)
-    q = design_qp(cfg, cfg.controller.qp_iterations)
-    qq = quantize_qp(cfg)
+    q = qp_problem(cfg, cfg.controller.qp_iterations)
+    qq = qp_words(cfg)
     for pb in problems(cfg, 12, seed=30 + p):
         z, value, _ = exact(q, pb)
         _, ovf, words = _solve_fixed(qq, pb)
@@ -238,7 +238,7 @@ def test_the_a_priori_certificate_holds(p):
     """Cold-started, exact arithmetic: the measured dual gap after N iterations is within
     the certificate's bound."""
     cfg = cfg_for(p)
-    q = design_qp(cfg, cfg.controller.qp_iterations)
+    q = qp_problem(cfg, cfg.controller.qp_iterations)
     cert = certificate(q)
     assert cert["valid"]
     worst = 0.0
@@ -251,7 +251,7 @@ def test_the_a_priori_certificate_holds(p):
 
 def test_a_step_above_one_over_l_is_not_certified():
     cfg = cfg_for(1)
-    q = design_qp(cfg, cfg.controller.qp_iterations)
+    q = qp_problem(cfg, cfg.controller.qp_iterations)
     assert certificate(q, step=q.step)["valid"]
     assert not certificate(q, step=q.step * (1 + 1e-12))["valid"]
 
@@ -269,6 +269,6 @@ def test_a_step_above_one_over_l_is_not_certified():
 def test_the_quantised_step_size_is_certified(flags):
     """The fixed point's step is rounded down, so the certificate holds for every design
     (rounding it to nearest fails some of these)."""
-    qq = quantize_qp(cfg_for(1, **flags))
+    qq = qp_words(cfg_for(1, **flags))
     assert qq.certificate["valid"], qq.certificate
     assert qq.prm[Q.QP_STEP] / 2.0 ** qq.fracs["step"] * qq.design.lipschitz <= 1.0

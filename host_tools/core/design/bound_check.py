@@ -14,10 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from gpcemu.core.design.float32_bound import running_bound
-from gpcemu.core.design.model import reference_params
 from gpcemu.core.design.pack import params_f32
 from gpcemu.core.design.quantize import Quantized
-from gpcemu.core.schema import Config
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
 from gpcemu_firmware.gpc_step_f32 import gpc_step_f32
@@ -72,12 +70,12 @@ ADVERSARIAL_SHARE = 0.5
 
 
 def observed_error(
-    cfg: Config, qz: Quantized, n: int, seed: int = 0, share: float = ADVERSARIAL_SHARE
+    fprm: np.ndarray, qz: Quantized, n: int, seed: int = 0, share: float = ADVERSARIAL_SHARE
 ) -> dict[str, float]:
     """Largest per-step difference over ``n`` steps (a ``share`` of them from
-    :func:`adversarial_states`, the rest on a trajectory): internal code and written
-    code; ``adversarial_code`` the largest of the adversarial steps alone."""
-    fprm = reference_params(cfg)
+    :func:`adversarial_states`, the rest on a trajectory), the Q-format words ``qz``
+    against the float64 reference's parameters ``fprm`` of the same design: internal code
+    and written code; ``adversarial_code`` the largest of the adversarial steps alone."""
     n_adv = int(n * share)
     y, sp = check_inputs(n - n_adv, seed)
     yq, spq = qz.rate_to_q(y), qz.rate_to_q(sp)
@@ -103,13 +101,13 @@ def observed_error(
 
 
 def observed_f32_error(
-    cfg: Config, n: int, seed: int = 0, share: float = ADVERSARIAL_SHARE
+    fprm: np.ndarray, n: int, seed: int = 0, share: float = ADVERSARIAL_SHARE
 ) -> dict[str, float]:
-    """:func:`observed_error` for the single-precision firmware: the float64 reference
-    starts every period from its state and gets the same inputs (rounded to single);
+    """:func:`observed_error` for the single-precision firmware of the float64 reference's
+    parameters ``fprm`` (each rounded to single): the float64 reference starts every
+    period from its state and gets the same inputs (rounded to single);
     ``worst_of_running`` is the largest ratio of a step's difference to its running
     bound (``gpcemu.core.design.float32_bound.running_bound``)."""
-    fprm = reference_params(cfg)
     sprm = params_f32(fprm)
     n_adv = int(n * share)
     y, sp = check_inputs(n - n_adv, seed)

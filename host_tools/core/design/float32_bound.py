@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from gpcemu.core.design import model
-from gpcemu.core.schema import Config
+from gpcemu.core.design.gpc import GpcDesign
+from gpcemu.core.design.spec import FirmwareSpec
 from gpcemu_firmware import layout as L
 
 U32 = 2.0**-24
@@ -30,16 +30,14 @@ def gamma(n: int) -> float:
     return n * U32 / (1.0 - n * U32)
 
 
-def step_bound(cfg: Config) -> dict[str, float]:
+def step_bound(d: GpcDesign, fw: FirmwareSpec) -> dict[str, float]:
     """Largest difference of the internal code ``u`` per step, float32 firmware against
     the float64 reference from the same state and inputs; ``code`` bounds the written
     integer (each rounds ``u``: ``floor(bound) + 1``); ``magnitude`` is the largest
     intermediate the bound assumes (the row sum's terms at the limits)."""
-    d = model.design(cfg)
-    c = cfg.controller
-    u_max, du_max = model.limits(cfg)
-    y_max, e_max = cfg.firmware.rate_fullscale_dps, c.error_limit_dps
-    s_max = 0.0 if c.correction == "none" else e_max
+    u_max, du_max = fw.u_max_code, fw.du_max_code
+    y_max, e_max = fw.rate_fullscale_dps, fw.error_limit_dps
+    s_max = fw.correction_bound_dps(d.correction)
     m = d.na1 + d.nb
     f_abs = np.abs(d.F).sum(1) * y_max + np.abs(d.H).sum(1) * du_max  # sum of |terms|
     df = gamma(m + 1) * f_abs  # each term: its parameter, its product, m - 1 sums

@@ -17,7 +17,8 @@ from functools import lru_cache
 import numpy as np
 
 from gpcemu.core.design.gpc import GpcDesign, design_gpc, discretize, scale_denominator
-from gpcemu.core.design.pack import pack_params
+from gpcemu.core.design.pack import reference_of
+from gpcemu.core.design.spec import FirmwareSpec, QpSpec
 from gpcemu.core.schema import Config, eps_weights, q_weights
 
 
@@ -97,14 +98,29 @@ def limits(cfg: Config) -> tuple[float, float]:
     return c.u_max_v / c.volts_per_code, c.du_max_v / c.volts_per_code
 
 
-def reference_params(cfg: Config) -> np.ndarray:
-    """The float64 reference's parameter array for ``cfg``."""
+def firmware_spec(cfg: Config) -> FirmwareSpec:
+    """The firmware's limits and word sizing of ``cfg``."""
+    c, fw = cfg.controller, cfg.firmware
     u_max, du_max = limits(cfg)
-    return pack_params(
-        design(cfg),
+    return FirmwareSpec(
         u_max,
         du_max,
-        cfg.controller.error_limit_dps,
-        cfg.firmware.rate_fullscale_dps,
-        cfg.controller.error_reference,
+        c.error_limit_dps,
+        fw.rate_fullscale_dps,
+        c.error_reference,
+        fw.range_margin,
+        fw.rel_tol,
     )
+
+
+def qp_spec(cfg: Config) -> QpSpec:
+    """The constrained step's problem of ``cfg`` besides the design."""
+    c = cfg.controller
+    return QpSpec(
+        c.qp_range_dps, c.envelope == "step", c.envelope_pct, c.rate_limit_dps, c.envelope_penalty
+    )
+
+
+def reference_params(cfg: Config) -> np.ndarray:
+    """The float64 reference's parameter array for ``cfg``."""
+    return reference_of(design(cfg), firmware_spec(cfg))

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from gpcemu.core.design.gpc import GpcDesign
+from gpcemu.core.design.spec import FirmwareSpec
 from gpcemu_firmware import layout as L
 
 MODE_OF = {
@@ -50,6 +51,18 @@ def pack_params(
         prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + d.na1] = d.F[j]
         prm[L.PRM_H + j * L.NB_MAX : L.PRM_H + j * L.NB_MAX + d.nb] = d.H[j]
     return prm
+
+
+def reference_of(d: GpcDesign, fw: FirmwareSpec) -> np.ndarray:
+    """The float64 reference's parameter array of design ``d`` for the firmware ``fw``."""
+    return pack_params(
+        d,
+        fw.u_max_code,
+        fw.du_max_code,
+        fw.error_limit_dps,
+        fw.rate_fullscale_dps,
+        fw.error_reference,
+    )
 
 
 def params_f32(prm: np.ndarray) -> np.ndarray:

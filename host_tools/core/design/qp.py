@@ -27,9 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gpcemu.core.design import model
 from gpcemu.core.design.gpc import GpcDesign
-from gpcemu.core.schema import Config
+from gpcemu.core.design.spec import FirmwareSpec, QpSpec
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX
 
@@ -122,12 +121,10 @@ def eps_effective(d: GpcDesign) -> np.ndarray:
     return np.asarray(d.eps, dtype=float)
 
 
-def design_qp(cfg: Config, n_iter: int) -> QpDesign:
-    """The constrained problem of ``cfg``'s design, solved in ``n_iter`` iterations (the
-    count :func:`gpcemu.core.design.quantize_qp.iterations` gives)."""
-    d = model.design(cfg)
-    c = cfg.controller
-    _, du_max = model.limits(cfg)
+def design_qp(d: GpcDesign, fw: FirmwareSpec, qp: QpSpec, n_iter: int) -> QpDesign:
+    """The constrained problem of design ``d``, solved in ``n_iter`` iterations (the
+    count :func:`gpcemu.core.qp_count.iterations` gives)."""
+    du_max = fw.du_max_code
     p = d.p
     H = d.G.T @ np.diag(d.q) @ d.G + d.lam * np.eye(p)
     Hinv = np.linalg.inv(H)
@@ -138,15 +135,15 @@ def design_qp(cfg: Config, n_iter: int) -> QpDesign:
     As = A * scale[:, None]
     lip = float(np.linalg.eigvalsh(As @ Hinv @ As.T).max())
     s_du, s_u, s_y = scale[:p], scale[p : 2 * p], scale[2 * p :]
-    ub_soft = c.envelope_penalty / s_y
-    R = c.qp_range_dps
+    ub_soft = qp.penalty / s_y
+    R = qp.range_dps
     eps = eps_effective(d)
     # the row errors w_j - f_j - eps_j s: the operating range, and the correction, whose
     # scalar s the step clamps to +-controller.error_limit_dps
-    s_max = 0.0 if d.correction == "none" else c.error_limit_dps
+    s_max = fw.correction_bound_dps(d.correction)
     row_error = R + float(np.abs(eps).max()) * s_max
-    pct = c.envelope_pct / 100.0
-    ub_hard = float(multiplier_bound(H, Kf, d.G, R, du_max, c.envelope_penalty).max())
+    pct = qp.envelope_pct / 100.0
+    ub_hard = float(multiplier_bound(H, Kf, d.G, R, du_max, qp.penalty).max())
     ub_hard /= float(min(s_du.min(), s_u.min()))
     return QpDesign(
         p=p,
@@ -168,10 +165,10 @@ def design_qp(cfg: Config, n_iter: int) -> QpDesign:
         ub_soft=ub_soft,
         range_dps=R,
         row_error_dps=row_error,
-        envelope=c.envelope == "step",
+        envelope=qp.envelope,
         pct=pct,
-        rate_limit_dps=c.rate_limit_dps,
-        penalty=c.envelope_penalty,
+        rate_limit_dps=qp.rate_limit_dps,
+        penalty=qp.penalty,
     )
 
 

@@ -6,20 +6,26 @@ found is from the optimal one. :func:`observed` replays a run's quantised inputs
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from gpcemu.core.design.model import plant_tf
 from gpcemu.core.design.qp import QpDesign, posterior
 from gpcemu.core.design.quantize import Quantized
-from gpcemu.core.scenario import scenario_signals
-from gpcemu.core.schema import Config
 from gpcemu_emulator.controller import to_rate_word
-from gpcemu_emulator.ideal_plant import zoh_matrices
 from gpcemu_firmware import layout as L
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.gpc_step import gpc_qp_step
+
+
+class IdealRun(NamedTuple):
+    """A closed loop on the ideal plant: its zero-order-hold matrices per control period
+    and its set-points and base rate, deg/s."""
+
+    ad: np.ndarray
+    bd: np.ndarray
+    sp_dps: np.ndarray
+    base_dps: np.ndarray
 
 
 class QuantizedQp(Protocol):
@@ -73,16 +79,15 @@ def observed(qz: Quantized, qq: QuantizedQp, rate_q, ref_q) -> dict[str, float]:
 
 
 def replay_ideal(
-    cfg: Config, qz: Quantized, qq: QuantizedQp, stop_above_dps: float | None = None
+    run: IdealRun, qz: Quantized, qq: QuantizedQp, stop_above_dps: float | None = None
 ) -> dict[str, float]:
-    """:func:`observed` over ``cfg``'s scenario, the fixed-point step in the loop with
-    ``cfg``'s ideal plant (what ``gpcemu_emulator.ideal_loop.run_ideal`` runs: the rate words
-    rounded as there). ``stop_above_dps``: the replay ends at the first period whose rate
-    bound exceeds it (``stopped`` then True, the figures those of the periods run: the
-    worst so far, a lower bound of the whole run's), as a search that only asks whether
-    the whole run is within a tolerance needs."""
-    ad, bd = zoh_matrices(*plant_tf(cfg), cfg.sim.ts_s)
-    _, sp, base = scenario_signals(cfg)
+    """:func:`observed` over the set-points of ``run``, the fixed-point step in the loop
+    with its ideal plant (what ``gpcemu_emulator.ideal_loop.run_ideal`` runs: the rate
+    words rounded as there). ``stop_above_dps``: the replay ends at the first period whose
+    rate bound exceeds it (``stopped`` then True, the figures those of the periods run:
+    the worst so far, a lower bound of the whole run's), as a search that only asks
+    whether the whole run is within a tolerance needs."""
+    ad, bd, sp, base = run
     scale = float(1 << qz.qy)
     w = _Worst(qz, qq)
     x0 = x1 = 0.0

@@ -22,7 +22,9 @@ does not fit, or a shift outside 0..62 raises :class:`QuantizeError` naming it.
 the firmware's code and the float64 reference's, both started from the same state.
 
 >>> from gpcemu.core.config import resolve
->>> qz = quantize(resolve(preset="proposed"))
+>>> from gpcemu.core.design.model import design, firmware_spec
+>>> cfg = resolve(preset="proposed")
+>>> qz = quantize(design(cfg), firmware_spec(cfg))
 >>> qz.qy, qz.qe, qz.qu
 (17, 13, 15)
 """
@@ -34,9 +36,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gpcemu.core.design import model
+from gpcemu.core.design.gpc import GpcDesign
 from gpcemu.core.design.pack import MODE_OF
-from gpcemu.core.schema import Config
+from gpcemu.core.design.spec import FirmwareSpec
 from gpcemu.output.errors import ConfigError
 from gpcemu_firmware import layout as L
 
@@ -172,13 +174,12 @@ RATE_SIGNALS = ("rate_meas", "rate_ref", "w", "free1", "pred", "e_raw", "e", "E_
 """The signals in the rate format QY; ``err`` is in QE, ``u`` and ``du`` in QU."""
 
 
-def _bounds(cfg: Config, d) -> dict[str, float]:
+def _bounds(d: GpcDesign, fw: FirmwareSpec) -> dict[str, float]:
     """Worst-case bound of every signal, real units (deg/s or code)."""
-    c = cfg.controller
-    u_max, du_max = model.limits(cfg)
-    y_max, e_max = cfg.firmware.rate_fullscale_dps, c.error_limit_dps
-    s_max = 0.0 if c.correction == "none" else e_max
-    c1 = d.c1 if c.error_reference == "corrected" else 0.0
+    u_max, du_max = fw.u_max_code, fw.du_max_code
+    y_max, e_max = fw.rate_fullscale_dps, fw.error_limit_dps
+    s_max = fw.correction_bound_dps(d.correction)
+    c1 = d.c1 if fw.error_reference == "corrected" else 0.0
     free = np.abs(d.F).sum(1) * y_max + np.abs(d.H).sum(1) * du_max
     pred = free[0] + abs(d.g[0]) * du_max + abs(c1) * s_max
     return {
@@ -197,16 +198,15 @@ def _bounds(cfg: Config, d) -> dict[str, float]:
     }
 
 
-def quantize(cfg: Config) -> Quantized:
-    """Quantise the configured design; raise :class:`QuantizeError` if it does not fit."""
-    d = model.design(cfg)
-    u_max, du_max = model.limits(cfg)
-    c, fw = cfg.controller, cfg.firmware
+def quantize(d: GpcDesign, fw: FirmwareSpec) -> Quantized:
+    """Quantise design ``d`` for the firmware ``fw``; raise :class:`QuantizeError` if it
+    does not fit."""
+    u_max, du_max = fw.u_max_code, fw.du_max_code
     margin, tol = fw.range_margin, fw.rel_tol
-    y_max, e_max = fw.rate_fullscale_dps, c.error_limit_dps
-    s_max = 0.0 if c.correction == "none" else e_max
-    c1 = d.c1 if c.error_reference == "corrected" else 0.0
-    sig = _bounds(cfg, d)
+    y_max, e_max = fw.rate_fullscale_dps, fw.error_limit_dps
+    s_max = fw.correction_bound_dps(d.correction)
+    c1 = d.c1 if fw.error_reference == "corrected" else 0.0
+    sig = _bounds(d, fw)
     qy = _frac_for_range("rate", margin * max(sig[k] for k in RATE_SIGNALS))
     qe = min(qy, _frac_for_range("err", margin * sig["err"]))
     qu = _frac_for_range("code", margin * (u_max + du_max))
@@ -292,7 +292,7 @@ def quantize(cfg: Config) -> Quantized:
     )
 
 
-def error_bound(qz: Quantized, cfg: Config) -> dict[str, float]:
+def error_bound(qz: Quantized, d: GpcDesign, fw: FirmwareSpec) -> dict[str, float]:
     """Largest difference per step between the firmware and the float64 reference
     started from the same state and fed the same (quantised) inputs.
 
@@ -301,11 +301,9 @@ def error_bound(qz: Quantized, cfg: Config) -> dict[str, float]:
     carried down the rows by ``alpha``, and the clamp bound of ``e``/``E``.
     ``u_code`` bounds the internal code, ``code`` the integer written to the FPGA.
     """
-    d = model.design(cfg)
-    c = cfg.controller
-    _, du_max = model.limits(cfg)
-    y_max, e_max = cfg.firmware.rate_fullscale_dps, c.error_limit_dps
-    s_max = 0.0 if c.correction == "none" else e_max
+    du_max = fw.du_max_code
+    y_max, e_max = fw.rate_fullscale_dps, fw.error_limit_dps
+    s_max = fw.correction_bound_dps(d.correction)
     ly, le, lu = 2.0**-qz.qy, 2.0**-qz.qe, 2.0**-qz.qu
     k = qz.constants
     dF = np.abs(k["F"].abs_err).reshape(d.p, d.na1)

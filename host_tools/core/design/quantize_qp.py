@@ -13,24 +13,24 @@ Each constant gets the largest fraction length that fits 32 bits
 the step size is rounded down, so that it stays at most ``1/L`` and the certificate holds.
 
 >>> from gpcemu.core.config import resolve
+>>> from gpcemu.core.design.model import design, firmware_spec, qp_spec
+>>> from gpcemu.core.design.quantize import quantize
 >>> cfg = resolve(preset="proposed", flags={"controller.constraints": "qp"})
->>> qq = quantize_qp(cfg)
+>>> d, fw = design(cfg), firmware_spec(cfg)
+>>> qq = quantize_qp(d, fw, qp_spec(cfg), quantize(d, fw), 12)
 >>> qq.formats["QZ"] <= qq.formats["QU"], qq.certificate["valid"]
 (True, True)
 """
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from gpcemu.core.config import with_values
-from gpcemu.core.design import model
+from gpcemu.core.design.gpc import GpcDesign
 from gpcemu.core.design.qp import QpDesign, certificate, design_qp
-from gpcemu.core.design.qp_check import replay_ideal
 from gpcemu.core.design.quantize import (
     DESIGN_KEYS,
     INT32_MAX,
@@ -38,9 +38,8 @@ from gpcemu.core.design.quantize import (
     Quantized,
     QuantizeError,
     frac_for,
-    quantize,
 )
-from gpcemu.core.schema import Config
+from gpcemu.core.design.spec import FirmwareSpec, QpSpec
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX
 
@@ -118,92 +117,15 @@ def _format(name: str, bound: float, margin: float) -> int:
     return n
 
 
-def quantize_qp(cfg: Config, qz: Quantized | None = None) -> QuantizedQp:
-    """Quantise the constrained step of ``cfg`` (``qz``: the clamp step's quantisation),
-    with ``controller.qp_iterations`` iterations, or (0) the count :func:`iterations`
-    chooses."""
-    qz = quantize(cfg) if qz is None else qz
-    return _quantize_qp(cfg, qz, iterations(cfg, qz))
-
-
-def iterations(cfg: Config, qz: Quantized | None = None) -> int:
-    """The solver's iteration count N: ``controller.qp_iterations``, or (0) the smallest
-    N whose a posteriori certificate keeps every predicted rate within
-    ``controller.qp_rate_tol_dps`` of the optimal plan's in every period of the design
-    run: a step of ``scenario.step_dps`` over the step scenario's default length, in
-    fixed point in the loop with the design's own plant (the nominal one, ideal). N is
-    the design's, not the scenario's or the plant's under test. A design no N up to
-    ``N_MAX`` certifies is refused."""
-    n = cfg.controller.qp_iterations
-    if n > 0:
-        return n
-    run = design_run(cfg)
-    key = json.dumps({k: run.to_dict()[k] for k in _REPLAY_SECTIONS}, sort_keys=True)
-    if key not in _CHOSEN:
-        _CHOSEN[key] = _choose(run, quantize(run) if qz is None else qz)
-    return _CHOSEN[key]
-
-
-_CHOSEN: dict[str, int] = {}
-_REPLAY_SECTIONS = ("plant", "model", "controller", "scenario", "firmware", "sim")
-"""What the design run reads: the hardware, the gyro and the faults do not enter the
-ideal loop, so a sweep over them chooses N once."""
-
-
-NO_FAULTS = {
-    "faults.gyro": "none",
-    **{f"faults.{k}_{e}_s": 0.0 for k in ("gyro", "overrun", "bus_sag") for e in ("start", "end")},
-}
-"""Every fault window empty."""
-
-
-def design_run(cfg: Config) -> Config:
-    """The run :func:`iterations` certifies N over: ``cfg``'s design, a step of
-    ``scenario.step_dps`` over the step's default length, fixed point, the nominal ideal
-    plant, no fault (the faults are the run's: a run with a fault window on the emulated
-    hardware has the same design run as without)."""
-    return with_values(
-        cfg,
-        {
-            "plant.inertia_factor": 1.0,
-            "sim.plant": "ideal",
-            "sim.controller": "fixed",
-            "scenario.name": "step",
-            "scenario.duration_s": 0.0,
-            **NO_FAULTS,
-        },
-    )
-
-
-def _choose(cfg: Config, qz: Quantized) -> int:
-    """The first N whose whole design run is within the tolerance: each N's replay stops
-    at its first period beyond it. None is: the best N (the least worst bound, the
-    smaller N on a tie) for the refusal, found exactly, each N's stopped replay a lower
-    bound of its worst, the most promising replayed whole first."""
-    tol = cfg.controller.qp_rate_tol_dps
-    lower: dict[int, float] = {}
-    for n in range(1, Q.N_MAX + 1):
-        r = replay_ideal(cfg, qz, _quantize_qp(cfg, qz, n), stop_above_dps=tol)
-        if not r["stopped"]:
-            return n
-        lower[n] = r["rate_dps"]
-    best = (math.inf, 0)
-    for n in sorted(lower, key=lambda k: (lower[k], k)):
-        if (lower[n], n) >= best:
-            break  # this N's worst is at least its lower bound: no better than the best
-        best = min(best, (replay_ideal(cfg, qz, _quantize_qp(cfg, qz, n))["rate_dps"], n))
-    raise QuantizeError(
-        f"controller.qp_rate_tol_dps = {tol:g}: no iteration count up to {Q.N_MAX} certifies "
-        f"it (the best, N = {best[1]}, certifies {best[0]:.3g} deg/s); allowed: a larger "
-        "tolerance, or controller.qp_iterations set"
-    )
-
-
-def _quantize_qp(cfg: Config, qz: Quantized, n_iter: int) -> QuantizedQp:
-    q = design_qp(cfg, n_iter)
-    u_max, du_max = model.limits(cfg)
-    ranges = _ranges(q, cfg.firmware.rate_fullscale_dps, u_max, du_max)
-    formats, fr, sh = _formats(q, qz, ranges, cfg.firmware.range_margin)
+def quantize_qp(
+    d: GpcDesign, fw: FirmwareSpec, qp: QpSpec, qz: Quantized, n_iter: int
+) -> QuantizedQp:
+    """Quantise the constrained step of design ``d`` (``qz``: the clamp step's
+    quantisation) with ``n_iter`` iterations (the count ``gpcemu.core.qp_count.iterations``
+    chooses, or the configured one)."""
+    q = design_qp(d, fw, qp, n_iter)
+    ranges = _ranges(q, fw.rate_fullscale_dps, fw.u_max_code, fw.du_max_code)
+    formats, fr, sh = _formats(q, qz, ranges, fw.range_margin)
     prm, step_q = _pack(q, formats, fr, sh)
     step_used = step_q / 2.0 ** fr["step"]
     grad_err = _gradient_error(q, formats, fr, step_used, ranges)

@@ -8,7 +8,7 @@ import pytest
 
 from gpcemu.core.config import resolve
 from gpcemu.core.design import model
-from gpcemu.core.design.quantize_qp import iterations
+from gpcemu.core.qp_count import iterations
 from gpcemu.core.simulate import simulate
 
 

@@ -15,10 +15,10 @@ import pytest
 from gpcemu.core import derived
 from gpcemu.core.config import resolve
 from gpcemu.core.design import dsp_cost
-from gpcemu.core.design.quantize import quantize
 from gpcemu.output.errors import ConfigError
 from gpcemu_testing import ROOT
 from gpcemu_testing.cases import SHAPED_CONFIGS
+from gpcemu_testing.designs import q_words
 
 
 def gpcemu_without_compiler(tmp_path, *args: str) -> tuple[subprocess.CompletedProcess, Path]:
@@ -44,7 +44,7 @@ def test_operation_counts_per_shape_are_those_of_the_instrumented_c(preset, sets
 
     cfg = resolve(preset, overrides=sets)
     z = np.zeros(4, dtype=np.int32)
-    assert count_ops(quantize(cfg), z, z) == dsp_cost.step_op_counts(*derived.design_shape(cfg))
+    assert count_ops(q_words(cfg), z, z) == dsp_cost.step_op_counts(*derived.design_shape(cfg))
 
 
 def test_the_latency_used_is_the_cost_models_and_the_cross_key_rule_checks_it():

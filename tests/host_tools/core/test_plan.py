@@ -31,7 +31,7 @@ def test_a_plan_is_kept_by_value_and_a_change_is_a_new_plan():
     cfg.controller.alpha = 0.6  # edited in place: another configuration, another plan
     q = plan(cfg)
     assert q is not p and q.cfg.controller.alpha == 0.6 and p.cfg.controller.alpha == 0.73
-    assert not np.array_equal(p.quantized.prm, q.quantized.prm)
+    assert not np.array_equal(p.q_format()[0].prm, q.q_format()[0].prm)
 
 
 def test_the_plan_keeps_its_own_copy_of_the_configuration():

@@ -9,7 +9,6 @@ import pytest
 
 from gpcemu.core.build import carrier_base_dps, hardware, scenario_signals
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
 from gpcemu.core.plan import plan
 from gpcemu.core.simulate import simulate
 from gpcemu.experiments.bench import AVR_QP_VECTORS, HORIZONS, markdown
@@ -19,6 +18,7 @@ from gpcemu.handoff.cycles import CostModel, budget
 from gpcemu.targets.run import BUNDLES
 from gpcemu_emulator.hardware import HwSession
 from gpcemu_testing import make_bench_args, run_make
+from gpcemu_testing.designs import q_words
 
 
 @pytest.fixture(scope="module")
@@ -114,7 +114,7 @@ def test_make_bench_writes_json_and_markdown(bench_run):
 
 def test_dsp_latency_from_the_cost_model():
     cfg = resolve(overrides=["dsp.latency_source='cost_model'"])
-    b = budget(quantize(cfg), np.zeros(3, np.int32), np.zeros(3, np.int32))
+    b = budget(q_words(cfg), np.zeros(3, np.int32), np.zeros(3, np.int32))
     m = CostModel()
     expect = (
         b["step_cycles"]

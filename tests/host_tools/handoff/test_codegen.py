@@ -16,8 +16,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
-from gpcemu.core.design.quantize_qp import quantize_qp
 from gpcemu.handoff import cbuild, sil
 from gpcemu.handoff.arithmetic import ARITHMETICS, CDesign
 from gpcemu.handoff.bundle import write_bundle
@@ -29,6 +27,7 @@ from gpcemu.handoff.vectors import limit_inputs, vector_text
 from gpcemu_firmware import layout as L
 from gpcemu_testing import run_cli
 from gpcemu_testing.c_text import preprocessed
+from gpcemu_testing.designs import q_words, qp_words
 
 DESIGNS = {
     "proposed": ("proposed", []),
@@ -57,7 +56,7 @@ DESIGNS = {
 @cache
 def qz_of(name):
     preset, sets = DESIGNS[name]
-    return quantize(resolve(preset, overrides=sets))
+    return q_words(resolve(preset, overrides=sets))
 
 
 @cache
@@ -65,7 +64,7 @@ def qq_of(name):
     """The constrained step's quantisation of a design, None for the clamp step."""
     preset, sets = DESIGNS[name]
     cfg = resolve(preset, overrides=sets)
-    return quantize_qp(cfg, qz_of(name)) if cfg.controller.constraints == "qp" else None
+    return qp_words(cfg, qz_of(name)) if cfg.controller.constraints == "qp" else None
 
 
 def design_of(name) -> CDesign:
@@ -132,7 +131,7 @@ def test_api_contract():
 
 
 def test_generation_is_deterministic(tmp_path):
-    a, b = generate(design_of("proposed")), generate(CDesign.fixed(quantize(resolve("proposed"))))
+    a, b = generate(design_of("proposed")), generate(CDesign.fixed(q_words(resolve("proposed"))))
     assert a == b
     write_bundle(resolve("proposed"), str(tmp_path / "one"))
     write_bundle(resolve("proposed"), str(tmp_path / "two"))

@@ -15,11 +15,11 @@ import sys
 import numpy as np
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.quantize import quantize
 from gpcemu.core.simulate import simulate
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
 from gpcemu_testing import ROOT
+from gpcemu_testing.designs import q_words
 
 GOLDEN_DIR = ROOT / "tests" / "golden"
 PRESETS = ("conventional", "eps1.7", "proposed")
@@ -42,7 +42,7 @@ def golden_config(preset: str, scenario: str):
 
 def vector(preset: str, scenario: str) -> dict[str, np.ndarray]:
     cfg = golden_config(preset, scenario)
-    qz = quantize(cfg)
+    qz = q_words(cfg)
     run = simulate(cfg)
     yq, spq = qz.rate_to_q(run.rate_meas_dps), qz.rate_to_q(run.rate_ref_dps)
     st = np.zeros(L.ST_SIZE, dtype=np.int32)

@@ -7,8 +7,10 @@ import pytest
 
 from gpcemu.core.config import resolve
 from gpcemu.core.design.bound_check import observed_error
-from gpcemu.core.design.quantize import error_bound, quantize
+from gpcemu.core.design.model import design, firmware_spec, reference_params
+from gpcemu.core.design.quantize import error_bound
 from gpcemu.core.simulate import simulate
+from gpcemu_testing.designs import q_words
 
 PRESETS = ("conventional", "eps1.7", "proposed")
 
@@ -18,9 +20,9 @@ def test_per_step_difference_is_within_the_derived_bound_and_the_bound_is_tight(
     """Both steps start every period from the firmware's state (dequantised for the
     reference) and get the same quantised inputs."""
     cfg = resolve(preset)
-    qz = quantize(cfg)
-    bound = error_bound(qz, cfg)
-    seen = observed_error(cfg, qz, 20_000, seed=len(preset))
+    qz = q_words(cfg)
+    bound = error_bound(qz, design(cfg), firmware_spec(cfg))
+    seen = observed_error(reference_params(cfg), qz, 20_000, seed=len(preset))
     assert seen["u_code"] <= bound["u_code"]
     assert seen["u_code"] >= bound["u_code"] / 4, (seen, bound)  # a bound, not a guess
     assert seen["code"] <= bound["code"]

@@ -14,12 +14,12 @@ from gpcemu.core.design.bound_check import (
     observed_f32_error,
 )
 from gpcemu.core.design.float32_bound import running_bound, step_bound
-from gpcemu.core.design.model import reference_params
+from gpcemu.core.design.model import design, firmware_spec, reference_params
 from gpcemu.core.design.pack import params_f32
-from gpcemu.core.design.quantize import quantize
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step_f32 import gpc_step_f32
 from gpcemu_firmware.gpc_step_f64 import gpc_step_f64
+from gpcemu_testing.designs import q_words
 
 DESIGNS = [
     ("conventional", []),
@@ -34,11 +34,11 @@ DESIGNS = [
 @pytest.mark.parametrize("preset,sets", DESIGNS, ids=str)
 def test_every_step_is_within_its_running_bound_and_the_bound_is_tight(preset, sets):
     cfg = resolve(preset, overrides=sets)
-    seen = observed_f32_error(cfg, 4000, seed=len(sets))
+    seen = observed_f32_error(reference_params(cfg), 4000, seed=len(sets))
     assert seen["worst_of_running"] <= 1.0
     assert seen["worst_of_running"] >= 0.1, seen  # a bound, not a guess
-    assert seen["u_code"] <= step_bound(cfg)["u_code"]
-    assert seen["code"] <= step_bound(cfg)["code"]
+    assert seen["u_code"] <= step_bound(design(cfg), firmware_spec(cfg))["u_code"]
+    assert seen["code"] <= step_bound(design(cfg), firmware_spec(cfg))["code"]
 
 
 def test_the_running_bound_is_within_the_a_priori_one():
@@ -46,7 +46,7 @@ def test_the_running_bound_is_within_the_a_priori_one():
     fprm = reference_params(cfg)
     y, sp = check_inputs(2000, 3)
     rng = np.random.default_rng(3)
-    a_priori = step_bound(cfg)["u_code"]
+    a_priori = step_bound(design(cfg), firmware_spec(cfg))["u_code"]
     for a, b in zip(y.astype(np.float32).tolist(), sp.astype(np.float32).tolist()):
         st = np.zeros(L.ST_SIZE)  # any state within the limits the step clamps to
         st[L.ST_YH : L.ST_YH + 4] = rng.uniform(-1000, 1000, 4)
@@ -96,8 +96,9 @@ def test_the_check_searches_beyond_the_typical_case():
     a trajectory from rest meets (the check once printed the typical case, 70 times
     under the worst an independent search found)."""
     cfg = resolve()
-    typical = observed_f32_error(cfg, 2000, share=0.0)
-    searched = observed_f32_error(cfg, 2000)
+    typical = observed_f32_error(reference_params(cfg), 2000, share=0.0)
+    searched = observed_f32_error(reference_params(cfg), 2000)
     assert searched["u_code"] > 5 * typical["u_code"] > 0
-    fixed = observed_error(cfg, quantize(cfg), 2000)  # the Q-format step's trajectory is
+    # the Q-format step's trajectory is
+    fixed = observed_error(reference_params(cfg), q_words(cfg), 2000)
     assert fixed["adversarial_code"] <= 1  # already near its worst; within its 1 code

@@ -8,9 +8,10 @@ import pytest
 
 from gpcemu.core.config import resolve, with_values
 from gpcemu.core.design.qp_check import replay_ideal
-from gpcemu.core.design.quantize import QuantizeError, quantize
-from gpcemu.core.design.quantize_qp import design_run, iterations, quantize_qp
+from gpcemu.core.design.quantize import QuantizeError
+from gpcemu.core.qp_count import design_run, iterations
 from gpcemu.core.simulate import simulate
+from gpcemu_testing.designs import ideal_run, q_words, qp_words
 
 QP = {"controller.constraints": "qp", "controller.envelope": "step"}
 
@@ -19,8 +20,8 @@ def certified_dps(cfg, n: int) -> float:
     """The worst certified predicted-rate distance over the design run with N = n, by
     the public path (the count set as a key)."""
     run = with_values(design_run(cfg), {"controller.qp_iterations": n})
-    qz = quantize(run)
-    return replay_ideal(run, qz, quantize_qp(run, qz))["rate_dps"]
+    qz = q_words(run)
+    return replay_ideal(ideal_run(run), qz, qp_words(run, qz))["rate_dps"]
 
 
 @pytest.mark.parametrize("tol", [0.1, 0.3])
@@ -48,7 +49,7 @@ def test_the_count_is_the_designs_not_the_run_under_test():
 def test_a_set_count_is_kept():
     cfg = resolve("proposed", flags={**QP, "controller.qp_iterations": 5})
     assert iterations(cfg) == 5
-    assert quantize_qp(cfg).design.n_iter == 5
+    assert qp_words(cfg).design.n_iter == 5
 
 
 def test_a_tolerance_no_count_certifies_is_refused(cli):

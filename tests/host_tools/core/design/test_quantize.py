@@ -11,10 +11,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.model import design, limits
-from gpcemu.core.design.quantize import INT32_MAX, QuantizeError, error_bound, frac_for, quantize
+from gpcemu.core.design.model import design, firmware_spec, limits
+from gpcemu.core.design.quantize import INT32_MAX, QuantizeError, error_bound, frac_for
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
+from gpcemu_testing.designs import q_words
 
 CONFIGS = [
     ("proposed", []),
@@ -35,7 +36,7 @@ def nearest(x: float, frac: int) -> int:
 @pytest.mark.parametrize("preset,sets", CONFIGS)
 def test_formats_and_stored_values(preset, sets):
     cfg = resolve(preset, overrides=sets)
-    qz = quantize(cfg)
+    qz = q_words(cfg)
     d = design(cfg)
     # every parameter word against the design, exactly (Python ints and Fractions): a
     # value that wrapped when the array was cast to int32 differs here
@@ -82,7 +83,7 @@ def test_frac_for_is_the_largest_that_fits():
 def test_range_analysis_is_sound_no_32_bit_store_ever_saturates(i, seq):
     """The bounds are worst cases: no input sequence whatever makes a store saturate."""
     preset, sets = CONFIGS[i]
-    prm = quantize(resolve(preset, overrides=sets)).prm
+    prm = q_words(resolve(preset, overrides=sets)).prm
     s = np.zeros(L.ST_SIZE, dtype=np.int32)
     for y, sp in seq:
         gpc_step(s, prm, y, sp)
@@ -92,7 +93,7 @@ def test_range_analysis_is_sound_no_32_bit_store_ever_saturates(i, seq):
 def test_alternating_full_scale_history_does_not_saturate():
     """The free response's worst case itself: history of alternating sign at full scale."""
     for preset, sets in CONFIGS:
-        prm = quantize(resolve(preset, overrides=sets)).prm
+        prm = q_words(resolve(preset, overrides=sets)).prm
         s = np.zeros(L.ST_SIZE, dtype=np.int32)
         for n in range(400):
             gpc_step(s, prm, (2**31 - 1) * (1 if n % 2 else -1), 0)
@@ -101,12 +102,12 @@ def test_alternating_full_scale_history_does_not_saturate():
 
 def test_a_constant_that_cannot_be_represented_is_named():
     with pytest.raises(QuantizeError, match=r"constant \w+.*firmware.rel_tol"):
-        quantize(resolve(overrides=["firmware.rel_tol=1e-10"]))
+        q_words(resolve(overrides=["firmware.rel_tol=1e-10"]))
 
 
 def test_a_signal_that_does_not_fit_is_named():
     with pytest.raises(QuantizeError, match=r"signal err range.*firmware\.range_margin"):
-        quantize(
+        q_words(
             resolve(overrides=["firmware.rate_fullscale_dps=1e5", "firmware.range_margin=1000"])
         )
 
@@ -119,9 +120,11 @@ def test_cli_quantize_table_and_json(cli):
     r = cli("quantize", "--preset", "proposed", "--json")
     obj = json.loads(r.stdout)
     tab = obj["quantization"]
-    qz = quantize(resolve("proposed"))
+    qz = q_words(resolve("proposed"))
     assert tab["rate_format"] == f"Q{qz.qy}" and tab["code_format"] == f"Q{qz.qu}"
-    assert tab["error_bound"] == error_bound(qz, resolve("proposed"))
+    assert tab["error_bound"] == error_bound(
+        qz, design(resolve("proposed")), firmware_spec(resolve("proposed"))
+    )
     assert {c["name"] for c in tab["constants"]} == {"F", "H", "alpha", "k", "kc", "c1", "g1"}
 
 
