@@ -32,6 +32,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("gpcemu_emulator",),
     ("gpcemu",),
     ("gpcemu.output",),
+    ("gpcemu.core.design",),
     ("gpcemu.core",),
     ("gpcemu.handoff", "gpcemu.fpga"),
     ("gpcemu.targets", "gpcemu.campaigns"),
@@ -41,8 +42,9 @@ LAYERS: list[tuple[str, ...]] = [
 ]
 """The rooms from the bottom up: the firmware; the emulated hardware; the package's face
 (the program's first code, the kernel-cache guard, the version); the output layer
-(folders written by content, strict JSON, the errors a user sees); the core
-(configuration, design, build, simulation, metrics); the C handoff and the FPGA handoff;
+(folders written by content, strict JSON, the errors a user sees); the design (typed
+parts in, matrices, words and bounds out: it reads no configuration); the core
+(configuration, its plan, build, simulation, metrics); the C handoff and the FPGA handoff;
 the targets the C runs on and the campaigns' engine; the experiments (paper, bench); the
 library surface; the command line. Rooms of one rank do not import each other."""
 RANK = {room: rank for rank, rooms in enumerate(LAYERS) for room in rooms}
@@ -171,6 +173,7 @@ PLANTED = [
     ("host_tools/campaigns/bad2.py", "from gpcemu.targets import run\n"),  # beside
     ("host_tools/core/simulate.py", "from gpcemu.handoff import cycles\n"),  # up
     ("host_tools/core/design/bad.py", "import gpcemu.fpga.vcd\n"),  # up
+    ("host_tools/core/design/bad2.py", "from gpcemu.core.config import Config\n"),  # up
     ("host_tools/output/bad.py", "from gpcemu.core import config\n"),  # up
     ("host_tools/core/bad.py", "import host_tools.output\n"),  # a bare name
     ("emulator/bad.py", "from firmware import layout\n"),  # a bare name

@@ -26,9 +26,9 @@ import math
 import numpy as np
 
 from gpcemu.core.design import dsp_cost
-from gpcemu.core.design.model import design, prediction_model, reference_params
 from gpcemu.core.design.names import ORDER_MAX
 from gpcemu.core.key_spec import bad
+from gpcemu.core.model import design, prediction_model, reference_params
 from gpcemu.core.schema import (
     TICK_TABLE_MAX_MIB,
     Config,

@@ -7,7 +7,7 @@ order, each stage refusing with a :class:`ConfigError` that names its keys:
 1. the rules between keys and the quantities derived from them
    (:func:`gpcemu.core.derived.check`: the run's length, the PWM block's integers, the
    plant's modes against the clock tick, the GPC design's conditioning, the codes' bounds);
-2. the GPC design (:func:`gpcemu.core.design.model.design`);
+2. the GPC design (:func:`gpcemu.core.model.design`);
 3. the controller's arithmetic: the Q-format words (``sim.controller = "fixed"``), and for
    the constrained step its iteration count and its problem (quantised, or in floating point);
 4. the emulated hardware (PWM map, motor, gyro, latency);
@@ -40,12 +40,12 @@ import numpy as np
 from gpcemu.core import build, derived
 from gpcemu.core.config import validate, with_values
 from gpcemu.core.design.gpc import GpcDesign
-from gpcemu.core.design.model import design, firmware_spec, qp_spec
 from gpcemu.core.design.pack import params_f32, reference_of
 from gpcemu.core.design.qp import QpDesign, certificate, design_qp, pack_qp
 from gpcemu.core.design.quantize import Quantized, quantize
 from gpcemu.core.design.quantize_qp import QuantizedQp, quantize_qp
 from gpcemu.core.design.spec import FirmwareSpec, QpSpec
+from gpcemu.core.model import design, firmware_spec, qp_spec
 from gpcemu.core.qp_count import iterations
 from gpcemu.core.schema import Config
 from gpcemu.output.errors import InvariantError

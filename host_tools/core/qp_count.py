@@ -18,10 +18,10 @@ import json
 import math
 
 from gpcemu.core.config import with_values
-from gpcemu.core.design.model import design, firmware_spec, plant_tf, qp_spec
 from gpcemu.core.design.qp_check import IdealRun, replay_ideal
 from gpcemu.core.design.quantize import Quantized, QuantizeError, quantize
 from gpcemu.core.design.quantize_qp import quantize_qp
+from gpcemu.core.model import design, firmware_spec, plant_tf, qp_spec
 from gpcemu.core.scenario import scenario_signals
 from gpcemu.core.schema import Config
 from gpcemu_emulator.ideal_plant import zoh_matrices

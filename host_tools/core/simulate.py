@@ -18,8 +18,8 @@ import numpy as np
 
 from gpcemu.core import build
 from gpcemu.core.config import Config, duration_s
-from gpcemu.core.design.model import plant_tf
 from gpcemu.core.metrics import all_metrics
+from gpcemu.core.model import plant_tf
 from gpcemu.core.plan import Plan, plan
 from gpcemu.core.qp_periods import Certifier
 from gpcemu.core.stream_metrics import RecoveryAccumulator, StreamMetrics

@@ -14,7 +14,7 @@ import numpy as np
 
 from gpcemu.core import build
 from gpcemu.core.config import Config
-from gpcemu.core.design.model import plant_tf
+from gpcemu.core.model import plant_tf
 from gpcemu.core.plan import plan
 from gpcemu.handoff.arithmetic import CDesign
 from gpcemu.handoff.cbuild import CStep

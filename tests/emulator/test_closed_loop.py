@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gpcemu.core import model
 from gpcemu.core.config import resolve
-from gpcemu.core.design import model
 from gpcemu.core.simulate import simulate
 
 IDEAL = ["sim.plant='ideal'"]

@@ -10,10 +10,9 @@ import pytest
 from scipy.linalg import expm
 from scipy.signal import lti, step
 
-from gpcemu.core import build
+from gpcemu.core import build, model
 from gpcemu.core.build import hardware
 from gpcemu.core.config import resolve, with_values
-from gpcemu.core.design import model
 from gpcemu.core.simulate import simulate
 from gpcemu_emulator.hw_plant import ANCHOR_TICKS, system, tick_tables
 from gpcemu_emulator.motor import derive_motor

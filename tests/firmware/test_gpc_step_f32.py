@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gpcemu.core import model
 from gpcemu.core.config import resolve
-from gpcemu.core.design import model
 from gpcemu.core.design.pack import params_f32
 from gpcemu.core.plan import plan
 from gpcemu.core.simulate import simulate

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from gpcemu.core import model
 from gpcemu.core.config import eps_weights, q_weights, resolve
-from gpcemu.core.design import model
-from gpcemu.core.design.model import reference_params
+from gpcemu.core.model import reference_params
 from gpcemu.core.simulate import simulate
 from gpcemu_emulator.ideal_plant import zoh_matrices
 from gpcemu_firmware import layout as L

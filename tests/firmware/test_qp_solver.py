@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
+from gpcemu.core import model
 from gpcemu.core.config import resolve
-from gpcemu.core.design import model
 from gpcemu.core.design.qp import certificate, feasible_plan, pack_qp, posterior
 from gpcemu_firmware import qp_layout as Q
 from gpcemu_firmware.layout import P_MAX

@@ -1,7 +1,7 @@
 """A design laid out as the float64 reference's parameter array (:mod:`gpcemu_firmware.layout`).
 
 >>> from gpcemu.core.config import resolve
->>> from gpcemu.core.design.model import design
+>>> from gpcemu.core.model import design
 >>> prm = pack_params(design(resolve()), 12000.0, 12000.0, 100.0, 1000.0)
 >>> int(prm[L.PRM_P]), int(prm[L.PRM_MODE]) == L.MODE_INTEGRAL
 (6, True)

@@ -22,7 +22,7 @@ does not fit, or a shift outside 0..62 raises :class:`QuantizeError` naming it.
 the firmware's code and the float64 reference's, both started from the same state.
 
 >>> from gpcemu.core.config import resolve
->>> from gpcemu.core.design.model import design, firmware_spec
+>>> from gpcemu.core.model import design, firmware_spec
 >>> cfg = resolve(preset="proposed")
 >>> qz = quantize(design(cfg), firmware_spec(cfg))
 >>> qz.qy, qz.qe, qz.qu

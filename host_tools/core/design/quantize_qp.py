@@ -13,7 +13,7 @@ Each constant gets the largest fraction length that fits 32 bits
 the step size is rounded down, so that it stays at most ``1/L`` and the certificate holds.
 
 >>> from gpcemu.core.config import resolve
->>> from gpcemu.core.design.model import design, firmware_spec, qp_spec
+>>> from gpcemu.core.model import design, firmware_spec, qp_spec
 >>> from gpcemu.core.design.quantize import quantize
 >>> cfg = resolve(preset="proposed", flags={"controller.constraints": "qp"})
 >>> d, fw = design(cfg), firmware_spec(cfg)

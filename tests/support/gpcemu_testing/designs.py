@@ -1,14 +1,14 @@
 """A configuration's design parts, as the tests ask for them one at a time: each is the
 typed design function on the parts the plan reads from the configuration
-(``gpcemu.core.design.model``), so a test of one stage does not build the others."""
+(``gpcemu.core.model``), so a test of one stage does not build the others."""
 
 from __future__ import annotations
 
-from gpcemu.core.design.model import design, firmware_spec, plant_tf, qp_spec
 from gpcemu.core.design.qp import QpDesign, design_qp
 from gpcemu.core.design.qp_check import IdealRun
 from gpcemu.core.design.quantize import Quantized, quantize
 from gpcemu.core.design.quantize_qp import QuantizedQp, quantize_qp
+from gpcemu.core.model import design, firmware_spec, plant_tf, qp_spec
 from gpcemu.core.qp_count import iterations
 from gpcemu.core.scenario import scenario_signals
 from gpcemu.core.schema import Config

@@ -31,7 +31,7 @@ import numpy as np
 
 from gpcemu.core.build import pwm
 from gpcemu.core.derived import motor_params
-from gpcemu.core.design.model import plant_tf
+from gpcemu.core.model import plant_tf
 from gpcemu.core.schema import Config
 from gpcemu_emulator.gyro import GyroParams
 from gpcemu_emulator.hw_plant import R2D, system

@@ -7,8 +7,8 @@ import pytest
 
 from gpcemu.core.config import resolve
 from gpcemu.core.design.bound_check import observed_error
-from gpcemu.core.design.model import design, firmware_spec, reference_params
 from gpcemu.core.design.quantize import error_bound
+from gpcemu.core.model import design, firmware_spec, reference_params
 from gpcemu.core.simulate import simulate
 from gpcemu_testing.designs import q_words
 

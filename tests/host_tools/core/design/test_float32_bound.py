@@ -14,8 +14,8 @@ from gpcemu.core.design.bound_check import (
     observed_f32_error,
 )
 from gpcemu.core.design.float32_bound import running_bound, step_bound
-from gpcemu.core.design.model import design, firmware_spec, reference_params
 from gpcemu.core.design.pack import params_f32
+from gpcemu.core.model import design, firmware_spec, reference_params
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step_f32 import gpc_step_f32
 from gpcemu_firmware.gpc_step_f64 import gpc_step_f64

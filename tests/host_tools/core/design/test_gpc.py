@@ -7,10 +7,10 @@ from typing import Any
 import numpy as np
 import pytest
 
+from gpcemu.core import model
 from gpcemu.core.config import resolve
-from gpcemu.core.design import model
 from gpcemu.core.design.gpc import design_gpc, discretize, free_response_matrices, step_response
-from gpcemu.core.design.model import design, discrete_plant, prediction_model
+from gpcemu.core.model import design, discrete_plant, prediction_model
 from gpcemu_testing.slow_gpc import simulate_model
 
 

@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gpcemu.core.config import resolve
-from gpcemu.core.design.model import design, firmware_spec, limits
 from gpcemu.core.design.quantize import INT32_MAX, QuantizeError, error_bound, frac_for
+from gpcemu.core.model import design, firmware_spec, limits
 from gpcemu_firmware import layout as L
 from gpcemu_firmware.gpc_step import gpc_step
 from gpcemu_testing.designs import q_words
