@@ -2,7 +2,7 @@
 
 Each run is the fixed-point firmware on the emulated hardware, with the float64
 reference and the single-precision firmware on the same hardware beside it
-(:mod:`gpcemu.experiments.paper_f32` weighs the two firmwares against the reference).
+(:mod:`gpcemu.experiments.paper_arithmetic` weighs the two firmwares against the reference).
 Each experiment's table sets our numbers next to the paper's
 (:data:`gpcemu.experiments.paper_cases.PAPER`: the values that survive,
 ``docs/paper-notes.md``, "What the paper gives") with the ratio; a value the paper lost is
@@ -19,6 +19,7 @@ import time
 
 from gpcemu.core import derived
 from gpcemu.core.config import resolve
+from gpcemu.experiments.paper_arithmetic import section
 from gpcemu.experiments.paper_cases import (
     INERTIAS,
     PAPER,
@@ -28,7 +29,6 @@ from gpcemu.experiments.paper_cases import (
     run_case,
     run_readings,
 )
-from gpcemu.experiments.paper_f32 import section
 from gpcemu.experiments.paper_plots import plot_experiment
 from gpcemu.output import strict_json
 from gpcemu_emulator.gyro import noise_sigma_dps

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gpcemu.core.design import dsp_cost, fpu_cost
-from gpcemu.experiments.paper_f32 import comparison, costs, section
+from gpcemu.experiments.paper_arithmetic import comparison, costs, section
 
 
 def _run(codes, overflows=0):
