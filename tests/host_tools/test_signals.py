@@ -86,9 +86,19 @@ def _judge(sig: int, rc: int, out: str, err: str) -> str:
     return "interrupted"
 
 
+def _warm() -> None:
+    """One run of the simulate path to its end, so that the tries start from a warm
+    Numba cache: a try signalled inside Numba's compiler waits for the kernel, and on a
+    fresh clone :data:`AT_ONCE` tries compiled the emulated loop side by side (tens of
+    seconds each, on two cores), every batch until one of them had written it."""
+    r = subprocess.run([str(EXE), "simulate", "--duration", "0.1", "--json"], capture_output=True)
+    assert r.returncode == 0, r.stderr
+
+
 def _run(tries: int, seed: int) -> dict:
     if not EXE.exists():
         pytest.skip(f"no console script at {EXE} (make setup installs it)")
+    _warm()
     window = _interpreter_start_s()
     rng = random.Random(seed)
     seen = {"interrupted": 0, "finished": 0, "in the interpreter's start": 0}
