@@ -71,7 +71,7 @@ def test_bench_reports_every_figure(bench_run):
     assert c["speedup_2_over_1"]["min_of_walls"] > 0
     md = (out / "bench.md").read_text()
     assert md == markdown(res)  # the file is the report of the figures printed
-    assert "## Campaign throughput" in md and "- validation of each run's configuration" in md
+    assert "## Campaign throughput" in md and "- the plan of each run's configuration" in md
     f32 = res["float32"]  # the single-precision step: p = 1, 6, 16 and the host rows
     rows = {(r["preset"], r["p"]): r for r in f32["cycles"]}
     assert [rows[("proposed", p)]["cycles"] for p in (1, 6, 16)] == sorted(
