@@ -127,11 +127,17 @@ FIXED = {"sim.controller": "fixed"}
 
 
 def _key(cfg: Config) -> tuple:
-    """The configuration's values, section by section, hashable (lists as tuples)."""
-    return tuple(
-        tuple(tuple(v) if isinstance(v, list) else v for v in vars(getattr(cfg, s)).values())
-        for s in vars(cfg)
-    )
+    """The configuration's values, section by section, hashable and exact: equal keys are
+    equal values of equal types (``-0.0`` is not ``0.0``, ``1.0`` not ``1``)."""
+    return tuple(tuple(map(_exact, vars(getattr(cfg, s)).values())) for s in vars(cfg))
+
+
+def _exact(v) -> tuple:
+    if isinstance(v, list):
+        return ("list", *map(_exact, v))
+    if isinstance(v, float):
+        return ("float", v.hex())
+    return (type(v).__name__, v)
 
 
 def _derive(cfg: Config) -> Plan:

@@ -148,8 +148,12 @@ def simulate(cfg: Config | Plan, trace_dir: str | None = None, chunk: int | None
     traces are then those files, mapped lazily); memory does not grow with the run."""
     p = cfg if isinstance(cfg, Plan) else plan(cfg)
     if trace_dir is None and chunk is None and build.n_samples(p.cfg) <= IN_MEMORY_MAX_SAMPLES:
-        return _simulate_in_memory(p)
-    return _simulate_chunked(p, trace_dir, chunk or CHUNK_SAMPLES)
+        run = _simulate_in_memory(p)
+    else:
+        run = _simulate_chunked(p, trace_dir, chunk or CHUNK_SAMPLES)
+    if not isinstance(cfg, Plan):
+        run.config = cfg  # the caller's own, as given (the plan's copy stays the plan's)
+    return run
 
 
 def _stream_metrics(cfg: Config, n: int) -> StreamMetrics:

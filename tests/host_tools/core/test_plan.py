@@ -41,6 +41,18 @@ def test_the_plan_keeps_its_own_copy_of_the_configuration():
     assert p.cfg.scenario.step_dps == 5.0 and p.cfg is not cfg
 
 
+def test_a_run_carries_its_callers_configuration_and_equal_is_exact():
+    """A run's ``config`` is the caller's (editing it cannot reach the kept plan), and
+    values Python calls equal but a run tells apart are different plans (a set-point of
+    -0.0 is not one of 0.0: its traces are -0.0)."""
+    cfg = resolve(flags={"scenario.duration_s": 0.01, "scenario.step_dps": 0.0})
+    run = simulate(cfg)
+    assert run.config is cfg and run.config is not plan(cfg).cfg
+    neg = with_values(cfg, {"scenario.step_dps": -0.0})
+    assert plan(neg) is not plan(cfg)
+    assert str(simulate(neg).rate_ref_dps[-1]) == "-0.0"
+
+
 def test_the_memo_is_bounded():
     base = resolve(flags={"scenario.duration_s": 0.01})
     for k in range(plan_module.PLANS_MAX + 5):
