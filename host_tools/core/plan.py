@@ -95,8 +95,20 @@ def rules(cfg: Config) -> Config:
     between keys (what a command checks of its configuration before it writes anything,
     and a campaign of each point before anything runs)."""
     validate(cfg)
-    derived.check(cfg)
+    _checked(cfg, _key(cfg))
     return cfg
+
+
+def _checked(cfg: Config, key: tuple) -> None:
+    """The rules between keys (:func:`gpcemu.core.derived.check`), once per configuration:
+    a command checks them at its door and plans the same configuration after, and a
+    verdict is a function of the values alone. Only passes are kept (a refusal raises)."""
+    if key in _PASSED:
+        return
+    derived.check(cfg)
+    if len(_PASSED) >= PLANS_MAX:
+        _PASSED.pop(next(iter(_PASSED)))  # the oldest
+    _PASSED[key] = None
 
 
 def plan(cfg: Config) -> Plan:
@@ -105,7 +117,7 @@ def plan(cfg: Config) -> Plan:
     key = _key(cfg)
     p = _PLANS.get(key)
     if p is None:
-        derived.check(cfg)
+        _checked(cfg, key)
         p = _derive(copy.deepcopy(cfg))
         if len(_PLANS) >= PLANS_MAX:
             _PLANS.pop(next(iter(_PLANS)))  # the oldest
@@ -114,6 +126,7 @@ def plan(cfg: Config) -> Plan:
 
 
 _PLANS: dict[tuple, Plan] = {}
+_PASSED: dict[tuple, None] = {}  # the keys whose rules passed (an ordered set, bounded)
 
 
 def plan_fixed(cfg: Config) -> Plan:

@@ -58,6 +58,24 @@ def test_the_memo_is_bounded():
     for k in range(plan_module.PLANS_MAX + 5):
         plan(with_values(base, {"scenario.step_dps": 1.0 + k}))
     assert len(plan_module._PLANS) <= plan_module.PLANS_MAX
+    assert len(plan_module._PASSED) <= plan_module.PLANS_MAX
+
+
+def test_the_rules_run_once_for_a_command_that_checks_then_plans(monkeypatch):
+    """A door checks the rules, then plans the same configuration: one verdict. A
+    refusal is not kept (it is given again, every time)."""
+    calls = []
+    check = plan_module.derived.check
+    monkeypatch.setattr(plan_module.derived, "check", lambda c: calls.append(1) or check(c))
+    cfg = resolve(flags={"scenario.duration_s": 0.0123, "scenario.step_dps": 4.321})
+    plan(rules(cfg))
+    plan(rules(resolve(flags={"scenario.duration_s": 0.0123, "scenario.step_dps": 4.321})))
+    assert len(calls) == 1
+    bad = resolve(overrides=BAD_RULE)
+    for _ in range(2):
+        with pytest.raises(ConfigError, match=r"gyro\.lsb_dps"):
+            rules(bad)
+    assert len(calls) == 3
 
 
 @pytest.mark.parametrize("arith", ["fixed", "float32", "float"])
