@@ -22,7 +22,7 @@ import warnings
 
 import gpcemu.cli.options as options
 from gpcemu.output.errors import ConfigError, ToolError, write_refusal
-from gpcemu.output.folders import set_command
+from gpcemu.output.manifest import set_command
 from gpcemu.output.signals import Terminated, forget_signals, on_signal, signalled
 from gpcemu.version import version
 

@@ -7,7 +7,8 @@ import os
 from gpcemu.cli import options as o
 from gpcemu.cli.common import UsageError, base_flags, check_out_dir, metric_lines
 from gpcemu.output import strict_json
-from gpcemu.output.folders import MANIFEST, check_file_writable, output_folder
+from gpcemu.output.folders import check_file_writable, output_folder
+from gpcemu.output.manifest import MANIFEST
 
 HELP = "run one closed-loop experiment"
 OPTIONS = (

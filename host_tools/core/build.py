@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gpcemu.core import derived
+from gpcemu.core import hardware_rules
 from gpcemu.core.scenario import n_samples as n_samples
 from gpcemu.core.scenario import scenario_signals as scenario_signals
 from gpcemu.core.schema import Config
@@ -21,8 +21,8 @@ from gpcemu_emulator.hw_loop import GYRO_ADD, GYRO_HOLD, GYRO_REPLACE, Faults
 from gpcemu_emulator.pwm import PwmSetup, pwm_setup
 from gpcemu_emulator.scenarios import base_rate_dps
 
-motor = derived.motor_params
-"""The motor of a configuration (:func:`gpcemu.core.derived.motor_params`)."""
+motor = hardware_rules.motor_params
+"""The motor of a configuration (:func:`gpcemu.core.hardware_rules.motor_params`)."""
 
 
 def gyro(cfg: Config) -> GyroParams:
@@ -73,7 +73,7 @@ def hardware(cfg: Config) -> Hardware:
         cfg.pwm.modulation,
         cfg.pwm.load,
         cfg.pwm.dead_band_ticks,
-        derived.latency_s(cfg),
+        hardware_rules.latency_s(cfg),
         cfg.motor.friction_substep_ticks,
         1.0 / cfg.sim.ts_s,
     )

@@ -17,8 +17,8 @@ import os
 import sys
 import time
 
-from gpcemu.core import derived
 from gpcemu.core.config import resolve
+from gpcemu.core.hardware_rules import design_shape
 from gpcemu.experiments.paper_arithmetic import section
 from gpcemu.experiments.paper_cases import (
     INERTIAS,
@@ -288,7 +288,7 @@ def run_paper(out_dir: str, progress=None) -> dict:
     os.makedirs(out_dir, exist_ok=True)
     for e in exps:
         plot_experiment(e, os.path.join(out_dir, f"{e.key}.png"))
-    arith, arith_data = section(exps, derived.design_shape(resolve("proposed")))
+    arith, arith_data = section(exps, design_shape(resolve("proposed")))
     elapsed = time.perf_counter() - t0
     with open(os.path.join(out_dir, "report.md"), "w") as fh:
         fh.write(report(exps, readings, elapsed, arith))

@@ -6,8 +6,9 @@ command finishes, the temporary folder replaces the target (the previous one is 
 aside, then removed). If the command fails or is interrupted, the temporary folder is
 removed and the previous output is left exactly as it was.
 
-* **Ownership, judged by content.** Every folder written here carries :data:`MANIFEST`
-  (the command, the version, every file it wrote with its size and SHA-256). An existing
+* **Ownership, judged by content.** Every folder written here carries its manifest
+  (:mod:`gpcemu.output.manifest`: the command, the version, every file it wrote with its
+  size and SHA-256). An existing
   target is replaced only if it is empty or every file in it is one its manifest lists,
   unchanged since (or a product of the bundle's own ``make``, which its ``make clean``
   removes); otherwise the command exits 2 naming the folder and the entries gpcemu did
@@ -45,8 +46,6 @@ from __future__ import annotations
 import contextlib
 import errno
 import fcntl
-import hashlib
-import json
 import os
 import re
 import secrets
@@ -57,30 +56,20 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from gpcemu.output.errors import ConfigError
+from gpcemu.output.manifest import foreign_entries, write_manifest
 from gpcemu.output.signals import check_signals
-from gpcemu.version import version
 
 
 class OutputError(ConfigError):
     """An output folder that cannot be written now (one-line message)."""
 
 
-MANIFEST = ".gpcemu-manifest.json"
-"""The marker inside every folder gpcemu writes: ``{"gpcemu": version, "command": ...,
-"files": {relative path: {"size": bytes, "sha256": hex}}}`` (a manifest of an earlier
-version lists the paths alone; those are judged by name)."""
 COMPANION_MAX = len("..journal.jsonl")
 """The longest hidden companion of a target named N: ``.N.journal.jsonl`` (a campaign's
 journal; the lock ``.N.lock``, the temporaries ``.N.new-XXXXXXXX`` are shorter)."""
 _TEMP = re.compile(r"\.(?P<name>.+)\.(?:new|old)-[0-9a-f]{8}\Z", re.DOTALL)
 FOREIGN_SHOWN = 5
 """A refusal names at most this many of the entries gpcemu did not write."""
-_command = ["gpcemu"]
-
-
-def set_command(argv: list[str]) -> None:
-    """The command line the manifests record (the CLI sets it)."""
-    _command[:] = ["gpcemu", *argv]
 
 
 def _resolved(target: str | os.PathLike) -> Path:
@@ -96,87 +85,6 @@ def _os_error(target, exc: OSError, allowed: str) -> OutputError:
 
 def _why(exc: BaseException) -> str:
     return exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-
-
-def _files(folder: Path) -> list[str]:
-    """Every file and link under ``folder``, as sorted relative paths (an empty folder
-    counts as an entry of its own)."""
-    out = []
-    for root, dirs, names in os.walk(folder):
-        rel = Path(root).relative_to(folder)
-        out += [str(rel / n) for n in names]
-        out += [str(rel / d) + "/" for d in dirs if os.path.islink(os.path.join(root, d))]
-        if not dirs and not names and root != str(folder):
-            out.append(str(rel) + "/")
-    return sorted(out)
-
-
-def _fingerprint(path: Path) -> dict | None:
-    """What an entry is: a regular file's size and SHA-256, a link's target, an empty
-    folder (None: anything else, a FIFO or a device)."""
-    p = str(path).rstrip("/")
-    st = os.lstat(p)
-    if stat.S_ISLNK(st.st_mode):
-        return {"link": os.readlink(p)}
-    if stat.S_ISDIR(st.st_mode):
-        return {"folder": True}
-    if not stat.S_ISREG(st.st_mode):
-        return None
-    h = hashlib.sha256()
-    with open(p, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return {"size": st.st_size, "sha256": h.hexdigest()}
-
-
-def _unchanged(folder: Path, rel: str, was, deep: bool) -> bool:
-    """Whether ``rel`` is as the manifest entry ``was`` says gpcemu wrote it (``True``:
-    an earlier version's manifest, which lists names alone); ``deep=False`` compares a
-    regular file's size alone (the early check; the swap's is deep)."""
-    if was is True:
-        return True
-    if not isinstance(was, dict):
-        return False
-    try:
-        if "size" in was:  # a regular file: the cheap test first
-            st = os.lstat(folder / rel)
-            if not stat.S_ISREG(st.st_mode) or st.st_size != was["size"]:
-                return False
-            if not deep:
-                return True
-        return _fingerprint(folder / rel) == was
-    except OSError:
-        return False
-
-
-def _listed(folder: Path) -> dict:
-    try:
-        with open(folder / MANIFEST) as fh:
-            files = json.load(fh)["files"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return {}
-    if isinstance(files, list):  # an earlier version's manifest: names alone
-        return {f: True for f in files if isinstance(f, str)}
-    return files if isinstance(files, dict) else {}
-
-
-def foreign_entries(folder: Path, scratch: Iterable[str] = (), deep: bool = True) -> list[str]:
-    """The files under an existing ``folder`` that gpcemu did not write there, or that
-    changed since it did: all of them without a readable manifest; else those its
-    manifest does not list, and those it lists with another size, hash or kind (named
-    ``NAME (changed)``), apart from the ``scratch`` names (top-level entries a bundle's
-    own make produces). ``deep=False``: a regular file judged by its size alone."""
-    listed = _listed(folder)
-    scratch = tuple(scratch)
-    out = []
-    for f in _files(folder):
-        if f == MANIFEST or f.split("/")[0] in scratch:
-            continue
-        if f not in listed:
-            out.append(f)
-        elif not _unchanged(folder, f, listed[f], deep):
-            out.append(f"{f} (changed)")
-    return out
 
 
 def _probe(folder: Path, what: str, path) -> None:
@@ -307,14 +215,6 @@ def _temp_dir(t: Path, kind: str) -> Path:
             continue
 
 
-def _write_manifest(tmp: Path) -> None:
-    files = {f: _fingerprint(tmp / f) for f in _files(tmp) if f != MANIFEST}
-    doc = {"gpcemu": version(), "command": " ".join(_command), "files": files}
-    with open(tmp / MANIFEST, "w") as fh:
-        json.dump(doc, fh, indent=1)
-        fh.write("\n")
-
-
 @contextlib.contextmanager
 def output_folder(target: str | os.PathLike, scratch: Iterable[str] = ()) -> Iterator[str]:
     """Yield a temporary folder to write the whole output into; see the module text.
@@ -366,7 +266,7 @@ def _commit(target, t: Path, tmp: Path, scratch: tuple[str, ...]) -> None:
     """Swap ``tmp`` in as ``t``: the old folder is moved aside first and judged where it
     lies (nothing can be added to it by its path any more); a foreign entry in it puts
     it back as it was and refuses."""
-    _write_manifest(tmp)
+    write_manifest(tmp)
     mask = os.umask(0)
     os.umask(mask)
     os.chmod(tmp, 0o777 & ~mask)

@@ -15,6 +15,7 @@ import pytest
 from gpcemu.core import derived
 from gpcemu.core.config import resolve
 from gpcemu.core.design import dsp_cost
+from gpcemu.core.hardware_rules import design_shape, latency_s
 from gpcemu.output.errors import ConfigError
 from gpcemu_testing import ROOT
 from gpcemu_testing.cases import SHAPED_CONFIGS
@@ -44,13 +45,13 @@ def test_operation_counts_per_shape_are_those_of_the_instrumented_c(preset, sets
 
     cfg = resolve(preset, overrides=sets)
     z = np.zeros(4, dtype=np.int32)
-    assert count_ops(q_words(cfg), z, z) == dsp_cost.step_op_counts(*derived.design_shape(cfg))
+    assert count_ops(q_words(cfg), z, z) == dsp_cost.step_op_counts(*design_shape(cfg))
 
 
 def test_the_latency_used_is_the_cost_models_and_the_cross_key_rule_checks_it():
     cfg = resolve(overrides=["dsp.latency_source='cost_model'"])
-    lat = derived.latency_s(cfg)
-    assert lat == dsp_cost.write_latency_s(*derived.design_shape(cfg))
+    lat = latency_s(cfg)
+    assert lat == dsp_cost.write_latency_s(*design_shape(cfg))
     assert 1e-6 < lat < 20e-6  # the step's few hundred cycles, not the given 20 us
     # the rule checks the latency used: an offset that leaves room for the given 20 us
     # but not for the cost model's would pass with "given"; the reverse is refused

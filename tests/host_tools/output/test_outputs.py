@@ -14,7 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from gpcemu.output.folders import MANIFEST, OutputError, output_folder
+from gpcemu.output.folders import OutputError, output_folder
+from gpcemu.output.manifest import MANIFEST
 from gpcemu_testing import ROOT
 
 

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from gpcemu.core.build import pwm
-from gpcemu.core.derived import motor_params
+from gpcemu.core.hardware_rules import motor_params
 from gpcemu.core.model import plant_tf
 from gpcemu.core.schema import Config
 from gpcemu_emulator.gyro import GyroParams
