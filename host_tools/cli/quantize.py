@@ -16,31 +16,47 @@ OPTIONS = (*o.COMMON, "--check-steps")
 
 
 def run(args) -> int:
-    from gpcemu.core.build import pwm_map_table
     from gpcemu.core.config import resolve
-    from gpcemu.core.design.float32_bound import step_bound
-    from gpcemu.core.design.quantize import error_bound, table
     from gpcemu.core.plan import plan_fixed, rules  # at run: the rules load the design
 
     cfg = rules(resolve(args.preset, args.config, args.overrides))
-    fixed = plan_fixed(cfg)
+    tab = _report(cfg, plan_fixed(cfg), args.check_steps)
+    if args.json:
+        print(strict_json.dumps({"config": cfg.to_dict(), "quantization": tab}))
+        return 0
+    _print_formats(cfg, tab)
+    _print_bounds(tab)
+    if "constrained" in tab:
+        _print_constrained(tab["constrained"])
+    return 0
+
+
+def _report(cfg, fixed: Plan, check_steps: int) -> dict:
+    """The quantisation report of the Q-format plan ``fixed``: formats, bounds, the PWM
+    map, the observed errors over ``check_steps`` steps (0: none), the constrained step."""
+    from gpcemu.core.build import pwm_map_table
+    from gpcemu.core.design.float32_bound import step_bound
+    from gpcemu.core.design.quantize import error_bound, table
+
     qz, d, fw = fixed.q_format()[0], fixed.design, fixed.firmware
     tab = table(qz)
     tab["error_bound"] = error_bound(qz, d, fw)
     tab["error_bound_float32"] = step_bound(d, fw)
     tab["pwm_map"] = pwm_map_table(cfg)
-    if args.check_steps:
+    if check_steps:
         from gpcemu.core.design.bound_check import observed_error, observed_f32_error
         from gpcemu.core.design.pack import reference_of
 
         fprm = reference_of(d, fw)
-        tab["observed_error"] = observed_error(fprm, qz, args.check_steps)
-        tab["observed_error_float32"] = observed_f32_error(fprm, args.check_steps)
+        tab["observed_error"] = observed_error(fprm, qz, check_steps)
+        tab["observed_error_float32"] = observed_f32_error(fprm, check_steps)
     if cfg.controller.constraints == "qp":
         tab["constrained"] = _constrained(fixed)
-    if args.json:
-        print(strict_json.dumps({"config": cfg.to_dict(), "quantization": tab}))
-        return 0
+    return tab
+
+
+def _print_formats(cfg, tab: dict) -> None:
+    """The report's formats: the words, the constants, the signals, shifts, accumulator."""
     c = cfg.controller
     print(
         f"gpcemu quantize: correction {c.correction}, p={c.p}; rate format {tab['rate_format']}"
@@ -66,6 +82,10 @@ def run(args) -> int:
         "  64-bit accumulator use (bound / 2^63): "
         + ", ".join(f"{k} {v:.3g}" for k, v in tab["accumulator_use"].items())
     )
+
+
+def _print_bounds(tab: dict) -> None:
+    """The report's error bounds, the PWM map, the observed errors."""
     b = tab["error_bound"]
     print(
         f"  per-step bound, firmware vs float64 reference from the same state: "
@@ -103,9 +123,6 @@ def run(args) -> int:
             f"bound, at most {o['worst_of_running']:.2f} of it), {o['code']:.0f} code at the "
             "output"
         )
-    if "constrained" in tab:
-        _print_constrained(tab["constrained"])
-    return 0
 
 
 def _constrained(fixed: Plan) -> dict:

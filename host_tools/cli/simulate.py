@@ -63,7 +63,7 @@ def _vcd_inside(vcd: str, out: str | None) -> str | None:
 
 def run(args) -> int:
     from gpcemu.core.build import n_samples
-    from gpcemu.core.config import duration_s, resolve
+    from gpcemu.core.config import resolve
     from gpcemu.core.plan import rules  # at run: the configuration's rules load the design
 
     flags = base_flags(args)
@@ -72,57 +72,12 @@ def run(args) -> int:
     vcd_ticks = None
     vcd_rel = None
     if args.vcd is not None:
-        from gpcemu.core.build import pwm
-
-        if not args.vcd:
-            check_file_writable(args.vcd, "--vcd")  # refuses the empty path
-
-        t0, t1 = _vcd_window(args.vcd_window)
-        if cfg.sim.plant != "emulated":
-            raise UsageError("--vcd needs the emulated plant (allowed: --plant emulated)")
-        if t1 > duration_s(cfg) + 1e-12:
-            raise UsageError(
-                f"--vcd-window ends at {t1:g} s, after the run's "
-                f"{duration_s(cfg):g} s (allowed: within the run)"
-            )
-        p = pwm(cfg)
-        k0 = int(t0 * p.clock_hz) // p.period_ticks
-        k1 = -(-round(t1 * p.clock_hz) // p.period_ticks)
-        if k1 - k0 > 1000:
-            raise UsageError(
-                f"--vcd-window spans {k1 - k0} carrier periods (allowed: at most 1000)"
-            )
-        vcd_rel = _vcd_inside(args.vcd, args.out)
-        if vcd_rel is None:
-            check_file_writable(args.vcd, "--vcd")
-        vcd_ticks = (round(t0 * p.clock_hz), round(t1 * p.clock_hz))
-        window = {
-            "sim.carrier_trace_start_s": k0 * p.period_ticks / p.clock_hz,
-            "sim.carrier_trace_periods": k1 - k0,
-        }
+        window, vcd_ticks, vcd_rel = _vcd_request(args, cfg)
         cfg = rules(resolve(args.preset, args.config, args.overrides, {**flags, **window}))
     from gpcemu.core.simulate import simulate
 
     if args.out is not None:
-        import numpy as np
-
-        from gpcemu.core.simulate import IN_MEMORY_MAX_SAMPLES
-        from gpcemu.experiments.plots import plot_carrier, plot_run
-
-        with output_folder(args.out) as tmp:
-            traces = os.path.join(tmp, "traces")
-            long_run = n_samples(cfg) > IN_MEMORY_MAX_SAMPLES
-            run = simulate(cfg, trace_dir=traces if long_run else None)
-            if not run.streamed:
-                os.makedirs(traces)
-                for name, v in run.traces().items():
-                    np.save(os.path.join(traces, f"{name}.npy"), v)
-            plot_run(run, os.path.join(tmp, "plot.png"))
-            if run.carrier is not None and run.carrier.size:
-                plot_carrier(run, os.path.join(tmp, "carrier.png"))
-            if vcd_rel is not None:
-                os.makedirs(os.path.dirname(os.path.join(tmp, vcd_rel)), exist_ok=True)
-                _write_vcd(os.path.join(tmp, vcd_rel), cfg, run, vcd_ticks)
+        run = _simulate_into(args.out, cfg, vcd_rel, vcd_ticks)
     else:
         run = simulate(cfg)
     if vcd_rel is None:
@@ -143,6 +98,63 @@ def run(args) -> int:
         if args.vcd is not None:
             print(f"wrote {args.vcd} ({args.vcd_window} s)")
     return 0
+
+
+def _vcd_request(args, cfg) -> tuple[dict, tuple[int, int], str | None]:
+    """``--vcd`` checked against the run ``cfg``: the keys that trace its carrier periods,
+    its window in clock ticks, and its path inside ``--out`` (None: outside)."""
+    from gpcemu.core.build import pwm
+    from gpcemu.core.config import duration_s
+
+    if not args.vcd:
+        check_file_writable(args.vcd, "--vcd")  # refuses the empty path
+
+    t0, t1 = _vcd_window(args.vcd_window)
+    if cfg.sim.plant != "emulated":
+        raise UsageError("--vcd needs the emulated plant (allowed: --plant emulated)")
+    if t1 > duration_s(cfg) + 1e-12:
+        raise UsageError(
+            f"--vcd-window ends at {t1:g} s, after the run's "
+            f"{duration_s(cfg):g} s (allowed: within the run)"
+        )
+    p = pwm(cfg)
+    k0 = int(t0 * p.clock_hz) // p.period_ticks
+    k1 = -(-round(t1 * p.clock_hz) // p.period_ticks)
+    if k1 - k0 > 1000:
+        raise UsageError(f"--vcd-window spans {k1 - k0} carrier periods (allowed: at most 1000)")
+    vcd_rel = _vcd_inside(args.vcd, args.out)
+    if vcd_rel is None:
+        check_file_writable(args.vcd, "--vcd")
+    window = {
+        "sim.carrier_trace_start_s": k0 * p.period_ticks / p.clock_hz,
+        "sim.carrier_trace_periods": k1 - k0,
+    }
+    return window, (round(t0 * p.clock_hz), round(t1 * p.clock_hz)), vcd_rel
+
+
+def _simulate_into(out: str, cfg, vcd_rel: str | None, vcd_ticks):
+    """The run of ``cfg``, its traces, plots (and a VCD inside it) written whole to ``out``."""
+    import numpy as np
+
+    from gpcemu.core.build import n_samples
+    from gpcemu.core.simulate import IN_MEMORY_MAX_SAMPLES, simulate
+    from gpcemu.experiments.plots import plot_carrier, plot_run
+
+    with output_folder(out) as tmp:
+        traces = os.path.join(tmp, "traces")
+        long_run = n_samples(cfg) > IN_MEMORY_MAX_SAMPLES
+        run = simulate(cfg, trace_dir=traces if long_run else None)
+        if not run.streamed:
+            os.makedirs(traces)
+            for name, v in run.traces().items():
+                np.save(os.path.join(traces, f"{name}.npy"), v)
+        plot_run(run, os.path.join(tmp, "plot.png"))
+        if run.carrier is not None and run.carrier.size:
+            plot_carrier(run, os.path.join(tmp, "carrier.png"))
+        if vcd_rel is not None:
+            os.makedirs(os.path.dirname(os.path.join(tmp, vcd_rel)), exist_ok=True)
+            _write_vcd(os.path.join(tmp, vcd_rel), cfg, run, vcd_ticks)
+    return run
 
 
 def _write_vcd(path, cfg, run, vcd_ticks) -> None:

@@ -157,6 +157,39 @@ def bench_all(
     the method checked on the AVR when ``on_targets``), real-time factors."""
     model = CostModel()
     lib = model.with_library_multiply()
+    host, cycles = _q_format_rows(steps, repeats, model, lib)
+    return {
+        "host_step": host,
+        "dsp_cycles": cycles,
+        "cost_model": {
+            k: {"cycles": c.cycles, "source": c.source}
+            for k, c in {**model.ops, **model.isr}.items()
+        },
+        "cost_model_library_multiply": {
+            k: {"cycles": lib.ops[k].cycles, "source": lib.ops[k].source} for k in ("mac", "mul")
+        },
+        "float32": bench_f32(steps, repeats),
+        "avr_cycles": avr_cycles() if on_targets else {"skipped": "not asked for"},
+        "emulated_loop": bench_loops(seconds, repeats),
+        "loop_yardstick": [
+            *(yardstick([], seconds, repeats, a) for a in ("fixed", "float32", "float")),
+            yardstick(HARDWARE, max(seconds / 4, 0.05), repeats),
+        ],
+        "startup": startup(max(2, min(repeats, 5))),
+        "setup_per_run": setup_per_run(),
+        "campaign": (
+            sweep_throughput(campaign_runs, max(2, min(repeats, 3)))
+            if campaign_runs
+            else {"skipped": "not asked for"}
+        ),
+    }
+
+
+def _q_format_rows(
+    steps: int, repeats: int, model: CostModel, lib: CostModel
+) -> tuple[list[dict], list[dict]]:
+    """The Q-format steps' host times (Numba against C) and their C28x cycle budgets: the
+    presets at p = 6, the proposed design at every horizon, the constrained step."""
     host, cycles = [], []
     for preset in ("conventional", "eps1.7", "proposed"):
         qz = plan_fixed(resolve(preset)).q_format()[0]
@@ -206,31 +239,7 @@ def bench_all(
             )
         )
     cycles.sort(key=lambda r: (r["preset"] != "proposed", r["preset"], r["p"]))
-    return {
-        "host_step": host,
-        "dsp_cycles": cycles,
-        "cost_model": {
-            k: {"cycles": c.cycles, "source": c.source}
-            for k, c in {**model.ops, **model.isr}.items()
-        },
-        "cost_model_library_multiply": {
-            k: {"cycles": lib.ops[k].cycles, "source": lib.ops[k].source} for k in ("mac", "mul")
-        },
-        "float32": bench_f32(steps, repeats),
-        "avr_cycles": avr_cycles() if on_targets else {"skipped": "not asked for"},
-        "emulated_loop": bench_loops(seconds, repeats),
-        "loop_yardstick": [
-            *(yardstick([], seconds, repeats, a) for a in ("fixed", "float32", "float")),
-            yardstick(HARDWARE, max(seconds / 4, 0.05), repeats),
-        ],
-        "startup": startup(max(2, min(repeats, 5))),
-        "setup_per_run": setup_per_run(),
-        "campaign": (
-            sweep_throughput(campaign_runs, max(2, min(repeats, 3)))
-            if campaign_runs
-            else {"skipped": "not asked for"}
-        ),
-    }
+    return host, cycles
 
 
 def markdown(res: dict) -> str:
@@ -245,8 +254,20 @@ def markdown(res: dict) -> str:
         "",
         *HOST_TABLE,
         *host_rows(res["host_step"]),
+        *_dsp_markdown(res),
+        *f32_markdown(res["float32"]),
+        *_avr_markdown(res["avr_cycles"]),
+        *_loop_rows_markdown(res["emulated_loop"]),
+        *loop_markdown(res["loop_yardstick"], res["startup"], res["setup_per_run"]),
     ]
-    out += [
+    if "runs" in res["campaign"]:
+        out += campaign_markdown(res["campaign"])
+    return "\n".join(out) + "\n"
+
+
+def _dsp_markdown(res: dict) -> list[str]:
+    """The DSP28335's cycles per ISR, and its budget as a range."""
+    out = [
         "",
         "## DSP28335 cycles per ISR (cost model x counts of the generated C)",
         "",
@@ -285,9 +306,12 @@ def markdown(res: dict) -> str:
         f"- library {k}: {v['cycles']:g} cycles; {v['source']}"
         for k, v in res["cost_model_library_multiply"].items()
     ]
-    out += f32_markdown(res["float32"])
-    avr = res["avr_cycles"]
-    out += ["", "## The cycle method checked on an AVR (ATmega2560 in simavr, -Os)", ""]
+    return out
+
+
+def _avr_markdown(avr: dict) -> list[str]:
+    """The cycle method checked on the AVR, or why it was skipped."""
+    out = ["", "## The cycle method checked on an AVR (ATmega2560 in simavr, -Os)", ""]
     if "rows" in avr:
         out += [
             "| bundle | p | vectors | mismatches | predicted cycles | measured mean | "
@@ -307,7 +331,12 @@ def markdown(res: dict) -> str:
         ]
     else:
         out.append(f"Skipped: {avr['skipped']}.")
-    out += [
+    return out
+
+
+def _loop_rows_markdown(rows: list[dict]) -> list[str]:
+    """The emulated loop's real-time factors."""
+    out = [
         "",
         "## Emulated loop",
         "",
@@ -315,13 +344,10 @@ def markdown(res: dict) -> str:
         "ns / control period | real-time factor |",
         "|---|---|---|---|---|---|",
     ]
-    for r in res["emulated_loop"]:
+    for r in rows:
         out.append(
             f"| {r['controller']} | {r['scenario']} | {r['simulated_s']:g} | "
             f"{1e3 * r['wall_s']:.2f} | {r['ns_per_control_period']:.0f} | "
             f"{r['realtime_factor']:.0f} |"
         )
-    out += loop_markdown(res["loop_yardstick"], res["startup"], res["setup_per_run"])
-    if "runs" in res["campaign"]:
-        out += campaign_markdown(res["campaign"])
-    return "\n".join(out) + "\n"
+    return out

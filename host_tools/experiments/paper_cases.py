@@ -67,9 +67,31 @@ class Experiment:
     cases: list
 
 
+STEP_METRICS = (
+    "settling_time_2pct_ms",
+    "settling_time_5pct_ms",
+    "rise_time_ms",
+    "rise_time_10_90_ms",
+    "overshoot_pct",
+)
+"""The figures the paper's step responses report."""
+
+
 def experiments() -> list[Experiment]:
     """The paper's experiments, in its order."""
     step = {"scenario.name": "step", "scenario.duration_s": 0.3}
+    return [*_step_experiments(step), *_rocking_experiments(), _inertia(step), *_hardware()]
+
+
+def _with_constrained(fl: dict) -> list[Case]:
+    """Every preset, then the proposed design constrained each way, on scenario ``fl``."""
+    return [Case(p, p, [], fl) for p in PRESETS] + [
+        Case(f"proposed {lab}", "proposed", sets, fl) for lab, sets in CONSTRAINED
+    ]
+
+
+def _step_experiments(step: dict) -> list[Experiment]:
+    """Fig. 3 (the corrections) and Fig. 4 (the weights)."""
     corr = [
         Case(lab, "conventional", FIG3_EPS + [f"controller.correction='{c}'"], step)
         for lab, c in (
@@ -79,33 +101,25 @@ def experiments() -> list[Experiment]:
             ("integral", "integral"),
         )
     ]
-    exps = [
+    return [
         Experiment(
             "fig3",
             "Fig. 3 / Table 3: prediction corrections, objective (3) (q = 1)",
-            (
-                "settling_time_2pct_ms",
-                "settling_time_5pct_ms",
-                "rise_time_ms",
-                "rise_time_10_90_ms",
-                "overshoot_pct",
-            ),
+            STEP_METRICS,
             corr,
         ),
         Experiment(
             "fig4",
             "Fig. 4 / Table 4: weights q(j) and eps(j)",
-            (
-                "settling_time_2pct_ms",
-                "settling_time_5pct_ms",
-                "rise_time_ms",
-                "rise_time_10_90_ms",
-                "overshoot_pct",
-            ),
-            [Case(p, p, [], step) for p in PRESETS]
-            + [Case(f"proposed {lab}", "proposed", sets, step) for lab, sets in CONSTRAINED],
+            STEP_METRICS,
+            _with_constrained(step),
         ),
     ]
+
+
+def _rocking_experiments() -> list[Experiment]:
+    """Figs. 5-7: rocking at a set-point of 0."""
+    exps = []
     for key, deg, hz in (
         ("rock_2deg_1hz", 2.0, 1.0),
         ("rock_5deg_1hz", 5.0, 1.0),
@@ -123,57 +137,49 @@ def experiments() -> list[Experiment]:
                 key,
                 f"Fig. {n}: rocking {deg:g} deg at {hz:g} Hz, set-point 0",
                 ("rate_amplitude_dps", "rate_rms_dps", "jitter_rms_mil", "jitter_rms_urad"),
-                [Case(p, p, [], fl) for p in PRESETS]
-                + [Case(f"proposed {lab}", "proposed", sets, fl) for lab, sets in CONSTRAINED],
+                _with_constrained(fl),
             )
         )
-    exps.append(
-        Experiment(
-            "fig8",
-            "Fig. 8 / Table 5: load inertia J_L x factor, model and parameters unchanged",
-            ("settling_time_2pct_ms", "rise_time_ms", "overshoot_pct", "code_peak", "saturations"),
-            [
-                Case(f"{p} J x{f:g}", p, [f"plant.inertia_factor={f}"], step)
-                for p in PRESETS
-                for f in INERTIAS
-            ]
-            + [
-                Case(
-                    f"proposed {lab} J x{f:g}",
-                    "proposed",
-                    [*sets, f"plant.inertia_factor={f}"],
-                    step,
-                )
-                for lab, sets in CONSTRAINED
-                for f in INERTIAS
-            ],
-        )
+    return exps
+
+
+def _inertia(step: dict) -> Experiment:
+    """Fig. 8: the load inertia changed, the model and the parameters not."""
+    return Experiment(
+        "fig8",
+        "Fig. 8 / Table 5: load inertia J_L x factor, model and parameters unchanged",
+        ("settling_time_2pct_ms", "rise_time_ms", "overshoot_pct", "code_peak", "saturations"),
+        [
+            Case(f"{p} J x{f:g}", p, [f"plant.inertia_factor={f}"], step)
+            for p in PRESETS
+            for f in INERTIAS
+        ]
+        + [
+            Case(f"proposed {lab} J x{f:g}", "proposed", [*sets, f"plant.inertia_factor={f}"], step)
+            for lab, sets in CONSTRAINED
+            for f in INERTIAS
+        ],
     )
+
+
+def _hardware() -> list[Experiment]:
+    """Figs. 9 and 10: the hardware's square wave and rocking, noise and dead band on."""
     sq = {"scenario.name": "square", "scenario.duration_s": 8.0}
     rk = {"scenario.name": "rocking", "scenario.duration_s": 6.0}
-    exps.append(
+    return [
         Experiment(
             "fig9",
             "Fig. 9 (hardware): square wave +-5 deg/s, 4 s period, gyro noise and dead band on",
-            (
-                "settling_time_2pct_ms",
-                "settling_time_5pct_ms",
-                "rise_time_ms",
-                "rise_time_10_90_ms",
-                "overshoot_pct",
-            ),
+            STEP_METRICS,
             [Case(p, p, list(HARDWARE), sq) for p in PRESETS],
-        )
-    )
-    exps.append(
+        ),
         Experiment(
             "fig10",
             "Fig. 10 (hardware): rocking 2 deg at 1 Hz, gyro noise and dead band on",
             ("rate_amplitude_dps", "rate_rms_dps", "jitter_rms_mil"),
             [Case(p, p, list(HARDWARE), rk) for p in PRESETS],
-        )
-    )
-    return exps
+        ),
+    ]
 
 
 def run_case(c: Case) -> None:

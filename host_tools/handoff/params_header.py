@@ -97,14 +97,25 @@ def _array(
 def params_header_q(qz: Quantized, qq: QuantizedQp | None = None) -> str:
     """``gpc_params.h``: the quantised design as integer literals (with the constrained
     step's, ``qq``, when given)."""
+    clamp_only = () if qq is None else ("GPC_KC", "GPC_SH_K", "GPC_SH_KC")  # k . (W - F)
+    return "\n".join(
+        [
+            *_preamble(qz.prm, ["#include <stdint.h>", ""]),
+            f"/* formats: rates in Q{qz.qy} (deg/s), row errors in Q{qz.qe}, codes in Q{qz.qu} */",
+            "",
+            *_scalars_q(qz, clamp_only),
+            *_arrays_q(qz, with_gain=qq is None),
+            "",
+            *qp_params(qq),
+            "#endif",
+            "",
+        ]
+    )
+
+
+def _scalars_q(qz: Quantized, clamp_only: tuple[str, ...]) -> list[str]:
+    """The scalar words and the shifts, as ``#define`` lines (but ``clamp_only``'s)."""
     prm, c = qz.prm, qz.constants
-    p, na1, nb = int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB])
-    fs = np.array([prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + na1] for j in range(p)])
-    fr = c["F"].value.reshape(p, na1)
-    out = [
-        *_preamble(prm, ["#include <stdint.h>", ""]),
-        f"/* formats: rates in Q{qz.qy} (deg/s), row errors in Q{qz.qe}, codes in Q{qz.qu} */",
-    ]
     scal = [
         ("GPC_ALPHA", L.PRM_ALPHA, c["alpha"].value[0], f"Q{c['alpha'].frac}", "alpha"),
         (
@@ -152,8 +163,7 @@ def params_header_q(qz: Quantized, qq: QuantizedQp | None = None) -> str:
             "rate full scale, deg/s",
         ),
     ]
-    clamp_only = () if qq is None else ("GPC_KC", "GPC_SH_K", "GPC_SH_KC")  # k . (W - F)
-    out.append("")
+    out = []
     for name, idx, real, q, what in scal:
         if name not in clamp_only:
             out.append(f"#define {name} {_i32(prm[idx])}  /* {real:.9g} in {q}: {what} */")
@@ -171,6 +181,15 @@ def params_header_q(qz: Quantized, qq: QuantizedQp | None = None) -> str:
     ):
         if name not in clamp_only:
             out.append(f"#define {name} {int(prm[idx])}  /* right shift: {what} */")
+    return out
+
+
+def _arrays_q(qz: Quantized, with_gain: bool) -> list[str]:
+    """The gain row (``with_gain``: the clamp step's), the free response's arrays."""
+    prm, c = qz.prm, qz.constants
+    p, na1, nb = int(prm[L.PRM_P]), int(prm[L.PRM_NA1]), int(prm[L.PRM_NB])
+    fs = np.array([prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + na1] for j in range(p)])
+    fr = c["F"].value.reshape(p, na1)
     gain = [
         "",
         _array(
@@ -181,8 +200,8 @@ def params_header_q(qz: Quantized, qq: QuantizedQp | None = None) -> str:
             "gain row k, code per deg/s",
         ),
     ]
-    out += [
-        *(gain if qq is None else []),
+    out = [
+        *(gain if with_gain else []),
         "",
         _array("gpc_F", fs, fr, c["F"].frac, "free response on y(t)..y(t-na)", True),
     ]
@@ -199,8 +218,7 @@ def params_header_q(qz: Quantized, qq: QuantizedQp | None = None) -> str:
                 True,
             ),
         ]
-    out += ["", *qp_params(qq), "#endif", ""]
-    return "\n".join(out)
+    return out
 
 
 QP_SHIFTS = (

@@ -203,7 +203,7 @@ def quantize(d: GpcDesign, fw: FirmwareSpec) -> Quantized:
     does not fit."""
     u_max, du_max = fw.u_max_code, fw.du_max_code
     margin, tol = fw.range_margin, fw.rel_tol
-    y_max, e_max = fw.rate_fullscale_dps, fw.error_limit_dps
+    y_max = fw.rate_fullscale_dps
     s_max = fw.correction_bound_dps(d.correction)
     c1 = d.c1 if fw.error_reference == "corrected" else 0.0
     sig = _bounds(d, fw)
@@ -236,35 +236,9 @@ def quantize(d: GpcDesign, fw: FirmwareSpec) -> Quantized:
         "code": qu,
         "err": qy - qe,
     }
-    prm = np.zeros(L.PRM_SIZE, dtype=np.int64)
-    prm[L.PRM_P], prm[L.PRM_NA1], prm[L.PRM_NB] = d.p, d.na1, d.nb
-    prm[L.PRM_MODE] = MODE_OF[d.correction]
-    prm[L.PRM_ALPHA], prm[L.PRM_OMA] = consts["alpha"].stored
-    prm[L.PRM_KC] = consts["kc"].stored[0]
-    prm[L.PRM_C1] = consts["c1"].stored[0]
-    prm[L.PRM_G1] = consts["g1"].stored[0]
-    prm[L.PRM_DU_MAX] = round(du_max * 2.0**qu)
-    prm[L.PRM_U_MAX] = round(u_max * 2.0**qu)
-    prm[L.PRM_E_MAX] = round(e_max * 2.0**qy)
-    prm[L.PRM_RATE_MAX] = round(y_max * 2.0**qy)
-    for key, idx in (
-        ("F", L.PRM_SH_F),
-        ("H", L.PRM_SH_H),
-        ("alpha", L.PRM_SH_ALPHA),
-        ("k", L.PRM_SH_K),
-        ("kc", L.PRM_SH_KC),
-        ("c1", L.PRM_SH_C1),
-        ("g1", L.PRM_SH_G1),
-        ("code", L.PRM_SH_CODE),
-        ("err", L.PRM_SH_ERR),
-    ):
-        prm[idx] = shifts[key]
-    prm[L.PRM_K : L.PRM_K + d.p] = consts["k"].stored
+    prm = _words(d, fw, consts, shifts, qy, qu)
     fs = consts["F"].stored.reshape(d.p, d.na1)
     hs = consts["H"].stored.reshape(d.p, d.nb)
-    for j in range(d.p):
-        prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + d.na1] = fs[j]
-        prm[L.PRM_H + j * L.NB_MAX : L.PRM_H + j * L.NB_MAX + d.nb] = hs[j]
     acc = {
         "F.y": float(np.abs(fs).sum(1).max() * yq),
         "H.du": float(np.abs(hs).sum(1).max() * duq) if d.nb else 0.0,
@@ -290,6 +264,43 @@ def quantize(d: GpcDesign, fw: FirmwareSpec) -> Quantized:
         shifts,
         {k: v / 2.0**63 for k, v in acc.items()},
     )
+
+
+def _words(
+    d: GpcDesign, fw: FirmwareSpec, consts: dict, shifts: dict, qy: int, qu: int
+) -> np.ndarray:
+    """The parameter array in int64 (its 32-bit range checked by the caller): the shape,
+    the mode, the stored constants, the bounds in their formats, the shifts, the rows."""
+    prm = np.zeros(L.PRM_SIZE, dtype=np.int64)
+    prm[L.PRM_P], prm[L.PRM_NA1], prm[L.PRM_NB] = d.p, d.na1, d.nb
+    prm[L.PRM_MODE] = MODE_OF[d.correction]
+    prm[L.PRM_ALPHA], prm[L.PRM_OMA] = consts["alpha"].stored
+    prm[L.PRM_KC] = consts["kc"].stored[0]
+    prm[L.PRM_C1] = consts["c1"].stored[0]
+    prm[L.PRM_G1] = consts["g1"].stored[0]
+    prm[L.PRM_DU_MAX] = round(fw.du_max_code * 2.0**qu)
+    prm[L.PRM_U_MAX] = round(fw.u_max_code * 2.0**qu)
+    prm[L.PRM_E_MAX] = round(fw.error_limit_dps * 2.0**qy)
+    prm[L.PRM_RATE_MAX] = round(fw.rate_fullscale_dps * 2.0**qy)
+    for key, idx in (
+        ("F", L.PRM_SH_F),
+        ("H", L.PRM_SH_H),
+        ("alpha", L.PRM_SH_ALPHA),
+        ("k", L.PRM_SH_K),
+        ("kc", L.PRM_SH_KC),
+        ("c1", L.PRM_SH_C1),
+        ("g1", L.PRM_SH_G1),
+        ("code", L.PRM_SH_CODE),
+        ("err", L.PRM_SH_ERR),
+    ):
+        prm[idx] = shifts[key]
+    prm[L.PRM_K : L.PRM_K + d.p] = consts["k"].stored
+    fs = consts["F"].stored.reshape(d.p, d.na1)
+    hs = consts["H"].stored.reshape(d.p, d.nb)
+    for j in range(d.p):
+        prm[L.PRM_F + j * L.NA1_MAX : L.PRM_F + j * L.NA1_MAX + d.na1] = fs[j]
+        prm[L.PRM_H + j * L.NB_MAX : L.PRM_H + j * L.NB_MAX + d.nb] = hs[j]
+    return prm
 
 
 def error_bound(qz: Quantized, d: GpcDesign, fw: FirmwareSpec) -> dict[str, float]:
