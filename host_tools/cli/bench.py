@@ -18,6 +18,7 @@ OPTIONS = (
     "--repeats",
     "--campaign-runs",
     "--no-targets",
+    "--avr-vectors",
     o.out("bench.json, bench.md here", default="out/bench"),
     "--json",
 )
@@ -31,6 +32,7 @@ def run(args) -> int:
         args.seconds,
         args.repeats,
         on_targets=not args.no_targets,
+        avr_vectors=args.avr_vectors,
         campaign_runs=args.campaign_runs,
     )
     md = markdown(res)

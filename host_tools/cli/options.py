@@ -231,8 +231,18 @@ _LIST = [
     ),
     Opt(
         "--no-targets",
-        "skip the cycle method's check on the AVR in simavr (about a minute)",
+        "skip the cycle method's check on the AVR in simavr (about two minutes)",
         kind=bool,
+    ),
+    Opt(
+        "--avr-vectors",
+        "vectors of each bundle the AVR check runs, its first N (default: every vector of "
+        "the clamp bundles, the first 300 of the constrained one)",
+        kind=_int,
+        metavar="N",
+        lo=1,
+        hi=1_000_000,
+        default=None,
     ),
     Opt(
         "--campaign-runs",

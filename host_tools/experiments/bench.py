@@ -107,11 +107,12 @@ QP_N_FIXED = 12
 """The iteration count the constrained step is costed with at p = 1 and p = 16."""
 
 
-def avr_cycles() -> dict:
+def avr_cycles(first: int | None = None) -> dict:
     """The cycle method checked where cycles can be measured: each bundle of ``make
     targets`` but the single-precision ones on the ATmega2560 in simavr, predicted
-    (counts x AVR cost model) against measured; skipped, with the reason, when the AVR
-    tools are absent."""
+    (counts x AVR cost model) against measured, on each bundle's ``first`` vectors (None:
+    every vector; the constrained step's first :data:`AVR_QP_VECTORS` at most); skipped,
+    with the reason, when the AVR tools are absent."""
     gaps = missing(AVR_TOOLS)
     if gaps:
         return {"skipped": f"AVR tools not installed ({', '.join(gaps)}): make setup-tools"}
@@ -126,8 +127,8 @@ def avr_cycles() -> dict:
             write_bundle(cfg, str(d))
             qp = cfg.controller.constraints == "qp"
             # the constrained step's first vectors (all of them take simavr minutes)
-            first = AVR_QP_VECTORS if qp else None
-            run = run_avr(d, Path(tmp) / f"{name}-run", first=first)
+            n = min(first or AVR_QP_VECTORS, AVR_QP_VECTORS) if qp else first
+            run = run_avr(d, Path(tmp) / f"{name}-run", first=n)
             z = np.zeros(4, np.int32)
             qz, qq = plan_fixed(cfg).q_format()
             chk = avr_cycle_check(d, count_ops(qz, z, z, qq), run["cycles"])
@@ -152,6 +153,7 @@ def bench_all(
     steps: int = 200_000,
     on_targets: bool = True,
     campaign_runs: int = 400,
+    avr_vectors: int | None = None,
 ) -> dict:
     """Every benchmark of ``gpcemu bench``: host times, cycle budgets (the C28x as a range,
     the method checked on the AVR when ``on_targets``), real-time factors."""
@@ -169,7 +171,7 @@ def bench_all(
             k: {"cycles": lib.ops[k].cycles, "source": lib.ops[k].source} for k in ("mac", "mul")
         },
         "float32": bench_f32(steps, repeats),
-        "avr_cycles": avr_cycles() if on_targets else {"skipped": "not asked for"},
+        "avr_cycles": avr_cycles(avr_vectors) if on_targets else {"skipped": "not asked for"},
         "emulated_loop": bench_loops(seconds, repeats),
         "loop_yardstick": [
             *(yardstick([], seconds, repeats, a) for a in ("fixed", "float32", "float")),

@@ -17,7 +17,7 @@ from gpcemu.experiments.paper_cases import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
 from gpcemu.targets.run import BUNDLES
 from gpcemu_emulator.hardware import HwSession
-from gpcemu_testing import make_bench_args, run_make
+from gpcemu_testing import BENCH_AVR_VECTORS, make_bench_args, run_make
 from gpcemu_testing.designs import q_words
 
 
@@ -104,10 +104,9 @@ def test_make_bench_writes_json_and_markdown(bench_run):
         pytest.skip(avr["skipped"])
     fixed_point = {n for n in BUNDLES if not n.startswith("float32")}  # no AVR FPU
     assert {r["bundle"] for r in avr["rows"]} == fixed_point
-    for row in avr["rows"]:  # every vector the kit holds (the constrained step's first)
+    for row in avr["rows"]:  # every vector the kit holds: the first --avr-vectors
         assert row["passed"] and row["mismatches"] == 0, row
-        assert row["vectors"] == row["expected"] > 0, row
-        assert row["expected"] == AVR_QP_VECTORS or "qp" not in row["bundle"], row
+        assert row["vectors"] == row["expected"] == BENCH_AVR_VECTORS <= AVR_QP_VECTORS, row
         assert 0.75 <= row["ratio"] <= 1.25, row  # the model within 25 % of simavr
         assert 0 < row["measured_min"] <= row["measured_median"] <= row["measured_max"], row
 

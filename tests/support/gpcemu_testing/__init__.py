@@ -66,14 +66,21 @@ BUNDLE_KINDS = {
 """The C bundles every arithmetic and law gives (``gpcemu codegen`` options)."""
 
 
+BENCH_AVR_VECTORS = 50
+"""The vectors of each bundle the shortened bench's AVR rows run (``make targets`` runs
+every vector of each bundle on the AVR, and the suite's targets tests their checks)."""
+
+
 def make_bench_args(out: str | os.PathLike) -> list[str]:
     """``make bench``, the README's command, shortened (the suite's one run of it, by
     ``tests/host_tools/experiments/test_bench.py``): one repeat of 0.05 s runs, a campaign
-    of 16 runs, the AVR's rows, its figures written to ``out``; no side-by-side run
-    against a commit (``tests/test_scripts.py`` runs that)."""
+    of 16 runs, the AVR's rows on each bundle's first :data:`BENCH_AVR_VECTORS`, its
+    figures written to ``out``; no side-by-side run against a commit
+    (``tests/test_scripts.py`` runs that)."""
     return [
         "bench",
-        f"BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 16 --out {out}",
+        f"BENCH_ARGS=--seconds 0.05 --repeats 1 --campaign-runs 16 "
+        f"--avr-vectors {BENCH_AVR_VECTORS} --out {out}",
         "BENCH_AGAINST=",
     ]
 
