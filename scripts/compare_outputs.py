@@ -1,6 +1,6 @@
 """Byte for byte: what two commits of gpcemu give a user, compared, and timed side by side.
 
-    python scripts/compare_outputs.py OLD NEW [--paper] [--work DIR]
+    python scripts/compare_outputs.py OLD NEW [--paper] [--c-text] [--work DIR]
 
 Each commit is checked out as a git worktree and run from there with this environment's
 Python: ``PYTHONPATH`` puts the commit's import names first (its ``.import-names/``
@@ -9,11 +9,13 @@ worktree itself, ``host_tools.cli``). For every preset x {fixed, float32} x
 {clamp, qp} it writes the C bundle (``gpcemu codegen``) and the closed loop of every
 scenario (``gpcemu simulate --out``), and with ``--paper`` the paper's experiments
 (``gpcemu paper``); then it compares each bundle's ``vectors.txt``, each trace
-``traces/*.npy`` and, with ``--paper``, every figure of ``paper.json`` (the metrics and
-configurations of every run; wall times apart). It prints one line per artefact that
-differs, a summary, and the wall time of every command of both commits (run alternately,
-one after the other, so that both see the same machine), as min and median. Exit code 0:
-every artefact the same; 1: some differ; 2: bad use.
+``traces/*.npy`` (with ``--c-text`` every other file of each bundle too: the C, its
+headers, its kit and tests, all but the manifest) and, with ``--paper``, every figure
+of ``paper.json`` (the metrics and configurations of every run; wall times apart). It
+prints one line per artefact that differs, a summary, and the wall time of every command
+of both commits (run alternately, one after the other, so that both see the same
+machine), as min and median. Exit code 0: every artefact the same; 1: some differ; 2:
+bad use.
 
 A refactor changes no output: this is the check a reviewer reruns on any two commits.
 """
@@ -40,6 +42,9 @@ LAWS = {
 }
 SCENARIOS = ("step", "square", "rocking")
 TIMING_KEYS = ("wall", "time_s", "_s_wall", "elapsed")
+
+MANIFEST = ".gpcemu-manifest.json"
+"""A bundle's manifest: it records the command line, so it is not compared."""
 
 
 def worktree(repo: Path, rev: str, where: Path) -> Path:
@@ -140,10 +145,15 @@ def _figures(obj, drop=TIMING_KEYS):
     return obj
 
 
-def _artefacts(out: Path) -> dict[str, bytes]:
+def _artefacts(out: Path, c_text: bool = False) -> dict[str, bytes]:
     found = {}
     for f in sorted((out / "c").glob("*/vectors.txt")):
         found[str(f.relative_to(out))] = f.read_bytes()
+    if c_text:  # every other file of each bundle but its manifest (it names the command)
+        for f in sorted((out / "c").glob("*/**/*")):
+            rel = str(f.relative_to(out))
+            if f.is_file() and f.name != MANIFEST and rel not in found:
+                found["text/" + rel] = f.read_bytes()
     for f in sorted((out / "run").glob("*/traces/*.npy")):
         found[str(f.relative_to(out))] = f.read_bytes()
     pj = out / "paper" / "paper.json"
@@ -159,6 +169,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("old")
     ap.add_argument("new")
     ap.add_argument("--paper", action="store_true", help="also the paper's experiments")
+    ap.add_argument(
+        "--c-text",
+        action="store_true",
+        help="also every other file of each bundle (the C text, its tests; a refactor of "
+        "the generator's code changes none)",
+    )
     ap.add_argument("--work", help="where the worktrees and outputs go (default: a temporary)")
     a = ap.parse_args(argv)
     repo = Path(__file__).resolve().parents[1]
@@ -173,13 +189,15 @@ def _compare(a: argparse.Namespace, work: Path, trees: dict[str, Path]) -> int:
         for rev in trees:  # alternately: both commits on the same machine state
             real = [x.replace("OUT", str(outs[rev])) if x.startswith("OUT") else x for x in args]
             times[rev][label] = gpcemu_wall_s(trees[rev], real)
-    old, new = (_artefacts(outs[r]) for r in (a.old, a.new))
+    old, new = (_artefacts(outs[r], a.c_text) for r in (a.old, a.new))
     differ = sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
+    n_text = sum(k.startswith("text/") for k in old)
+    texts = f", {n_text} other bundle files" if a.c_text else ""
     for k in differ:
         print(f"DIFFERS: {k}" + ("" if k in old and k in new else " (only in one)"))
     print(
         f"{len(old.keys() | new.keys())} artefacts ({sum(k.startswith('c/') for k in old)} "
-        f"vectors.txt, {sum(k.startswith('run/') for k in old)} traces"
+        f"vectors.txt, {sum(k.startswith('run/') for k in old)} traces{texts}"
         f"{', paper.json' if a.paper else ''}): {len(differ)} differ between "
         f"{a.old} ({trees[a.old].name}) and {a.new} ({trees[a.new].name})"
     )

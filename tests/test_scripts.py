@@ -71,3 +71,18 @@ def test_compile_times_runs_the_command_and_counts_its_kernels():
         r"gpcemu simulate .*: (\d+) kernels compiled or loaded .*, [\d.]+ s in all", last
     )
     assert m and int(m.group(1)) > 0, r.stdout
+
+
+def test_the_bundle_files_are_compared_when_asked_all_but_the_manifest(tmp_path):
+    from compare_outputs import MANIFEST, _artefacts
+
+    b = tmp_path / "c" / "proposed-fixed-clamp"
+    (b / "tests").mkdir(parents=True)
+    for rel in ("vectors.txt", "gpc_ctrl.c", "tests/test_vectors.c", MANIFEST):
+        (b / rel).write_text(rel)
+    assert set(_artefacts(tmp_path)) == {"c/proposed-fixed-clamp/vectors.txt"}
+    assert set(_artefacts(tmp_path, c_text=True)) == {
+        "c/proposed-fixed-clamp/vectors.txt",
+        "text/c/proposed-fixed-clamp/gpc_ctrl.c",
+        "text/c/proposed-fixed-clamp/tests/test_vectors.c",
+    }
