@@ -127,73 +127,87 @@ def run_sweep(
         timing: dict = {"resumed_rows": resumed}
         bar = cluster.progress_bar(len(runs), resumed, "run", "gpcemu sweep", progress)
         try:
-            with contextlib.ExitStack() as stack:
-
-                def start():
-                    t0 = time.perf_counter()
-                    client = stack.enter_context(
-                        cluster.open_executor(workers, scheduler, dashboard=dashboard)
-                    )
-                    timing["cluster_start_s"] = time.perf_counter() - t0
-                    timing["dashboard"] = cluster.announce_dashboard(client, dashboard)
-                    return client
-
-                # a cluster of one's own is reached first (an unreachable one fails at
-                # once); an embedded one starts after the first row has run in this
-                # process, which compiles the kernels once into the Numba cache its
-                # workers then load (a run's time sizes the batches, too)
-                # (the journal is written only once the cluster is reached)
-                client = start() if scheduler else None
-                first = []
-                if todo:
-                    t0 = time.perf_counter()
-                    first = [run_row(base, todo[0])]
-                    timing["first_run_s"] = time.perf_counter() - t0
-                    todo = todo[1:]
-                if client is None:
-                    client = start()
-                bar.update(journal.add(first))
-                nw = cluster.n_workers(client)
-                timing["workers"] = 0 if isinstance(client, cluster.Serial) else nw
-                timing["worker_warm_s"] = cluster.warm_workers(client, warm, base)
-                run_s = [r["wall_s"] for r in journal.rows.values()] or [0.01]
-                size = batch or cluster.batch_size(len(todo), nw, min(run_s))
-                batches = [todo[i : i + size] for i in range(0, len(todo), size)]
-                timing["batch_runs"] = size
-                t0 = time.perf_counter()
-                cluster.execute(
-                    client,
-                    run_batch,
-                    base,
-                    batches,
-                    lambda rows: bar.update(journal.add(rows)),
-                    f"gpcemu-sweep-{uuid.uuid4().hex[:8]}",
-                )
-                timing["runs_s"] = time.perf_counter() - t0
+            _execute(base, todo, journal, bar, timing, workers, scheduler, batch, dashboard)
         finally:
             bar.close()
             journal.close()
-        table = to_table(journal.rows.values(), schema(swept))
-        write_table(table, os.path.join(tmp, "results.parquet"))
-        rows = table.to_pylist()
-        plots = plot_sweep(rows, spec, tmp)
-        counts = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
-        timing["total_s"] = time.perf_counter() - t_start
-        info = {
-            "runs": len(rows),
-            "counts": counts,
-            "axes": spec.to_dict(),
-            "out": out,
-            "files": ["results.parquet", "summary.md", "sweep.json", "base.toml", *plots],
-            "timing": timing,
-        }
-        with open(os.path.join(tmp, "summary.md"), "w") as fh:
-            fh.write(summary(rows, spec, info))
-        with open(os.path.join(tmp, "sweep.json"), "w") as fh:
-            fh.write(dumps({**info, "base": base.to_dict()}))
-        with open(os.path.join(tmp, "base.toml"), "w") as fh:
-            fh.write(dump_toml(base, "the base configuration of the sweep (gpcemu sweep)"))
+        info = _write_results(tmp, journal, spec, base, out, timing, t_start)
     discard(jpath)
+    return info
+
+
+def _execute(base, todo, journal, bar, timing, workers, scheduler, batch, dashboard) -> None:
+    """The rows ``todo`` on the cluster (reached first if it is one's own; an embedded one
+    started after the first row), each batch into ``journal`` as it returns."""
+    with contextlib.ExitStack() as stack:
+
+        def start():
+            t0 = time.perf_counter()
+            client = stack.enter_context(
+                cluster.open_executor(workers, scheduler, dashboard=dashboard)
+            )
+            timing["cluster_start_s"] = time.perf_counter() - t0
+            timing["dashboard"] = cluster.announce_dashboard(client, dashboard)
+            return client
+
+        # a cluster of one's own is reached first (an unreachable one fails at
+        # once); an embedded one starts after the first row has run in this
+        # process, which compiles the kernels once into the Numba cache its
+        # workers then load (a run's time sizes the batches, too)
+        # (the journal is written only once the cluster is reached)
+        client = start() if scheduler else None
+        first = []
+        if todo:
+            t0 = time.perf_counter()
+            first = [run_row(base, todo[0])]
+            timing["first_run_s"] = time.perf_counter() - t0
+            todo = todo[1:]
+        if client is None:
+            client = start()
+        bar.update(journal.add(first))
+        nw = cluster.n_workers(client)
+        timing["workers"] = 0 if isinstance(client, cluster.Serial) else nw
+        timing["worker_warm_s"] = cluster.warm_workers(client, warm, base)
+        run_s = [r["wall_s"] for r in journal.rows.values()] or [0.01]
+        size = batch or cluster.batch_size(len(todo), nw, min(run_s))
+        batches = [todo[i : i + size] for i in range(0, len(todo), size)]
+        timing["batch_runs"] = size
+        t0 = time.perf_counter()
+        cluster.execute(
+            client,
+            run_batch,
+            base,
+            batches,
+            lambda rows: bar.update(journal.add(rows)),
+            f"gpcemu-sweep-{uuid.uuid4().hex[:8]}",
+        )
+        timing["runs_s"] = time.perf_counter() - t0
+
+
+def _write_results(tmp, journal, spec: SweepSpec, base: Config, out, timing, t_start) -> dict:
+    """The table, plots, summary, ``sweep.json`` and base configuration, written to
+    ``tmp``; what ``--json`` prints."""
+    swept = [a.key for a in spec.grid + spec.sampled]
+    table = to_table(journal.rows.values(), schema(swept))
+    write_table(table, os.path.join(tmp, "results.parquet"))
+    rows = table.to_pylist()
+    plots = plot_sweep(rows, spec, tmp)
+    counts = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
+    timing["total_s"] = time.perf_counter() - t_start
+    info = {
+        "runs": len(rows),
+        "counts": counts,
+        "axes": spec.to_dict(),
+        "out": out,
+        "files": ["results.parquet", "summary.md", "sweep.json", "base.toml", *plots],
+        "timing": timing,
+    }
+    with open(os.path.join(tmp, "summary.md"), "w") as fh:
+        fh.write(summary(rows, spec, info))
+    with open(os.path.join(tmp, "sweep.json"), "w") as fh:
+        fh.write(dumps({**info, "base": base.to_dict()}))
+    with open(os.path.join(tmp, "base.toml"), "w") as fh:
+        fh.write(dump_toml(base, "the base configuration of the sweep (gpcemu sweep)"))
     return info
 
 

@@ -174,21 +174,7 @@ def run_tune(
 
     t_start = time.perf_counter()
     cluster.check_address(scheduler)
-    base_params = {p.key: getattr(problem.base.controller, p.key.split(".")[1]) for p in space}
-    searched = {p.key for p in space}
-    for cond in problem.conditions:  # a robustness condition a trial would override
-        clash = sorted(searched & set(cond))
-        if clash:
-            raise ConfigError(
-                f"--robust {clash[0]} is a searched parameter: each trial sets it "
-                f"(allowed: a condition on a key --param does not search)"
-            )
-    for p in space:  # the base's own values must be inside the ranges searched
-        if not p.lo <= base_params[p.key] <= p.hi:
-            raise ConfigError(
-                f"--param {p.key}={p.lo:g}:{p.hi:g} leaves out the base value "
-                f"{base_params[p.key]:g} (allowed: a range that contains it)"
-            )
+    base_params = _base_params(problem, space)
     campaign = digest(
         {
             "base": problem.base.to_dict(),
@@ -235,6 +221,27 @@ def run_tune(
             fh.write(dumps(info))
     discard(jpath)
     return info
+
+
+def _base_params(problem: Problem, space: list[Param]) -> dict:
+    """The base's own values of the searched keys (the first trial), refusing a space that
+    leaves them out or a robustness condition on a searched key."""
+    base_params = {p.key: getattr(problem.base.controller, p.key.split(".")[1]) for p in space}
+    searched = {p.key for p in space}
+    for cond in problem.conditions:  # a robustness condition a trial would override
+        clash = sorted(searched & set(cond))
+        if clash:
+            raise ConfigError(
+                f"--robust {clash[0]} is a searched parameter: each trial sets it "
+                f"(allowed: a condition on a key --param does not search)"
+            )
+    for p in space:  # the base's own values must be inside the ranges searched
+        if not p.lo <= base_params[p.key] <= p.hi:
+            raise ConfigError(
+                f"--param {p.key}={p.lo:g}:{p.hi:g} leaves out the base value "
+                f"{base_params[p.key]:g} (allowed: a range that contains it)"
+            )
+    return base_params
 
 
 def _round(

@@ -47,6 +47,24 @@ def write_vcd(
 
     ``code`` is the run's code per control period, ``window_rows`` its carrier window
     (rows of :data:`gpcemu_emulator.hw_loop.WINDOW_COLUMNS`) covering the same span."""
+    events = _events(hw, code, window_rows, tick0, tick1)
+    mag, unit = _timescale(hw.pwm.clock_hz)
+    _write_events(path, events, max(2, (2 * hw.pwm.tbprd).bit_length()), mag, unit)
+    return {
+        "file": path,
+        "from_tick": tick0,
+        "to_tick": tick1,
+        "timescale": f"{mag} {unit}",
+        "changes": len(events),
+        "bytes": os.path.getsize(path),
+    }
+
+
+def _events(
+    hw: Hardware, code: np.ndarray, window_rows: np.ndarray, tick0: int, tick1: int
+) -> list[tuple[int, int, str, float]]:
+    """Every change in ``[tick0, tick1]`` as ``(tick, order, name, value)``, in order: the
+    PWM block's (replayed from the codes), the DSP's ISR and writes, the plant's rows."""
     p = hw.pwm
     lp = hw.loop_params()
     ctrl_ticks = p.periods_per_control * p.period_ticks
@@ -101,8 +119,11 @@ def write_vcd(
         events += [(t, 3, "bridge_v", volts), (t, 3, "current_a", amps), (t, 3, "rate_dps", rate)]
     events = [e for e in events if tick0 <= e[0] < tick1 + 1]
     events.sort(key=lambda e: (e[0], e[1]))
-    cw = max(2, (2 * p.tbprd).bit_length())
-    mag, unit = _timescale(p.clock_hz)
+    return events
+
+
+def _write_events(path: str, events: list, cw: int, mag: int, unit: str) -> None:
+    """The VCD of ``events`` (counters ``cw`` bits wide), written whole to ``path``."""
     with (
         output_file(path, "--vcd") as tmp,
         open(tmp, "w") as fh,
@@ -129,11 +150,3 @@ def write_vcd(
                 w.change(var[name], t, float(v))
             else:  # the code as its 16-bit two's complement word
                 w.change(var[name], t, int(v) & 0xFFFF if name == "code" else int(v))
-    return {
-        "file": path,
-        "from_tick": tick0,
-        "to_tick": tick1,
-        "timescale": f"{mag} {unit}",
-        "changes": len(events),
-        "bytes": os.path.getsize(path),
-    }
