@@ -53,9 +53,11 @@ def test_the_findings_are_the_documented_deviations(tmp_path, name):
     cfg = resolve(preset, overrides=sets)
     write_bundle(cfg, str(d))
     devs = misra.DEVIATIONS_F32 if cfg.sim.controller == "float32" else misra.DEVIATIONS
-    assert misra.findings(d) == _deviation_lines(d)  # every deviation occurs, nothing else
-    assert {r for r, _, _ in misra.findings(d)} == {x.rule for x in devs}
-    assert misra.findings(d, suppress=True) == []
+    found = misra.findings(d)  # one cppcheck run unsuppressed (each takes seconds)
+    assert found == _deviation_lines(d)  # every deviation occurs, nothing else
+    assert {r for r, _, _ in found} == {x.rule for x in devs}
+    # suppressed, as the user runs it: cppcheck exits 1 on any finding left (the same
+    # command as misra.findings(d, suppress=True))
     r = subprocess.run(["make", "-C", str(d), "misra"], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     readme = (d / "README.md").read_text()
