@@ -141,13 +141,13 @@ def setup_per_run(runs: int = 40) -> dict:
         ("controller_change", "controller.alpha", 0.5, 0.9),
         ("plant_change", "plant.inertia_factor", 0.5, 2.0),
     ):
-        cfgs, checks = [], []
+        plans, checks = [], []
         for v in np.linspace(lo, hi, runs):
             t0 = time.perf_counter()
-            cfgs.append(plan(with_values(base, {key: float(v)})))
+            plans.append(plan(with_values(base, {key: float(v)})))
             checks.append(time.perf_counter() - t0)
         ts = []
-        for p in cfgs:
+        for p in plans:
             t0 = time.perf_counter()
             _, sp, _ = build.scenario_signals(p.cfg)
             prepare_emulated(p, sp, p.controller())

@@ -47,12 +47,13 @@ def closed_loop(cs: CStep, cfg: Config) -> tuple[int, int, np.ndarray]:
 def emulated_closed_loop(cs: CStep, cfg: Config) -> tuple[int, int, np.ndarray]:
     """Run the C step in the emulated hardware loop (PWM, motor, gyro) of ``cfg``;
     ``(first mismatching period, mismatches, codes)``."""
-    hw = plan(cfg).hardware
+    p = plan(cfg)
+    hw = p.hardware
     _, sp, _ = build.scenario_signals(cfg)
     mism = _mismatches()
     hr = run_hw(
         hw,
-        plan(cfg).controller(),
+        p.controller(),
         sp,
         build.carrier_base_dps(cfg, hw, sp.size),
         sil=cs.sil_tuple(mism),
