@@ -16,18 +16,21 @@ import numpy as np
 
 from gpcemu.core import build
 from gpcemu.core.config import Config, resolve
+from gpcemu.core.design.fpu_cost import FpuCostModel
 from gpcemu.core.plan import plan, plan_fixed
 from gpcemu.experiments.bench_campaign import markdown as campaign_markdown
 from gpcemu.experiments.bench_campaign import sweep_throughput
-from gpcemu.experiments.bench_f32 import bench_f32
-from gpcemu.experiments.bench_f32 import markdown as f32_markdown
 from gpcemu.experiments.bench_loop import markdown as loop_markdown
 from gpcemu.experiments.bench_loop import setup_per_run, startup, yardstick
+from gpcemu.experiments.bench_steps import (
+    host_step_rows,
+    q_format_cycles,
+    single_cycles,
+)
 from gpcemu.experiments.paper_cases import HARDWARE
-from gpcemu.experiments.timing import HOST_TABLE, host_rows, host_step_times, square_wave_inputs
-from gpcemu.handoff.arithmetic import CDesign
+from gpcemu.experiments.timing import HOST_TABLE, host_rows
 from gpcemu.handoff.bundle import write_bundle
-from gpcemu.handoff.cycles import BUDGET_CYCLES, SYSCLK_HZ, CostModel, budget, count_ops
+from gpcemu.handoff.cycles import CostModel, count_ops
 from gpcemu.targets.avr_sim import avr_cycle_check, run_avr
 from gpcemu.targets.common import AVR_TOOLS, missing
 from gpcemu.targets.run import BUNDLES
@@ -75,36 +78,9 @@ def bench_loops(seconds: float = 20.0, repeats: int = 5) -> list[dict]:
     return out
 
 
-def bench_inputs(qz, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Closed-loop inputs (the square wave on the ideal plant), tiled to ``n`` steps."""
-    meas, ref = square_wave_inputs("fixed", n)
-    return np.ascontiguousarray(qz.rate_to_q(meas)), np.ascontiguousarray(qz.rate_to_q(ref))
-
-
-HORIZONS = (1, 2, 4, 6, 8, 12, 16)
-
-
-def _with_library_multiply(row: dict, lib: CostModel) -> dict:
-    """A budget row with the library-multiply case beside it: the C28x budget as a range."""
-    step = lib.step_cycles(row["counts"])
-    total = step + lib.isr_cycles()
-    return {
-        **row,
-        "cycles_library_multiply": total,
-        "us_library_multiply": total / SYSCLK_HZ * 1e6,
-        "budget_pct_library_multiply": 100.0 * total / BUDGET_CYCLES,
-    }
-
-
 AVR_QP_VECTORS = 300
 """Vectors of the constrained bundle the AVR benchmark runs: a call takes about 1 M
 cycles, the same for every input (no data-dependent path)."""
-QP_SETS = ["controller.constraints=qp", "controller.envelope=step"]
-"""The constrained controller the benchmarks time: the proposed design with its envelope."""
-QP_ITERATIONS = (4, 8, 20)
-"""Iteration counts the constrained step is also costed with at p = 6, beside its own."""
-QP_N_FIXED = 12
-"""The iteration count the constrained step is costed with at p = 1 and p = 16."""
 
 
 def avr_cycles(first: int | None = None) -> dict:
@@ -159,10 +135,10 @@ def bench_all(
     the method checked on the AVR when ``on_targets``), real-time factors."""
     model = CostModel()
     lib = model.with_library_multiply()
-    host, cycles = _q_format_rows(steps, repeats, model, lib)
+    fpu = FpuCostModel()
     return {
-        "host_step": host,
-        "dsp_cycles": cycles,
+        "host_step": host_step_rows("fixed", steps, repeats),
+        "dsp_cycles": q_format_cycles(model, lib),
         "cost_model": {
             k: {"cycles": c.cycles, "source": c.source}
             for k, c in {**model.ops, **model.isr}.items()
@@ -170,7 +146,14 @@ def bench_all(
         "cost_model_library_multiply": {
             k: {"cycles": lib.ops[k].cycles, "source": lib.ops[k].source} for k in ("mac", "mul")
         },
-        "float32": bench_f32(steps, repeats),
+        "float32": {
+            "cycles": single_cycles(fpu, model),
+            "host_step": host_step_rows("float32", steps, repeats),
+            "cost_model": {
+                k: {"cycles": c.cycles, "source": c.source}
+                for k, c in {**fpu.ops, **fpu.isr}.items()
+            },
+        },
         "avr_cycles": avr_cycles(avr_vectors) if on_targets else {"skipped": "not asked for"},
         "emulated_loop": bench_loops(seconds, repeats),
         "loop_yardstick": [
@@ -187,63 +170,6 @@ def bench_all(
     }
 
 
-def _q_format_rows(
-    steps: int, repeats: int, model: CostModel, lib: CostModel
-) -> tuple[list[dict], list[dict]]:
-    """The Q-format steps' host times (Numba against C) and their C28x cycle budgets: the
-    presets at p = 6, the proposed design at every horizon, the constrained step."""
-    host, cycles = [], []
-    for preset in ("conventional", "eps1.7", "proposed"):
-        qz = plan_fixed(resolve(preset)).q_format()[0]
-        meas, ref = bench_inputs(qz, steps)
-        host.append({"preset": preset, **host_step_times(CDesign.fixed(qz), meas, ref, repeats)})
-        cycles.append(
-            _with_library_multiply(
-                {"preset": preset, "p": 6, **budget(qz, meas[:200], ref[:200], model)}, lib
-            )
-        )
-    for p in HORIZONS:
-        if p == 6:
-            continue
-        qz = plan_fixed(resolve("proposed", overrides=[f"controller.p={p}"])).q_format()[0]
-        meas, ref = bench_inputs(qz, 200)
-        cycles.append(
-            _with_library_multiply(
-                {"preset": "proposed", "p": p, **budget(qz, meas, ref, model)}, lib
-            )
-        )
-    # the constrained step: at p = 6 with the N its quantiser chooses, at p = 1 and 16
-    # with N = QP_N_FIXED (p = 16 is refused a certified N up to N_MAX), and at p = 6
-    # what N costs
-    qp_shapes = [(6, None), (1, QP_N_FIXED), (16, QP_N_FIXED)] + [(6, n) for n in QP_ITERATIONS]
-    for p, n_iter in qp_shapes:
-        sets = [*QP_SETS, f"controller.p={p}"]
-        cfg = resolve(
-            "proposed", overrides=sets + ([f"controller.qp_iterations={n_iter}"] if n_iter else [])
-        )
-        fixed = plan_fixed(cfg)
-        qz, qq = fixed.q_format()
-        n = fixed.qp_iterations
-        meas, ref = bench_inputs(qz, min(steps, 20_000) if (p, n_iter) == (6, None) else 200)
-        if p == 6 and n_iter is None:
-            times = host_step_times(CDesign.fixed(qz, qq), meas, ref, repeats)
-            host.append({"preset": "proposed-qp", **times})
-        row = budget(qz, meas[:200], ref[:200], model, qq)
-        cycles.append(
-            _with_library_multiply(
-                {
-                    "preset": f"proposed-qp N={n}",
-                    "p": p,
-                    "iterations": n,
-                    **row,
-                },
-                lib,
-            )
-        )
-    cycles.sort(key=lambda r: (r["preset"] != "proposed", r["preset"], r["p"]))
-    return host, cycles
-
-
 def markdown(res: dict) -> str:
     """The benchmark results as Markdown tables."""
     out = [
@@ -257,7 +183,7 @@ def markdown(res: dict) -> str:
         *HOST_TABLE,
         *host_rows(res["host_step"]),
         *_dsp_markdown(res),
-        *f32_markdown(res["float32"]),
+        *_single_markdown(res["float32"]),
         *_avr_markdown(res["avr_cycles"]),
         *_loop_rows_markdown(res["emulated_loop"]),
         *loop_markdown(res["loop_yardstick"], res["startup"], res["setup_per_run"]),
@@ -307,6 +233,41 @@ def _dsp_markdown(res: dict) -> list[str]:
     out += [""] + [
         f"- library {k}: {v['cycles']:g} cycles; {v['source']}"
         for k, v in res["cost_model_library_multiply"].items()
+    ]
+    return out
+
+
+def _single_markdown(res: dict) -> list[str]:
+    """The single-precision section of ``bench.md``."""
+    out = [
+        "",
+        "## The single-precision step (float32 on the C28x FPU)",
+        "",
+        "C28x FPU cycles per ISR (cost model x counts of the generated C built with "
+        "GPC_FPU_FTZ), beside the Q-format step's of the same shape:",
+        "",
+        "| preset | p | fmac | fmpy | fadd | fclamp | fconv | flush | load | store | branch | "
+        "step cycles | ISR cycles | % of 1 ms | Q-format ISR cycles | float32 / Q-format |",
+        "|" + "---|" * 16,
+    ]
+    for r in res["cycles"]:
+        c = r["counts"]
+        out.append(
+            f"| {r['preset']} | {r['p']} | "
+            + " | ".join(f"{v:.0f}" for v in c.values())
+            + f" | {r['step_cycles']:.0f} | {r['cycles']:.0f} | {r['budget_pct']:.3f} | "
+            f"{r['fixed_cycles']:.0f} | {r['float32_over_fixed']:.3f} |"
+        )
+    out += ["", "FPU cost model:", ""]
+    out += [f"- {k}: {v['cycles']:g} cycles; {v['source']}" for k, v in res["cost_model"].items()]
+    out += [
+        "",
+        "Host time per step, min / median ns (shaped: compiled for its shape, inlined; "
+        "generic: the shape read at run time; the constrained step's shaped one compiled "
+        "for its design, parameters as constants, as its C is):",
+        "",
+        *HOST_TABLE,
+        *host_rows(res["host_step"]),
     ]
     return out
 

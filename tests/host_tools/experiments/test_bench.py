@@ -11,7 +11,8 @@ from gpcemu.core.build import carrier_base_dps, hardware, scenario_signals
 from gpcemu.core.config import resolve
 from gpcemu.core.plan import plan
 from gpcemu.core.simulate import simulate
-from gpcemu.experiments.bench import AVR_QP_VECTORS, HORIZONS, markdown
+from gpcemu.experiments.bench import AVR_QP_VECTORS, markdown
+from gpcemu.experiments.bench_steps import HORIZONS
 from gpcemu.experiments.lean_loop import firmware_arrays, lean_run
 from gpcemu.experiments.paper_cases import HARDWARE
 from gpcemu.handoff.cycles import CostModel, budget
