@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 GPCEMU  := $(BIN)/gpcemu
 STAMP   := $(VENV)/.installed
 
-.PHONY: help setup setup-tools run test test-fast lint targets bench golden clean
+.PHONY: help setup setup-tools bytecode run test test-fast lint targets bench golden clean
 
 # The external toolchains the target and HDL tests run (Debian packages).
 TOOLS_DEB := iverilog verilator yosys gcc-avr avr-libc simavr libsimavr-dev \
@@ -22,11 +22,18 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP) ## create .venv and install gpcemu (editable) with its test and lint tools
 
+# The sources' bytecode, written before every command that runs them (up to date in about
+# 0.1 s): where PYTHONDONTWRITEBYTECODE is set (CI's and this machine's environment) no
+# import writes it, and every gpcemu process compiled its modules from source again
+# (about 0.15 s of a `simulate`'s start-up). A stale file is ignored by Python itself.
+bytecode: $(STAMP)
+	@$(BIN)/python -m compileall -q host_tools emulator firmware tests/support scripts > /dev/null
+
 setup-tools:    ## install the external toolchains with apt-get (root): AVR, ARM, QEMU, Frama-C, HDL
 	apt-get update -qq
 	DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(TOOLS_DEB)
 
-run: $(STAMP)   ## the main job: the paper's experiments on the emulated hardware -> out/paper/report.md
+run: $(STAMP) bytecode   ## the main job: the paper's experiments on the emulated hardware -> out/paper/report.md
 	$(GPCEMU) paper --out out/paper
 
 # make test: every test but those that time the machine's cores runs on two pytest-xdist
@@ -34,12 +41,12 @@ run: $(STAMP)   ## the main job: the paper's experiments on the emulated hardwar
 # cores run alone (their timing is the machine's). --durations shows where the time went.
 PARALLEL := -m 'not cores' -n 2 --dist loadfile --no-loadscope-reorder
 ALONE    := -m cores
-test: $(STAMP)  ## the whole test suite, slow tests included (two tiers; here about 9 minutes on 2 cores, from a fresh clone too)
+test: $(STAMP) bytecode  ## the whole test suite, slow tests included (two tiers; here about 9 minutes on 2 cores, from a fresh clone too)
 	@rc=0; $(BIN)/python -m pytest $(PARALLEL) --durations=15 || rc=$$?; \
 	$(BIN)/python -m pytest $(ALONE) --durations=15 || rc=$$?; \
 	exit $$rc
 
-test-fast: $(STAMP) ## the unit tier: no slow test, no external toolchain, no process of its own
+test-fast: $(STAMP) bytecode ## the unit tier: no slow test, no external toolchain, no process of its own
 	$(BIN)/python -m pytest -m 'not slow and not toolchain and not processes' -n 2 --dist loadfile
 
 lint: $(STAMP)  ## ruff (lint and format check) and pyright (standard), as .pre-commit-config.yaml runs them
@@ -47,13 +54,13 @@ lint: $(STAMP)  ## ruff (lint and format check) and pyright (standard), as .pre-
 	$(BIN)/ruff format --check .
 	$(BIN)/pyright
 
-targets: $(STAMP) ## the C handoff on an AVR (simavr) and a Cortex-M4 (QEMU), and Frama-C's proof
+targets: $(STAMP) bytecode ## the C handoff on an AVR (simavr) and a Cortex-M4 (QEMU), and Frama-C's proof
 	$(BIN)/python -m gpcemu.targets.run $(TARGETS_ARGS)
 
 # the last milestone's commit, which make bench times this checkout against (empty: not)
 BENCH_AGAINST ?= 4c52adb
 AGAINST_ARGS  ?=
-bench: $(STAMP) ## benchmarks (they report, they do not pass or fail), then this checkout against the last milestone
+bench: $(STAMP) bytecode ## benchmarks (they report, they do not pass or fail), then this checkout against the last milestone
 	$(GPCEMU) bench $(BENCH_ARGS)
 	@if [ -z "$(BENCH_AGAINST)" ]; then :; \
 	elif git cat-file -e "$(BENCH_AGAINST)^{commit}" 2>/dev/null; then \
