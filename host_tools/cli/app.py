@@ -44,6 +44,19 @@ class _Parser(argparse.ArgumentParser):
         raise ConfigError(re.sub(r"^argument [^:]+: (?=--)", "", message))
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed package's version, read when it is asked for (reading
+    the package's metadata costs about 40 ms, which every other command line saves)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, **kwargs):
+        kwargs.setdefault("help", "show program's version number and exit")
+        super().__init__(option_strings, dest=dest, default=argparse.SUPPRESS, nargs=0, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"gpcemu {version()}")
+        parser.exit()
+
+
 def command(name: str):
     """The module of command ``name``."""
     return importlib.import_module(f"gpcemu.cli.{name}")
@@ -56,7 +69,7 @@ def parser() -> argparse.ArgumentParser:
         description="Emulator of a GPC rate-loop servo firmware "
         "(DSP28335 + FPGA PWM + DC torque motor).",
     )
-    p.add_argument("--version", action="version", version=f"gpcemu {version()}")
+    p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         mod = command(name)

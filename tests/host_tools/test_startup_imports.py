@@ -14,10 +14,12 @@ import pytest
 pytestmark = pytest.mark.processes
 
 HEAVY = ("numpy", "numba", "llvmlite", "scipy", "dask", "matplotlib", "pyarrow")
+METADATA = "importlib.metadata"
+"""The installed package's metadata (with the email parser it imports, about 40 ms): read
+by ``--version`` and an output's manifest, when they need the version."""
 PROBE = """
 import atexit, json, sys
-atexit.register(lambda: print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})),
-                              file=sys.stderr))
+atexit.register(lambda: print(json.dumps(sorted(sys.modules)), file=sys.stderr))
 sys.argv = ['gpcemu', *json.loads(sys.argv[1])]
 from gpcemu.cli import main
 sys.exit(main())
@@ -40,7 +42,8 @@ def test_the_parse_loads_nothing_heavy(argv):
     )
     assert r.returncode in (0, 2), r.stderr
     loaded = json.loads(r.stderr.strip().splitlines()[-1])
-    assert [m for m in HEAVY if m in loaded] == [], argv
+    assert [m for m in HEAVY if m in {x.split(".")[0] for x in loaded}] == [], argv
+    assert METADATA not in loaded, argv
     if r.returncode == 2:
         assert r.stderr.startswith("gpcemu: error: "), r.stderr
 
@@ -54,4 +57,4 @@ def test_a_command_that_runs_loads_what_it_needs():
     )
     assert r.returncode == 0, r.stderr
     loaded = json.loads(r.stderr.strip().splitlines()[-1])
-    assert "numpy" in loaded and "numba" in loaded
+    assert "numpy" in loaded and "numba" in loaded and METADATA in loaded  # its manifest
