@@ -41,7 +41,7 @@ run: $(STAMP) bytecode   ## the main job: the paper's experiments on the emulate
 # cores run alone (their timing is the machine's). --durations shows where the time went.
 PARALLEL := -m 'not cores' -n 2 --dist loadfile --no-loadscope-reorder
 ALONE    := -m cores
-test: $(STAMP) bytecode  ## the whole test suite, slow tests included (two tiers; here about 9 minutes on 2 cores, from a fresh clone too)
+test: $(STAMP) bytecode  ## the whole test suite, slow tests included (two tiers; 9 to 16 minutes on 2 cores here, by the day's machine)
 	@rc=0; $(BIN)/python -m pytest $(PARALLEL) --durations=15 || rc=$$?; \
 	$(BIN)/python -m pytest $(ALONE) --durations=15 || rc=$$?; \
 	exit $$rc
