@@ -193,6 +193,14 @@ def markdown(res: dict) -> str:
     return "\n".join(out) + "\n"
 
 
+def _cost_lines(model: dict, prefix: str = "", cycles: str = "{:g}") -> list[str]:
+    """A cost model's entries as list items: each figure and its source."""
+    return [
+        f"- {prefix}{k}: {cycles.format(v['cycles'])} cycles; {v['source']}"
+        for k, v in model.items()
+    ]
+
+
 def _dsp_markdown(res: dict) -> list[str]:
     """The DSP28335's cycles per ISR, and its budget as a range."""
     out = [
@@ -214,8 +222,7 @@ def _dsp_markdown(res: dict) -> list[str]:
             + f" | {r['step_cycles']:.0f} | {r['cycles']:.0f} | {r['us_at_150MHz']:.2f} | "
             f"{r['budget_pct']:.3f} | {r['write_latency_us']:.2f} |"
         )
-    out += ["", "Cost model:", ""]
-    out += [f"- {k}: {v['cycles']:g} cycles; {v['source']}" for k, v in res["cost_model"].items()]
+    out += ["", "Cost model:", "", *_cost_lines(res["cost_model"])]
     out += [
         "",
         "## DSP28335 budget as a range: 64-bit products inline or library calls",
@@ -230,11 +237,7 @@ def _dsp_markdown(res: dict) -> list[str]:
             f"{r['cycles_library_multiply']:.0f} | {r['us_library_multiply']:.2f} | "
             f"{r['budget_pct']:.2f} .. {r['budget_pct_library_multiply']:.2f} |"
         )
-    out += [""] + [
-        f"- library {k}: {v['cycles']:g} cycles; {v['source']}"
-        for k, v in res["cost_model_library_multiply"].items()
-    ]
-    return out
+    return [*out, "", *_cost_lines(res["cost_model_library_multiply"], "library ")]
 
 
 def _single_markdown(res: dict) -> list[str]:
@@ -258,8 +261,7 @@ def _single_markdown(res: dict) -> list[str]:
             + f" | {r['step_cycles']:.0f} | {r['cycles']:.0f} | {r['budget_pct']:.3f} | "
             f"{r['fixed_cycles']:.0f} | {r['float32_over_fixed']:.3f} |"
         )
-    out += ["", "FPU cost model:", ""]
-    out += [f"- {k}: {v['cycles']:g} cycles; {v['source']}" for k, v in res["cost_model"].items()]
+    out += ["", "FPU cost model:", "", *_cost_lines(res["cost_model"])]
     out += [
         "",
         "Host time per step, min / median ns (shaped: compiled for its shape, inlined; "
@@ -288,10 +290,7 @@ def _avr_markdown(avr: dict) -> list[str]:
             f"{r['measured_median']} / {r['measured_max']} | {r['ratio']:.3f} |"
             for r in avr["rows"]
         ]
-        out += [""] + [
-            f"- avr {k}: {v['cycles']:.1f} cycles; {v['source']}"
-            for k, v in avr["cost_model"].items()
-        ]
+        out += ["", *_cost_lines(avr["cost_model"], "avr ", "{:.1f}")]
     else:
         out.append(f"Skipped: {avr['skipped']}.")
     return out
